@@ -1,0 +1,15 @@
+add_subdirectory(core)
+foreach(module io synth segmentation features recognizers fusion gallery pipeline eval)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+    list(APPEND OBJREC_MODULE_TARGETS objrec_${module})
+  endif()
+endforeach()
+add_subdirectory(cli)
+
+# objrec::objrec: the whole library, for projects that use objrec.
+add_library(objrec_all INTERFACE)
+add_library(objrec::objrec ALIAS objrec_all)
+set_target_properties(objrec_all PROPERTIES EXPORT_NAME objrec)
+target_link_libraries(objrec_all INTERFACE objrec_core ${OBJREC_MODULE_TARGETS})
+install(TARGETS objrec_all EXPORT objrecTargets)

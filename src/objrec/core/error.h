@@ -1,0 +1,36 @@
+#pragma once
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace objrec {
+
+// The one exception type objrec throws. The message is meant for the user: it
+// names the input (file, option, object) and says what is wrong with it, on
+// one line, so that the CLI can print it as is.
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& message) : std::runtime_error(message) {}
+};
+
+namespace internal {
+[[noreturn]] void ThrowCheckFailure(const char* file, int line,
+                                    const char* condition,
+                                    const std::string& message);
+}  // namespace internal
+
+}  // namespace objrec
+
+// Throws objrec::Error with file:line when a precondition does not hold.
+// For broken contracts (a caller's bug); user errors get a plain
+// `throw objrec::Error("...")` with a message a user can act on.
+#define OBJREC_CHECK(condition, message)                                     \
+  do {                                                                       \
+    if (!(condition)) {                                                      \
+      std::ostringstream objrec_check_stream_;                               \
+      objrec_check_stream_ << message;                                       \
+      ::objrec::internal::ThrowCheckFailure(__FILE__, __LINE__, #condition,  \
+                                            objrec_check_stream_.str());     \
+    }                                                                        \
+  } while (false)

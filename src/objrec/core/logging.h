@@ -1,0 +1,23 @@
+#pragma once
+
+#include <string>
+
+#include <spdlog/spdlog.h>
+
+namespace objrec {
+
+// objrec logs through spdlog's default logger (to stderr). The program sets
+// the level once at start-up; library code only logs.
+
+// Sets the log level from one of trace, debug, info, warn, error, off.
+// Throws objrec::Error listing the valid names for anything else.
+void SetLogLevel(const std::string& level);
+
+// Sends log output to stderr with objrec's compact pattern.
+void InitLogging();
+
+}  // namespace objrec
+
+#define OBJREC_LOG_DEBUG(...) SPDLOG_DEBUG(__VA_ARGS__)
+#define OBJREC_LOG_INFO(...) SPDLOG_INFO(__VA_ARGS__)
+#define OBJREC_LOG_WARN(...) SPDLOG_WARN(__VA_ARGS__)
