@@ -1,1 +1,5 @@
-# benchmarks
+# Google Benchmark programs. Build in Release (the default build type).
+add_executable(segmentation_bench segmentation_bench.cc)
+target_link_libraries(segmentation_bench PRIVATE objrec_segmentation objrec_io benchmark::benchmark)
+target_compile_definitions(segmentation_bench PRIVATE
+  OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")

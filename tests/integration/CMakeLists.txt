@@ -1,1 +1,16 @@
+# End-to-end runs of the objrec program and of an installed objrec.
+set(OBJREC_BIN $<TARGET_FILE:objrec>)
+set(INTEGRATION_TMP ${PROJECT_BINARY_DIR}/test_tmp/integration)
 
+add_test(NAME integration/cli_errors
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors_test.sh ${OBJREC_BIN} ${INTEGRATION_TMP}/cli_errors)
+add_test(NAME integration/real_data
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_data_test.sh ${OBJREC_BIN} ${OBJREC_SHARED_DATA_DIR}
+          ${INTEGRATION_TMP}/real_data)
+set_tests_properties(integration/real_data PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME integration/synth_and_segment
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/synth_segment_test.sh ${OBJREC_BIN} ${INTEGRATION_TMP}/synth)
+add_test(NAME integration/install
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${INTEGRATION_TMP}/install)
+set_tests_properties(integration/install PROPERTIES TIMEOUT 600)

@@ -1,8 +1,12 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace objrec {
 
@@ -39,6 +43,18 @@ class LabelSet {
 // Whether a recognizer's score grows or shrinks with the match quality.
 enum class Polarity { kSimilarity, kDistance };
 
+// Where a recognizer found an object in a candidate (texture matching).
+struct ObjectPose {
+  ObjectId object = -1;
+  // 6-DoF pose of the object's model in the colour camera's frame, when the
+  // model has 3-D points.
+  std::optional<Eigen::Isometry3d> camera_from_object;
+  // Homography from the model view's image to the full colour image, when
+  // the model is 2-D only.
+  std::optional<Eigen::Matrix3d> image_from_model;
+  int inliers = 0;  // Geometrically verified matches.
+};
+
 // One recognizer's scores of one candidate against every known object.
 struct Scores {
   // One value per ObjectId.
@@ -47,6 +63,8 @@ struct Scores {
   // model view of that object has 3-D points). Same length as `values`.
   std::vector<bool> valid;
   Polarity polarity = Polarity::kSimilarity;
+  // Poses of the best objects, for recognizers that estimate them.
+  std::vector<ObjectPose> poses;
 
   // Scores for `num_objects` objects, all valid and 0.
   static Scores Make(int num_objects, Polarity polarity);

@@ -1,0 +1,28 @@
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace objrec::cli {
+
+// Options every command shares, bound to the top-level program.
+struct GlobalOptions {
+  int threads = 0;                // --threads: 0 = one per hardware thread.
+  std::string log_level = "info"; // --log-level.
+  uint64_t seed = 1;              // --seed: every random choice derives from it.
+};
+
+// Applies the global options (log level) at the start of a command.
+void ApplyGlobalOptions(const GlobalOptions& global);
+
+// Each Add*Command registers one subcommand on `app`. The callbacks run after
+// parsing; they throw objrec::Error on bad input, which main() turns into a
+// one-line message and a non-zero exit.
+void AddInfoCommand(CLI::App& app, const GlobalOptions& global);
+void AddSynthCommand(CLI::App& app, const GlobalOptions& global);
+void AddDemoCommand(CLI::App& app, const GlobalOptions& global);
+void AddSegmentCommand(CLI::App& app, const GlobalOptions& global);
+void AddEvalCommand(CLI::App& app, const GlobalOptions& global);
+
+}  // namespace objrec::cli

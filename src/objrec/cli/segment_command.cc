@@ -1,0 +1,105 @@
+// objrec segment FRAME...: object candidates of each frame.
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "objrec/cli/commands.h"
+#include "objrec/cli/options.h"
+#include "objrec/core/error.h"
+#include "objrec/io/annotate.h"
+#include "objrec/io/frame_io.h"
+#include "objrec/io/image_io.h"
+#include "objrec/segmentation/segmenter.h"
+
+namespace objrec::cli {
+namespace {
+
+struct SegmentArgs {
+  std::vector<std::string> frames;
+  std::string method = "split";
+  SegmentationOptions options;
+  std::string json_path;
+  std::string annotate_dir;
+  std::string labels_dir;
+};
+
+nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+void Run(SegmentArgs& args) {
+  FinishSegmentationOptions(args.options, args.method);
+  const Segmenter segmenter(args.options);
+  nlohmann::json frames_json = nlohmann::json::array();
+  for (const std::string& path : args.frames) {
+    const Frame frame = ReadFrame(path);
+    const SegmentationResult result = segmenter.Segment(frame);
+    std::printf("%s: %zu candidates (%s, %.1f ms)%s\n", path.c_str(), result.candidates.size(),
+                SegmentationMethodName(args.options.method), result.time_ms,
+                result.plane ? "" : "; no support plane found");
+    nlohmann::json candidates = nlohmann::json::array();
+    for (const Candidate& c : result.candidates) {
+      const Eigen::Vector3d centroid = c.centroid.value_or(Eigen::Vector3d::Zero());
+      const Eigen::Vector3d extent = c.extent.value_or(Eigen::Vector3d::Zero());
+      std::printf("  %2d  box %4d %4d %4d %4d  centroid %7.3f %7.3f %7.3f m  %6zu points\n",
+                  c.id, c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height, centroid.x(),
+                  centroid.y(), centroid.z(), c.points.size());
+      nlohmann::json cj = {{"id", c.id},
+                           {"bbox", {c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height}},
+                           {"centroid_m", Vec(centroid)},
+                           {"extent_m", Vec(extent)},
+                           {"points", c.points.size()},
+                           {"mask_area", c.MaskArea()}};
+      if (c.centroid_world) cj["centroid_world_m"] = Vec(*c.centroid_world);
+      candidates.push_back(cj);
+    }
+    nlohmann::json fj = {{"input", path}, {"candidates", candidates}, {"time_ms", result.time_ms}};
+    if (result.plane) {
+      const Eigen::Vector4d& p = *result.plane;
+      fj["plane"] = {p[0], p[1], p[2], p[3]};
+    } else {
+      fj["plane"] = nullptr;
+    }
+    frames_json.push_back(fj);
+    const std::string stem = FrameStem(path);
+    if (!args.annotate_dir.empty()) {
+      std::filesystem::create_directories(args.annotate_dir);
+      WriteImage(args.annotate_dir + "/" + stem + ".png",
+                 DrawCandidates(frame.color, result.candidates));
+    }
+    if (!args.labels_dir.empty()) {
+      std::filesystem::create_directories(args.labels_dir);
+      cv::Mat labels16;
+      result.labels.convertTo(labels16, CV_16UC1);
+      WriteImage(args.labels_dir + "/" + stem + ".png", labels16);
+    }
+  }
+  if (!args.json_path.empty()) {
+    std::ofstream out(args.json_path);
+    if (!out) throw Error(args.json_path + ": cannot write the JSON output");
+    out << nlohmann::json{{"frames", frames_json}}.dump(2) << "\n";
+  }
+}
+
+}  // namespace
+
+void AddSegmentCommand(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<SegmentArgs>();
+  args->method = SegmentationMethodName(args->options.method);
+  auto* command = app.add_subcommand(
+      "segment", "cut object candidates out of RGB-D frames (support plane + clusters)");
+  command->add_option("FRAME", args->frames, "frame folders or PCD files")->required();
+  command->add_option("--json", args->json_path, "write the candidates as JSON to this file");
+  command->add_option("--annotate", args->annotate_dir,
+                      "write each colour image with masks, boxes and ids to this folder");
+  command->add_option("--labels-out", args->labels_dir,
+                      "write a 16-bit label PNG per frame (depth grid, id + 1) to this folder");
+  AddSegmentationOptions(command, args->options, args->method);
+  command->callback([args, &global] {
+    ApplyGlobalOptions(global);
+    Run(*args);
+  });
+}
+
+}  // namespace objrec::cli

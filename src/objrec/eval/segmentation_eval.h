@@ -1,0 +1,67 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "objrec/core/frame.h"
+
+namespace objrec {
+
+// Counts from comparing one frame's candidates with its ground-truth
+// segments. Only pixels marked valid take part.
+struct SegmentationCounts {
+  int frames = 0;
+  int segments = 0;    // Ground-truth segments.
+  int candidates = 0;  // Predicted candidates.
+  int matched = 0;     // Segments covered by one candidate with IoU >= threshold.
+  // Segments split among two or more candidates that each lie mostly (>= 50%
+  // of their pixels) inside the segment.
+  int over_segmented = 0;
+  // Segments of which one candidate holds >= 50% while holding >= 50% of
+  // another segment too (the candidate merged them).
+  int under_segmented = 0;
+  double sum_iou = 0.0;  // Sum of the IoUs of the matches.
+  double time_ms = 0.0;  // Sum of the segmentation times.
+
+  SegmentationCounts& operator+=(const SegmentationCounts& other);
+  double Precision() const { return candidates ? double(matched) / candidates : 0.0; }
+  double Recall() const { return segments ? double(matched) / segments : 0.0; }
+  double F1() const;
+  double MeanIou() const { return matched ? sum_iou / matched : 0.0; }
+};
+
+// Compares `predicted` (CV_32SC1, 0 = background, k > 0 = candidate k-1) with
+// `truth` (CV_32SC1, 0 = no segment, any other value = one segment) over the
+// pixels where `valid` (CV_8UC1) is non-zero. A segment counts as found when
+// one candidate covers it with IoU >= iou_threshold; a candidate matches at
+// most one segment.
+SegmentationCounts CompareSegmentation(const cv::Mat& predicted, const cv::Mat& truth,
+                                       const cv::Mat& valid, double iou_threshold = 0.5);
+
+// Ground truth of one frame at two levels.
+struct SegmentationTruth {
+  cv::Mat parts;    // CV_32SC1: one id per geometrically disjoint piece.
+  cv::Mat objects;  // CV_32SC1: one id per object.
+  cv::Mat valid;    // CV_8UC1: pixels with a finite point.
+};
+
+// mOSD's label scheme (its SOURCE.md): 0 invalid, 1-9 table, 20-29 parts of
+// object 1, 30-39 of object 2, ...; objects are label / 10. Non-finite points
+// are dropped whatever their label.
+SegmentationTruth MosdTruth(const Frame& frame);
+
+// objrec's synthetic scenes: 0 nothing, 1 table, 2 + i object i; parts and
+// objects coincide.
+SegmentationTruth SyntheticTruth(const Frame& frame);
+
+// mOSD's scene category of file testN.pcd (boxes, stacked, occluded,
+// cylinders, mixed, complex), or "all" for other names.
+std::string MosdCategory(const std::string& path);
+
+// Position of a category in mOSD's own order (boxes first), for tables;
+// unknown categories sort last.
+int MosdCategoryOrder(const std::string& category);
+
+}  // namespace objrec

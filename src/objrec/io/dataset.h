@@ -1,0 +1,56 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "objrec/core/scores.h"
+
+namespace objrec {
+
+// One labelled image of a dataset folder.
+struct DatasetEntry {
+  // The image file: the dataset folder joined with the manifest's relative
+  // path, so it opens from the current directory (absolute when the folder
+  // was given as an absolute path).
+  std::string path;
+  // The object's label, e.g. "obj5".
+  std::string label;
+  // The view's name within its object, e.g. "90".
+  std::string view_name;
+};
+
+// A folder of labelled object images.
+struct Dataset {
+  // The folder as given to ReadDataset.
+  std::string root;
+  // Sorted by label, then by view name in numeric-aware order ("5" < "10"),
+  // then by path.
+  std::vector<DatasetEntry> entries;
+
+  // The distinct labels of the entries.
+  LabelSet Labels() const;
+};
+
+// Reads the dataset folder `dir`.
+//
+// With a `labels.csv` in `dir`: a header line `path,label` or
+// `path,label,view`, then one line per image with the image's path relative
+// to `dir` (or absolute), its label and optionally its view name (default:
+// the file's stem). Fields are separated by commas without quoting and
+// trimmed of spaces; empty lines are skipped.
+// Without labels.csv: every image file directly in `dir` (.png .jpg .jpeg
+// .bmp .tif .tiff) named `<label>__<view>.<ext>` (split at the last "__"),
+// COIL-100's naming; `*_mask.png` files and files not matching are skipped.
+//
+// Throws objrec::Error naming the file (and line) when `dir` is not a folder,
+// labels.csv is malformed or lists a file that does not exist, or there is no
+// labels.csv and no file matches the naming.
+Dataset ReadDataset(const std::string& dir);
+
+// Writes `dataset` as `dir`/labels.csv (header `path,label,view`, paths
+// relative to `dir`), creating `dir` when missing, so that ReadDataset(dir)
+// gives the same entries. Throws objrec::Error when a field contains a comma
+// or line break, or the file cannot be written.
+void WriteDatasetManifest(const Dataset& dataset, const std::string& dir);
+
+}  // namespace objrec

@@ -1,0 +1,166 @@
+#include "objrec/io/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "objrec/core/error.h"
+#include "objrec/io/image_io.h"
+
+namespace objrec {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder under the test's scratch directory.
+std::string FreshDir(const std::string& name) {
+  const fs::path dir = fs::path(OBJREC_TEST_TMP_DIR) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+void Touch(const std::string& path) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::ofstream(path) << "x";
+}
+
+std::string ErrorOf(const std::function<void()>& call) {
+  try {
+    call();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(DatasetTest, CoilNamingSortsNumerically) {
+  const std::string dir = FreshDir("coil");
+  for (const char* name :
+       {"obj10__5.png", "obj10__100.png", "obj10__20.png", "obj2__0.jpg",
+        "mug__front_2.PNG", "mug__front_10.png", "obj2__0_mask.png",
+        "notes.txt", "readme.png", "__3.png"}) {
+    Touch(dir + "/" + name);
+  }
+  const Dataset dataset = ReadDataset(dir);
+  EXPECT_EQ(dataset.root, dir);
+  std::vector<std::string> got;
+  for (const DatasetEntry& entry : dataset.entries)
+    got.push_back(entry.label + "@" + entry.view_name);
+  EXPECT_EQ(got,
+            (std::vector<std::string>{"mug@front_2", "mug@front_10", "obj10@5",
+                                      "obj10@20", "obj10@100", "obj2@0"}));
+  EXPECT_EQ(dataset.entries[0].path,
+            (fs::path(dir) / "mug__front_2.PNG").string());
+  EXPECT_TRUE(fs::exists(dataset.entries[3].path));
+  EXPECT_EQ(dataset.Labels().labels(),
+            (std::vector<std::string>{"mug", "obj10", "obj2"}));
+}
+
+TEST(DatasetTest, ManifestWithAndWithoutViews) {
+  const std::string dir = FreshDir("manifest");
+  Touch(dir + "/a/one.png");
+  Touch(dir + "/b/two.jpg");
+  Touch(dir + "/b/three.jpg");
+  std::ofstream(dir + "/labels.csv")
+      << "path,label\r\n a/one.png , cup\r\n\nb/two.jpg,box\nb/three.jpg,box\n";
+  Dataset dataset = ReadDataset(dir);
+  ASSERT_EQ(dataset.entries.size(), 3u);
+  EXPECT_EQ(dataset.entries[0].label, "box");
+  EXPECT_EQ(dataset.entries[0].view_name, "three");
+  EXPECT_EQ(dataset.entries[1].view_name, "two");
+  EXPECT_EQ(dataset.entries[2].label, "cup");
+  EXPECT_EQ(dataset.entries[2].path, (fs::path(dir) / "a/one.png").string());
+
+  std::ofstream(dir + "/labels.csv")
+      << "path,label,view\na/one.png,cup,90\nb/two.jpg,cup,180\n";
+  dataset = ReadDataset(dir);
+  ASSERT_EQ(dataset.entries.size(), 2u);
+  EXPECT_EQ(dataset.entries[0].view_name, "90");
+  EXPECT_EQ(dataset.entries[1].view_name, "180");
+  EXPECT_EQ(dataset.Labels().size(), 1);
+}
+
+TEST(DatasetTest, ManifestRoundTrip) {
+  const std::string images = FreshDir("round_trip_images");
+  Dataset dataset;
+  dataset.root = images;
+  for (const char* name : {"cat/x.png", "dog/y.png", "dog/z.png"}) {
+    Touch(images + "/" + name);
+  }
+  dataset.entries = {{images + "/cat/x.png", "cat", "1"},
+                     {images + "/dog/y.png", "dog", "2"},
+                     {images + "/dog/z.png", "dog", "10"}};
+  // The manifest may live in another folder than the images.
+  const std::string manifest_dir = FreshDir("round_trip_manifest");
+  WriteDatasetManifest(dataset, manifest_dir);
+  const Dataset read = ReadDataset(manifest_dir);
+  ASSERT_EQ(read.entries.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_TRUE(fs::equivalent(read.entries[i].path, dataset.entries[i].path));
+    EXPECT_EQ(read.entries[i].label, dataset.entries[i].label);
+    EXPECT_EQ(read.entries[i].view_name, dataset.entries[i].view_name);
+  }
+  dataset.entries[0].label = "a,b";
+  EXPECT_NE(ErrorOf([&] {
+              WriteDatasetManifest(dataset, manifest_dir);
+            }).find("must not contain commas"),
+            std::string::npos);
+}
+
+TEST(DatasetTest, ManifestErrorsGiveLineNumbers) {
+  const std::string dir = FreshDir("bad_manifest");
+  Touch(dir + "/one.png");
+  std::ofstream(dir + "/labels.csv")
+      << "path,label\none.png,cup\n\nmissing.png,cup\n";
+  std::string message = ErrorOf([&] { ReadDataset(dir); });
+  EXPECT_NE(message.find("labels.csv:4: file 'missing.png' does not exist"),
+            std::string::npos)
+      << message;
+
+  std::ofstream(dir + "/labels.csv") << "file,name\none.png,cup\n";
+  message = ErrorOf([&] { ReadDataset(dir); });
+  EXPECT_NE(message.find("labels.csv:1: the first line must be the header"),
+            std::string::npos)
+      << message;
+
+  std::ofstream(dir + "/labels.csv") << "path,label\none.png,cup,extra\n";
+  message = ErrorOf([&] { ReadDataset(dir); });
+  EXPECT_NE(message.find("labels.csv:2: expected 2 comma-separated fields"),
+            std::string::npos)
+      << message;
+}
+
+TEST(DatasetTest, FolderWithoutLabelsOrNaming) {
+  const std::string dir = FreshDir("unnamed");
+  Touch(dir + "/photo.png");
+  const std::string message = ErrorOf([&] { ReadDataset(dir); });
+  EXPECT_NE(message.find("no labels.csv and no files named "
+                         "<label>__<view>.<ext>"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(
+      ErrorOf([&] { ReadDataset(dir + "/photo.png"); }).find("not a folder"),
+      std::string::npos);
+}
+
+TEST(DatasetTest, Coil100) {
+  const fs::path dir =
+      fs::path(OBJREC_SHARED_DATA_DIR) / "coil100_15deg" / "images";
+  if (!fs::exists(dir)) GTEST_SKIP() << "shared data not found: " << dir;
+  const Dataset dataset = ReadDataset(dir.string());
+  EXPECT_EQ(dataset.Labels().size(), 99);
+  EXPECT_EQ(dataset.entries.size(), 2366u);
+  // obj10 sorts before obj2 (labels compare as strings); views numerically.
+  EXPECT_EQ(dataset.entries.front().label, "obj10");
+  EXPECT_EQ(dataset.entries[0].view_name, "0");
+  EXPECT_EQ(dataset.entries[1].view_name, "15");
+  EXPECT_EQ(dataset.entries[23].view_name, "345");
+  const cv::Mat image = ReadColorImage(dataset.entries[0].path);
+  EXPECT_EQ(image.size(), cv::Size(128, 128));
+}
+
+}  // namespace
+}  // namespace objrec

@@ -1,0 +1,242 @@
+#include "objrec/io/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <opencv2/imgproc.hpp>
+
+#include "objrec/core/error.h"
+
+namespace objrec {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TmpPath(const std::string& name) {
+  fs::create_directories(OBJREC_TEST_TMP_DIR);
+  return (fs::path(OBJREC_TEST_TMP_DIR) / name).string();
+}
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream stream(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(stream),
+          std::istreambuf_iterator<char>()};
+}
+
+std::string WriteBytes(const std::string& name, const std::string& bytes) {
+  const std::string path = TmpPath(name);
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+std::string ErrorOf(const std::function<void()>& call) {
+  try {
+    call();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// A noisy colour image, so that PNG and JPEG files are not tiny.
+cv::Mat NoisyImage(int width, int height) {
+  cv::Mat image(height, width, CV_8UC3);
+  cv::RNG rng(7);
+  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+  return image;
+}
+
+TEST(ImageIoTest, ColourPngRoundTripIsExact) {
+  const cv::Mat image = NoisyImage(37, 23);
+  const std::string path = TmpPath("colour.png");
+  WriteImage(path, image);
+  const cv::Mat read = ReadColorImage(path);
+  ASSERT_EQ(read.type(), CV_8UC3);
+  EXPECT_EQ(cv::norm(read, image, cv::NORM_INF), 0.0);
+}
+
+TEST(ImageIoTest, GreyImageIsExpandedToBgr) {
+  cv::Mat grey(5, 6, CV_8UC1, cv::Scalar(77));
+  const std::string path = TmpPath("grey.png");
+  WriteImage(path, grey);
+  const cv::Mat read = ReadColorImage(path);
+  ASSERT_EQ(read.type(), CV_8UC3);
+  EXPECT_EQ(read.at<cv::Vec3b>(2, 3), cv::Vec3b(77, 77, 77));
+}
+
+TEST(ImageIoTest, DepthPngRoundTripIsExact) {
+  cv::Mat depth(20, 30, CV_16UC1);
+  cv::RNG(3).fill(depth, cv::RNG::UNIFORM, 0, 65536);
+  const std::string path = TmpPath("depth.png");
+  WriteImage(path, depth);
+  const cv::Mat read = ReadDepthImage(path);
+  ASSERT_EQ(read.type(), CV_16UC1);
+  EXPECT_EQ(cv::norm(read, depth, cv::NORM_INF), 0.0);
+
+  const std::string colour = TmpPath("not_depth.png");
+  WriteImage(colour, NoisyImage(4, 4));
+  EXPECT_NE(ErrorOf([&] { ReadDepthImage(colour); })
+                .find("depth image must be 16-bit single-channel, got 8-bit "
+                      "with 3 channel(s)"),
+            std::string::npos);
+}
+
+TEST(ImageIoTest, TruncatedPngIsAnError) {
+  const std::string path = TmpPath("whole.png");
+  WriteImage(path, NoisyImage(64, 64));
+  const std::string bytes = ReadBytes(path);
+  const std::string cut =
+      WriteBytes("half.png", bytes.substr(0, bytes.size() / 2));
+  const std::string message = ErrorOf([&] { ReadColorImage(cut); });
+  EXPECT_NE(message.find("half.png: truncated PNG file"), std::string::npos)
+      << message;
+  // Only the IEND chunk missing.
+  const std::string no_end =
+      WriteBytes("no_end.png", bytes.substr(0, bytes.size() - 12));
+  EXPECT_NE(ErrorOf([&] { ReadColorImage(no_end); }).find("truncated PNG"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadDepthImage(cut); }).find("truncated PNG"),
+            std::string::npos);
+}
+
+TEST(ImageIoTest, TruncatedJpegIsAnError) {
+  const std::string path = TmpPath("whole.jpg");
+  WriteImage(path, NoisyImage(64, 64));
+  EXPECT_NO_THROW(ReadColorImage(path));
+  const std::string bytes = ReadBytes(path);
+  const std::string cut =
+      WriteBytes("half.jpg", bytes.substr(0, bytes.size() / 2));
+  const std::string message = ErrorOf([&] { ReadColorImage(cut); });
+  EXPECT_NE(message.find("half.jpg: truncated JPEG file"), std::string::npos)
+      << message;
+}
+
+TEST(ImageIoTest, UnreadableFilesNameTheFile) {
+  EXPECT_NE(ErrorOf([&] {
+              ReadColorImage(TmpPath("absent.png"));
+            }).find("absent.png: no such file"),
+            std::string::npos);
+  const std::string text = WriteBytes("text.png", "this is not an image");
+  EXPECT_NE(
+      ErrorOf([&] { ReadColorImage(text); }).find("text.png: cannot decode"),
+      std::string::npos);
+  const std::string empty = WriteBytes("empty.png", "");
+  EXPECT_NE(ErrorOf([&] { ReadColorImage(empty); }).find("empty file"),
+            std::string::npos);
+  const std::string message = ErrorOf(
+      [&] { WriteImage(TmpPath("no_such_folder/x.png"), NoisyImage(2, 2)); });
+  EXPECT_NE(message.find("x.png: cannot write the image"), std::string::npos)
+      << message;
+}
+
+TEST(ImageIoTest, LabelImageIsReadAs32Bit) {
+  cv::Mat labels(3, 4, CV_16UC1, cv::Scalar(0));
+  labels.at<uint16_t>(1, 2) = 40000;
+  const std::string path = TmpPath("labels.png");
+  WriteImage(path, labels);
+  const cv::Mat read = ReadLabelImage(path);
+  ASSERT_EQ(read.type(), CV_32SC1);
+  EXPECT_EQ(read.at<int32_t>(1, 2), 40000);
+  EXPECT_EQ(read.at<int32_t>(0, 0), 0);
+}
+
+// A dark-grey noisy background (like COIL-100's) with a bright rectangle and
+// one isolated bright noise pixel.
+cv::Mat SceneWithObject() {
+  cv::Mat image(60, 80, CV_8UC3);
+  cv::RNG(11).fill(image, cv::RNG::UNIFORM, 15, 36);
+  cv::rectangle(image, cv::Rect(20, 10, 30, 25), cv::Scalar(40, 180, 220),
+                cv::FILLED);
+  image.at<cv::Vec3b>(55, 5) = {200, 200, 200};
+  return image;
+}
+
+TEST(ImageIoTest, CropByThreshold) {
+  const std::string path = TmpPath("scene.png");
+  WriteImage(path, SceneWithObject());
+  const Candidate crop = ReadCrop(path);
+  EXPECT_EQ(crop.bbox, cv::Rect(20, 10, 30, 25));
+  EXPECT_EQ(crop.MaskArea(), 30 * 25);
+  ASSERT_EQ(crop.crop.type(), CV_8UC3);
+  EXPECT_EQ(crop.crop.size(), crop.bbox.size());
+  EXPECT_EQ(crop.crop.at<cv::Vec3b>(0, 0), cv::Vec3b(40, 180, 220));
+  EXPECT_FALSE(crop.HasDepth());
+  EXPECT_FALSE(crop.HasPoints());
+  EXPECT_FALSE(crop.camera.IsValid());
+
+  // Without the clean-up the noise pixel stretches the box.
+  CropOptions raw;
+  raw.clean_up_radius_px = 0;
+  EXPECT_EQ(ReadCrop(path, raw).bbox, cv::Rect(5, 10, 45, 46));
+
+  CropOptions whole;
+  whole.whole_image = true;
+  const Candidate all = ReadCrop(path, whole);
+  EXPECT_EQ(all.bbox, cv::Rect(0, 0, 80, 60));
+  EXPECT_EQ(all.MaskArea(), 80 * 60);
+
+  CropOptions bad;
+  bad.mask_threshold = 300;
+  EXPECT_THROW(ReadCrop(path, bad), Error);
+}
+
+TEST(ImageIoTest, CropWithMaskFile) {
+  fs::create_directories(TmpPath("masked"));
+  const std::string path = TmpPath("masked/cup.png");
+  WriteImage(path, SceneWithObject());
+  cv::Mat mask(60, 80, CV_8UC1, cv::Scalar(0));
+  cv::circle(mask, cv::Point(60, 40), 8, cv::Scalar(1), cv::FILLED);
+  WriteImage(TmpPath("masked/cup_mask.png"), mask);
+  const Candidate crop = ReadCrop(path);
+  EXPECT_EQ(crop.bbox, cv::Rect(52, 32, 17, 17));
+  EXPECT_EQ(crop.MaskArea(), cv::countNonZero(mask));
+  ASSERT_EQ(crop.mask.type(), CV_8UC1);
+  EXPECT_EQ(crop.mask.at<uint8_t>(8, 8), 255);
+  EXPECT_EQ(crop.mask.at<uint8_t>(0, 0), 0);
+
+  WriteImage(TmpPath("masked/cup_mask.png"),
+             cv::Mat(30, 40, CV_8UC1, cv::Scalar(255)));
+  std::string message = ErrorOf([&] { ReadCrop(path); });
+  EXPECT_NE(message.find("cup_mask.png: mask is 40x30 but cup.png is 80x60"),
+            std::string::npos)
+      << message;
+
+  WriteImage(TmpPath("masked/cup_mask.png"),
+             cv::Mat(60, 80, CV_8UC1, cv::Scalar(0)));
+  message = ErrorOf([&] { ReadCrop(path); });
+  EXPECT_NE(message.find("cup.png: no object pixels"), std::string::npos)
+      << message;
+}
+
+TEST(ImageIoTest, DarkImageHasNoObjectPixels) {
+  const std::string path = TmpPath("dark.png");
+  WriteImage(path, cv::Mat(10, 10, CV_8UC3, cv::Scalar(20, 25, 30)));
+  EXPECT_NE(ErrorOf([&] { ReadCrop(path); }).find("no object pixels"),
+            std::string::npos);
+}
+
+TEST(ImageIoTest, CoilCropsHavePlausibleMasks) {
+  const fs::path dir =
+      fs::path(OBJREC_SHARED_DATA_DIR) / "coil100_15deg" / "images";
+  if (!fs::exists(dir)) GTEST_SKIP() << "shared data not found: " << dir;
+  int checked = 0;
+  for (int angle = 0; angle < 360; angle += 15) {
+    const fs::path path = dir / ("obj5__" + std::to_string(angle) + ".png");
+    if (!fs::exists(path)) continue;
+    const Candidate crop = ReadCrop(path.string());
+    const double area = crop.MaskArea() / (128.0 * 128.0);
+    EXPECT_GT(area, 0.10) << path;
+    EXPECT_LT(area, 0.95) << path;
+    // The object (a pill bottle) is taller than wide and does not fill the
+    // frame's width.
+    EXPECT_GT(crop.bbox.height, crop.bbox.width) << path;
+    EXPECT_LT(crop.bbox.width, 110) << path;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 24);
+}
+
+}  // namespace
+}  // namespace objrec

@@ -1,0 +1,561 @@
+#include "objrec/segmentation/segmenter.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <queue>
+#include <unordered_map>
+
+#include <opencv2/imgproc.hpp>
+
+#include "objrec/core/error.h"
+#include "objrec/segmentation/segmentation_internal.h"
+
+namespace objrec {
+namespace {
+
+// Union-find over pixel indices.
+class DisjointSets {
+ public:
+  explicit DisjointSets(int n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  int Find(int i) {
+    while (parent_[i] != i) {
+      parent_[i] = parent_[parent_[i]];
+      i = parent_[i];
+    }
+    return i;
+  }
+  void Union(int a, int b) {
+    a = Find(a);
+    b = Find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+inline Eigen::Vector3f At(const cv::Mat& points, int u, int v) {
+  const cv::Vec3f& p = points.at<cv::Vec3f>(v, u);
+  return {p[0], p[1], p[2]};
+}
+
+inline bool Finite(const cv::Vec3f& p) { return std::isfinite(p[2]); }
+
+double Height(const Eigen::Vector4d& plane, const Eigen::Vector3f& p) {
+  return plane.head<3>().dot(p.cast<double>()) + plane[3];
+}
+
+// Two unit vectors spanning the plane.
+void PlaneBasis(const Eigen::Vector4d& plane, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
+  const Eigen::Vector3d n = plane.head<3>();
+  e1 = n.unitOrthogonal();
+  e2 = n.cross(e1);
+}
+
+// Per-pixel state of one segmentation run.
+struct Workspace {
+  cv::Mat points;      // CV_32FC3, depth camera frame, NaN = invalid.
+  cv::Mat foreground;  // CV_8UC1, 1 = object point candidate.
+};
+
+// Marks the object points above the plane and inside the table's hull.
+void MarkForeground(const SegmentationOptions& options,
+                    const std::optional<Eigen::Vector4d>& plane, Workspace& ws) {
+  const cv::Mat& points = ws.points;
+  ws.foreground = cv::Mat::zeros(points.size(), CV_8UC1);
+  if (!plane) {
+    for (int v = 0; v < points.rows; ++v)
+      for (int u = 0; u < points.cols; ++u)
+        ws.foreground.at<uint8_t>(v, u) = Finite(points.at<cv::Vec3f>(v, u));
+    return;
+  }
+  Eigen::Vector3d e1, e2;
+  PlaneBasis(*plane, e1, e2);
+  std::vector<cv::Point2f> inliers;
+  for (int v = 0; v < points.rows; v += 2) {
+    for (int u = 0; u < points.cols; u += 2) {
+      const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
+      if (!Finite(q)) continue;
+      const Eigen::Vector3f p(q[0], q[1], q[2]);
+      if (std::abs(Height(*plane, p)) < options.plane_threshold_m) {
+        inliers.emplace_back(e1.dot(p.cast<double>()), e2.dot(p.cast<double>()));
+      }
+    }
+  }
+  std::vector<cv::Point2f> hull;
+  if (inliers.size() >= 3) cv::convexHull(inliers, hull);
+  for (int v = 0; v < points.rows; ++v) {
+    for (int u = 0; u < points.cols; ++u) {
+      const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
+      if (!Finite(q)) continue;
+      const Eigen::Vector3f p(q[0], q[1], q[2]);
+      const double h = Height(*plane, p);
+      if (h <= options.min_height_m || h >= options.max_height_m) continue;
+      if (hull.size() >= 3) {
+        const cv::Point2f foot(e1.dot(p.cast<double>()), e2.dot(p.cast<double>()));
+        if (cv::pointPolygonTest(hull, foot, true) < -options.hull_margin_m) continue;
+      }
+      ws.foreground.at<uint8_t>(v, u) = 1;
+    }
+  }
+}
+
+// Pixels on concave creases between two surfaces (split method).
+cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws) {
+  const cv::Mat& points = ws.points;
+  const int r = options.normal_radius_px;
+  cv::Mat normals(points.size(), CV_32FC3, cv::Scalar(0, 0, 0));
+  for (int v = r; v < points.rows - r; ++v) {
+    for (int u = r; u < points.cols - r; ++u) {
+      if (!ws.foreground.at<uint8_t>(v, u)) continue;
+      const cv::Vec3f& l = points.at<cv::Vec3f>(v, u - r);
+      const cv::Vec3f& rr = points.at<cv::Vec3f>(v, u + r);
+      const cv::Vec3f& t = points.at<cv::Vec3f>(v - r, u);
+      const cv::Vec3f& b = points.at<cv::Vec3f>(v + r, u);
+      if (!Finite(l) || !Finite(rr) || !Finite(t) || !Finite(b)) continue;
+      // Normals that mix in table points would mark every object's foot as
+      // a crease.
+      if (!ws.foreground.at<uint8_t>(v, u - r) || !ws.foreground.at<uint8_t>(v, u + r) ||
+          !ws.foreground.at<uint8_t>(v - r, u) || !ws.foreground.at<uint8_t>(v + r, u))
+        continue;
+      const Eigen::Vector3f dx(rr[0] - l[0], rr[1] - l[1], rr[2] - l[2]);
+      const Eigen::Vector3f dy(b[0] - t[0], b[1] - t[1], b[2] - t[2]);
+      Eigen::Vector3f n = dx.cross(dy);
+      const float norm = n.norm();
+      if (norm <= 0.f) continue;
+      n /= norm;
+      if (n.dot(At(points, u, v)) > 0) n = -n;
+      normals.at<cv::Vec3f>(v, u) = {n.x(), n.y(), n.z()};
+    }
+  }
+  const float cos_limit = static_cast<float>(std::cos(options.crease_angle_deg * M_PI / 180.0));
+  const int k = r + 1;
+  const int steps[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
+  cv::Mat creases = cv::Mat::zeros(points.size(), CV_8UC1);
+  for (int v = k; v < points.rows - k; ++v) {
+    for (int u = k; u < points.cols - k; ++u) {
+      if (!ws.foreground.at<uint8_t>(v, u)) continue;
+      const Eigen::Vector3f p = At(points, u, v);
+      for (const auto& s : steps) {
+        const int ua = u - k * s[0], va = v - k * s[1];
+        const int ub = u + k * s[0], vb = v + k * s[1];
+        const cv::Vec3f& na = normals.at<cv::Vec3f>(va, ua);
+        const cv::Vec3f& nb = normals.at<cv::Vec3f>(vb, ub);
+        if (na[2] == 0.f || nb[2] == 0.f) continue;
+        const Eigen::Vector3f n1(na[0], na[1], na[2]), n2(nb[0], nb[1], nb[2]);
+        if (n1.dot(n2) > cos_limit) continue;
+        const Eigen::Vector3f p1 = At(points, ua, va), p2 = At(points, ub, vb);
+        // A depth jump is an occlusion edge, not a crease.
+        const float spacing = p.z() / 500.f * k * 2.f;
+        if ((p1 - p2).norm() > 4.f * spacing + 0.01f) continue;
+        // Convex when the normals open away from each other (LCCP's test).
+        if ((n1 - n2).dot(p1 - p2) < 0.f) {
+          creases.at<uint8_t>(v, u) = 1;
+          break;
+        }
+      }
+    }
+  }
+  return creases;
+}
+
+// Connected components of the foreground pixels (minus `blocked`) where
+// neighbours are closer in 3-D than the distance threshold; returns labels
+// (-1 = none) before size filtering.
+cv::Mat ConnectedComponents3d(const SegmentationOptions& options, const Workspace& ws,
+                              const cv::Mat& blocked) {
+  const cv::Mat& points = ws.points;
+  const int width = points.cols, height = points.rows;
+  DisjointSets sets(width * height);
+  auto usable = [&](int u, int v) {
+    return ws.foreground.at<uint8_t>(v, u) && (blocked.empty() || !blocked.at<uint8_t>(v, u));
+  };
+  // Neighbours ahead in scan order; the 2-pixel steps bridge single missing
+  // pixels.
+  const int offsets[6][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}, {2, 0}, {0, 2}};
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      if (!usable(u, v)) continue;
+      const Eigen::Vector3f p = At(points, u, v);
+      const double limit = options.neighbor_distance_m +
+                           options.neighbor_distance_slope_per_m * p.z() * p.z();
+      for (const auto& o : offsets) {
+        const int un = u + o[0], vn = v + o[1];
+        if (un < 0 || un >= width || vn >= height || !usable(un, vn)) continue;
+        const double reach = (o[0] == 2 || o[1] == 2) ? 2.0 : 1.0;
+        if ((At(points, un, vn) - p).norm() < limit * reach) {
+          sets.Union(v * width + u, vn * width + un);
+        }
+      }
+    }
+  }
+  cv::Mat labels(points.size(), CV_32SC1, cv::Scalar(-1));
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u)
+      if (usable(u, v)) labels.at<int>(v, u) = sets.Find(v * width + u);
+  return labels;
+}
+
+// Gives blocked foreground pixels the label of the nearest labelled pixel
+// they connect to (breadth first over the pixel grid).
+void GrowIntoBlocked(const SegmentationOptions& options, const Workspace& ws,
+                     cv::Mat& labels) {
+  const int width = labels.cols, height = labels.rows;
+  std::queue<std::pair<int, int>> queue;
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u)
+      if (labels.at<int>(v, u) >= 0) queue.emplace(u, v);
+  const int offsets[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+  while (!queue.empty()) {
+    const auto [u, v] = queue.front();
+    queue.pop();
+    const Eigen::Vector3f p = At(ws.points, u, v);
+    const double limit = options.neighbor_distance_m +
+                         options.neighbor_distance_slope_per_m * p.z() * p.z();
+    for (const auto& o : offsets) {
+      const int un = u + o[0], vn = v + o[1];
+      if (un < 0 || un >= width || vn < 0 || vn >= height) continue;
+      if (!ws.foreground.at<uint8_t>(vn, un) || labels.at<int>(vn, un) >= 0) continue;
+      if ((At(ws.points, un, vn) - p).norm() >= limit) continue;
+      labels.at<int>(vn, un) = labels.at<int>(v, u);
+      queue.emplace(un, vn);
+    }
+  }
+}
+
+// Renumbers raw labels to 0..n-1 by decreasing size, dropping those smaller
+// than `min_size`; -1 stays background.
+int RelabelBySize(cv::Mat& labels, int min_size) {
+  std::unordered_map<int, int> counts;
+  for (auto it = labels.begin<int>(); it != labels.end<int>(); ++it)
+    if (*it >= 0) counts[*it]++;
+  std::vector<std::pair<int, int>> order;
+  for (const auto& [label, count] : counts)
+    if (count >= min_size) order.emplace_back(count, label);
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  std::unordered_map<int, int> remap;
+  for (size_t i = 0; i < order.size(); ++i) remap[order[i].second] = static_cast<int>(i);
+  for (auto it = labels.begin<int>(); it != labels.end<int>(); ++it) {
+    if (*it < 0) continue;
+    auto found = remap.find(*it);
+    *it = found == remap.end() ? -1 : found->second;
+  }
+  return static_cast<int>(order.size());
+}
+
+// Mean 3-D distance from each labelled pixel to its nearest same-label
+// 8-neighbour, per label.
+std::vector<double> MeanNeighborSpacing(const cv::Mat& labels, const cv::Mat& points,
+                                        int num_labels) {
+  std::vector<double> sum(num_labels, 0.0);
+  std::vector<int> count(num_labels, 0);
+  for (int v = 0; v < labels.rows; ++v) {
+    for (int u = 0; u < labels.cols; ++u) {
+      const int label = labels.at<int>(v, u);
+      if (label < 0) continue;
+      const Eigen::Vector3f p = At(points, u, v);
+      float best = std::numeric_limits<float>::max();
+      for (int dv = -1; dv <= 1; ++dv) {
+        for (int du = -1; du <= 1; ++du) {
+          const int un = u + du, vn = v + dv;
+          if ((du == 0 && dv == 0) || un < 0 || vn < 0 || un >= labels.cols ||
+              vn >= labels.rows || labels.at<int>(vn, un) != label)
+            continue;
+          best = std::min(best, (At(points, un, vn) - p).norm());
+        }
+      }
+      if (best < std::numeric_limits<float>::max()) {
+        sum[label] += best;
+        count[label]++;
+      }
+    }
+  }
+  for (int i = 0; i < num_labels; ++i) sum[i] = count[i] ? sum[i] / count[i] : 0.0;
+  return sum;
+}
+
+// Paints each labelled depth pixel into the colour camera as a disc grown by
+// its label's spacing, behind a z-buffer of every valid depth pixel.
+// Returns colour-grid labels (-1 = none) and the z-buffer (metres, 0 = none).
+void ProjectLabels(const Frame& frame, const cv::Mat& points, const cv::Mat& labels,
+                   const std::vector<double>& spacing, const SegmentationOptions& options,
+                   cv::Mat& color_labels, cv::Mat& zbuffer) {
+  const Camera& camera = frame.color_camera;
+  zbuffer = cv::Mat(camera.height, camera.width, CV_32FC1, cv::Scalar(0));
+  color_labels = cv::Mat(camera.height, camera.width, CV_32SC1, cv::Scalar(-1));
+  const double default_spacing = 1.0 / frame.depth_camera.fx;  // Per metre of depth.
+  struct Splat {
+    float u, v, z, radius;
+    int label;
+  };
+  std::vector<Splat> splats;
+  splats.reserve(points.total());
+  for (int v = 0; v < points.rows; ++v) {
+    for (int u = 0; u < points.cols; ++u) {
+      const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
+      if (!Finite(q)) continue;
+      const Eigen::Vector3d pc = frame.color_from_depth * Eigen::Vector3d(q[0], q[1], q[2]);
+      if (pc.z() <= 0) continue;
+      const Eigen::Vector2d uv = camera.Project(pc);
+      const int label = labels.at<int>(v, u);
+      const double s = label >= 0 && spacing[label] > 0 ? spacing[label] : default_spacing * q[2];
+      const double radius = options.mask_growth_factor * s * camera.fx / pc.z();
+      splats.push_back({static_cast<float>(uv.x()), static_cast<float>(uv.y()),
+                        static_cast<float>(pc.z()), static_cast<float>(radius), label});
+    }
+  }
+  auto for_disc = [&](const Splat& s, auto&& paint) {
+    const float r = std::max(s.radius, 0.5f);
+    const int u0 = std::max(0, static_cast<int>(std::floor(s.u - r + 0.5f)));
+    const int u1 = std::min(camera.width - 1, static_cast<int>(std::floor(s.u + r + 0.5f)));
+    const int v0 = std::max(0, static_cast<int>(std::floor(s.v - r + 0.5f)));
+    const int v1 = std::min(camera.height - 1, static_cast<int>(std::floor(s.v + r + 0.5f)));
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        const float du = u - s.u, dv = v - s.v;
+        if (du * du + dv * dv <= r * r + 0.25f) paint(u, v);
+      }
+  };
+  for (const Splat& s : splats) {
+    for_disc(s, [&](int u, int v) {
+      float& z = zbuffer.at<float>(v, u);
+      if (z == 0.f || s.z < z) z = s.z;
+    });
+  }
+  for (const Splat& s : splats) {
+    if (s.label < 0) continue;
+    for_disc(s, [&](int u, int v) {
+      if (s.z <= zbuffer.at<float>(v, u) + options.occlusion_tolerance_m) {
+        color_labels.at<int>(v, u) = s.label;
+      }
+    });
+  }
+}
+
+void FillExtent(const std::optional<Eigen::Vector4d>& plane_color, Candidate& candidate) {
+  ComputeCentroidAndExtent(candidate);
+  if (!plane_color || candidate.points.size() < 3) return;
+  // Objects stand on the plane: the box's vertical axis is the plane normal
+  // and its footprint the smallest rectangle around the points' feet.
+  Eigen::Vector3d e1, e2;
+  PlaneBasis(*plane_color, e1, e2);
+  const Eigen::Vector3d n = plane_color->head<3>();
+  std::vector<cv::Point2f> feet;
+  double lo = 1e30, hi = -1e30;
+  for (const auto& p : candidate.points) {
+    const Eigen::Vector3d q = p.cast<double>();
+    feet.emplace_back(e1.dot(q), e2.dot(q));
+    const double h = n.dot(q);
+    lo = std::min(lo, h);
+    hi = std::max(hi, h);
+  }
+  const cv::RotatedRect rect = cv::minAreaRect(feet);
+  const double angle = rect.angle * M_PI / 180.0;
+  Eigen::Vector3d a1 = std::cos(angle) * e1 + std::sin(angle) * e2;
+  Eigen::Vector3d a2 = n.cross(a1);
+  double l1 = rect.size.width, l2 = rect.size.height;
+  if (l2 > l1) {
+    std::swap(l1, l2);
+    std::swap(a1, a2);
+  }
+  Eigen::Matrix3d axes;
+  axes << a1, a2, n;
+  candidate.extent = Eigen::Vector3d(l1, l2, hi - lo);
+  candidate.extent_axes = axes;
+}
+
+}  // namespace
+
+SegmentationMethod ParseSegmentationMethod(const std::string& name) {
+  if (name == "paper") return SegmentationMethod::kPaper;
+  if (name == "organized") return SegmentationMethod::kOrganized;
+  if (name == "split") return SegmentationMethod::kSplit;
+  throw Error("unknown segmentation method '" + name + "' (valid: paper, organized, split)");
+}
+
+const char* SegmentationMethodName(SegmentationMethod method) {
+  switch (method) {
+    case SegmentationMethod::kPaper:
+      return "paper";
+    case SegmentationMethod::kOrganized:
+      return "organized";
+    case SegmentationMethod::kSplit:
+      return "split";
+  }
+  return "?";
+}
+
+void SegmentationOptions::Check() const {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw Error(std::string("segmentation option ") + what);
+  };
+  require(min_depth_m >= 0 && max_depth_m > min_depth_m,
+          "max_depth_m must exceed min_depth_m >= 0");
+  require(plane_threshold_m > 0, "plane_threshold_m must be positive");
+  require(plane_max_iterations > 0, "plane_max_iterations must be positive");
+  require(plane_min_inlier_ratio >= 0 && plane_min_inlier_ratio <= 1,
+          "plane_min_inlier_ratio must be in [0, 1]");
+  require(max_height_m > min_height_m, "max_height_m must exceed min_height_m");
+  require(voxel_size_m > 0, "voxel_size_m must be positive");
+  require(cluster_tolerance_m > 0, "cluster_tolerance_m must be positive");
+  require(min_cluster_voxels >= 1 && min_cluster_pixels >= 1,
+          "min_cluster_voxels and min_cluster_pixels must be at least 1");
+  require(plane_subsample_step >= 1, "plane_subsample_step must be at least 1");
+  require(neighbor_distance_m > 0, "neighbor_distance_m must be positive");
+  require(normal_radius_px >= 1, "normal_radius_px must be at least 1");
+  require(crease_angle_deg > 0 && crease_angle_deg < 180,
+          "crease_angle_deg must be in (0, 180)");
+  require(mask_growth_factor >= 0, "mask_growth_factor must be non-negative");
+}
+
+Segmenter::Segmenter(const SegmentationOptions& options) : options_(options) {
+  options_.Check();
+}
+
+SegmentationResult Segmenter::Segment(const Frame& frame) const {
+  const std::string where = frame.source.empty() ? "frame" : frame.source;
+  if (!frame.HasDepth()) throw Error(where + ": no depth image to segment");
+  const auto start = std::chrono::steady_clock::now();
+
+  Workspace ws;
+  ws.points = frame.DepthPoints();
+  int valid = 0;
+  for (auto it = ws.points.begin<cv::Vec3f>(); it != ws.points.end<cv::Vec3f>(); ++it) {
+    cv::Vec3f& p = *it;
+    if (!Finite(p)) continue;
+    if (p[2] < options_.min_depth_m || p[2] > options_.max_depth_m) {
+      p = cv::Vec3f::all(std::numeric_limits<float>::quiet_NaN());
+      continue;
+    }
+    ++valid;
+  }
+  if (valid == 0) {
+    throw Error(where + ": no valid depth between " + std::to_string(options_.min_depth_m) +
+                " and " + std::to_string(options_.max_depth_m) + " m");
+  }
+
+  // Support plane.
+  std::vector<Eigen::Vector3f> sample;
+  const bool paper = options_.method == SegmentationMethod::kPaper;
+  const int step = paper ? 1 : options_.plane_subsample_step;
+  for (int v = 0; v < ws.points.rows; v += step)
+    for (int u = 0; u < ws.points.cols; u += step)
+      if (Finite(ws.points.at<cv::Vec3f>(v, u))) sample.push_back(At(ws.points, u, v));
+  if (paper) sample = internal::Downsample(sample, options_.voxel_size_m);
+  std::optional<Eigen::Vector4d> plane;
+  if (auto fit = internal::FitPlane(sample, options_.plane_threshold_m,
+                                    options_.plane_max_iterations)) {
+    if (fit->inliers >= options_.plane_min_inlier_ratio * sample.size() && fit->inliers >= 50) {
+      plane = fit->plane;
+    }
+  }
+  MarkForeground(options_, plane, ws);
+
+  cv::Mat raw;
+  std::vector<double> spacing;
+  int num = 0;
+  if (paper) {
+    std::vector<Eigen::Vector3f> fg_points;
+    std::vector<int> fg_pixels;
+    for (int v = 0; v < ws.points.rows; ++v)
+      for (int u = 0; u < ws.points.cols; ++u)
+        if (ws.foreground.at<uint8_t>(v, u)) {
+          fg_points.push_back(At(ws.points, u, v));
+          fg_pixels.push_back(v * ws.points.cols + u);
+        }
+    const internal::VoxelClusters clusters = internal::ClusterVoxels(fg_points, options_);
+    raw = cv::Mat(ws.points.size(), CV_32SC1, cv::Scalar(-1));
+    for (size_t i = 0; i < fg_pixels.size(); ++i) {
+      raw.at<int>(fg_pixels[i] / ws.points.cols, fg_pixels[i] % ws.points.cols) =
+          clusters.point_cluster[i];
+    }
+    // Clusters are already size-filtered in voxels; keep them all, ordered by
+    // pixel count.
+    std::vector<double> voxel_spacing(clusters.cluster_voxels.size());
+    for (size_t c = 0; c < clusters.cluster_voxels.size(); ++c)
+      voxel_spacing[c] = internal::MeanNearestNeighborDistance(clusters.cluster_voxels[c]);
+    cv::Mat before = raw.clone();
+    num = RelabelBySize(raw, 1);
+    spacing.assign(num, 0.0);
+    for (int v = 0; v < raw.rows; ++v)
+      for (int u = 0; u < raw.cols; ++u)
+        if (raw.at<int>(v, u) >= 0) spacing[raw.at<int>(v, u)] = voxel_spacing[before.at<int>(v, u)];
+  } else {
+    cv::Mat blocked;
+    if (options_.method == SegmentationMethod::kSplit) blocked = ConcaveCreases(options_, ws);
+    raw = ConnectedComponents3d(options_, ws, blocked);
+    if (!blocked.empty()) {
+      // Tiny pieces between creases are not objects: drop them before
+      // growing so that they join their neighbours.
+      RelabelBySize(raw, std::max(1, options_.min_cluster_pixels / 4));
+      GrowIntoBlocked(options_, ws, raw);
+    }
+    num = RelabelBySize(raw, options_.min_cluster_pixels);
+    spacing = MeanNeighborSpacing(raw, ws.points, num);
+  }
+
+  SegmentationResult result;
+  result.labels = raw + 1;  // -1 (none) becomes 0.
+  result.labels.convertTo(result.labels, CV_32SC1);
+  if (plane) {
+    const Eigen::Matrix3d R = frame.color_from_depth.rotation();
+    const Eigen::Vector3d n = R * plane->head<3>();
+    const double d = (*plane)[3] - n.dot(frame.color_from_depth.translation());
+    result.plane = Eigen::Vector4d(n.x(), n.y(), n.z(), d);
+  }
+  const auto segmented = std::chrono::steady_clock::now();
+  result.time_ms = std::chrono::duration<double, std::milli>(segmented - start).count();
+
+  // Masks in the colour image.
+  cv::Mat color_labels, color_depth;
+  if (frame.IsRegistered()) {
+    color_labels = raw;
+    color_depth = frame.DepthMetres();
+  } else {
+    ProjectLabels(frame, ws.points, raw, spacing, options_, color_labels, color_depth);
+  }
+  result.candidates.resize(num);
+  for (int i = 0; i < num; ++i) result.candidates[i].id = i;
+  for (int v = 0; v < raw.rows; ++v) {
+    for (int u = 0; u < raw.cols; ++u) {
+      const int label = raw.at<int>(v, u);
+      if (label < 0) continue;
+      const cv::Vec3f& q = ws.points.at<cv::Vec3f>(v, u);
+      const Eigen::Vector3d pc = frame.color_from_depth * Eigen::Vector3d(q[0], q[1], q[2]);
+      result.candidates[label].points.push_back(pc.cast<float>());
+    }
+  }
+  for (int i = 0; i < num; ++i) {
+    Candidate& c = result.candidates[i];
+    cv::Mat full_mask = (color_labels == i);
+    c.camera = frame.color_camera;
+    c.bbox = cv::boundingRect(full_mask);
+    if (c.bbox.area() > 0) {
+      c.mask = full_mask(c.bbox).clone();
+      c.crop = frame.color(c.bbox).clone();
+      c.crop_depth = cv::Mat::zeros(c.bbox.size(), CV_32FC1);
+      color_depth(c.bbox).copyTo(c.crop_depth, c.mask);
+    }
+    c.point_colors.reserve(c.points.size());
+    for (const auto& p : c.points) {
+      const Eigen::Vector2d uv = frame.color_camera.Project(p.cast<double>());
+      if (frame.color_camera.Contains(uv)) {
+        c.point_colors.push_back(frame.color.at<cv::Vec3b>(static_cast<int>(std::lround(uv.y())),
+                                                            static_cast<int>(std::lround(uv.x()))));
+      } else {
+        c.point_colors.push_back(cv::Vec3b(0, 0, 0));
+      }
+    }
+    FillExtent(result.plane, c);
+    if (frame.world_from_camera && c.centroid) {
+      c.centroid_world = *frame.world_from_camera * *c.centroid;
+    }
+  }
+  return result;
+}
+
+}  // namespace objrec

@@ -1,0 +1,124 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "objrec/core/candidate.h"
+#include "objrec/core/frame.h"
+
+namespace objrec {
+
+// How object candidates are cut out of a frame.
+enum class SegmentationMethod {
+  // Paper B §3.1 / paper A §III-D with PCL: voxel grid, RANSAC support plane,
+  // Euclidean clustering. The reference implementation.
+  kPaper,
+  // Image-space fast path for organized frames: RANSAC plane on a pixel
+  // subsample, connected components on the pixel grid with a 3-D distance
+  // test. No voxel grid, no k-d tree.
+  kOrganized,
+  // kOrganized plus cuts along concave creases of the surface, which splits
+  // objects that touch or stand on each other.
+  kSplit,
+};
+
+// "paper", "organized", "split"; throws objrec::Error listing the valid names.
+SegmentationMethod ParseSegmentationMethod(const std::string& name);
+const char* SegmentationMethodName(SegmentationMethod method);
+
+struct SegmentationOptions {
+  SegmentationMethod method = SegmentationMethod::kSplit;
+
+  // Workspace: depth range of the points used, metres along the optical axis.
+  double min_depth_m = 0.2;
+  double max_depth_m = 3.5;
+
+  // Support plane (all methods): RANSAC inlier threshold (paper B: 5 mm),
+  // iterations, and the smallest share of the valid points the plane must
+  // hold to count as the support surface. PCL's RANSAC samples with its
+  // own fixed seed, so the result is deterministic.
+  double plane_threshold_m = 0.005;
+  int plane_max_iterations = 500;
+  double plane_min_inlier_ratio = 0.05;
+  // Points are object points when they lie higher than this above the plane
+  // (paper: everything outside the 5 mm inlier band) and lower than
+  // max_height_m.
+  double min_height_m = 0.005;
+  double max_height_m = 0.6;
+  // Only points whose foot on the plane lies inside the convex hull of the
+  // plane's inliers, grown by this margin, are kept (the "region around the
+  // plane's inliers").
+  double hull_margin_m = 0.02;
+
+  // Paper pipeline: voxel size (paper B: 5 mm) and Euclidean cluster
+  // tolerance (paper B: 4 cm).
+  double voxel_size_m = 0.005;
+  double cluster_tolerance_m = 0.04;
+  // Smallest candidate, in voxels for the paper pipeline and in depth pixels
+  // for the organized methods. Smaller clusters are dropped as noise.
+  int min_cluster_voxels = 40;
+  int min_cluster_pixels = 150;
+
+  // Organized path: pixel step of the plane-fitting subsample, and the 3-D
+  // distance below which neighbouring pixels join: base + slope * z^2, which
+  // follows the Kinect's depth quantization (it grows with z^2).
+  int plane_subsample_step = 4;
+  double neighbor_distance_m = 0.006;
+  double neighbor_distance_slope_per_m = 0.004;
+
+  // Split method: normals from central differences over this many pixels,
+  // and the angle (degrees) between the normals on both sides of a concave
+  // crease above which the crease cuts.
+  int normal_radius_px = 3;
+  double crease_angle_deg = 25.0;
+
+  // Mask projection into a colour camera that differs from the depth camera:
+  // every point paints a disc whose radius is this factor times the mean
+  // distance to its nearest same-label neighbour (paper B's growing), seen
+  // from the colour camera. A point hidden behind a nearer surface by more
+  // than occlusion_tolerance_m paints nothing.
+  double mask_growth_factor = 0.75;
+  double occlusion_tolerance_m = 0.015;
+
+  // Throws objrec::Error naming the first option that is out of range.
+  void Check() const;
+};
+
+// What a frame's segmentation found.
+struct SegmentationResult {
+  // The support plane in the colour camera's frame: a·x + b·y + c·z + d = 0,
+  // unit normal pointing towards the camera. Empty when none was found.
+  std::optional<Eigen::Vector4d> plane;
+  // The candidates, ids 0..n-1, largest first.
+  std::vector<Candidate> candidates;
+  // Candidate of every depth pixel: CV_32SC1 in the depth grid, 0 for
+  // background and id + 1 for candidate id.
+  cv::Mat labels;
+  // Wall time of the segmentation (without building crops), milliseconds.
+  double time_ms = 0.0;
+};
+
+// Cuts object candidates out of RGB-D frames. Thread-safe: Segment() may be
+// called concurrently.
+class Segmenter {
+ public:
+  // Throws objrec::Error when the options are invalid.
+  explicit Segmenter(const SegmentationOptions& options = {});
+
+  const SegmentationOptions& options() const { return options_; }
+
+  // Segments one frame. A frame without objects gives zero candidates; a
+  // frame without a support plane gives the clusters of all points in the
+  // workspace and no plane. Throws objrec::Error (naming frame.source) when
+  // the frame has no depth image or no valid depth at all.
+  SegmentationResult Segment(const Frame& frame) const;
+
+ private:
+  SegmentationOptions options_;
+};
+
+}  // namespace objrec

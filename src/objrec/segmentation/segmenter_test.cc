@@ -1,0 +1,248 @@
+#include "objrec/segmentation/segmenter.h"
+
+#include <gtest/gtest.h>
+
+#include "objrec/core/error.h"
+#include "objrec/synth/object_model.h"
+#include "objrec/synth/render.h"
+#include "objrec/synth/scene.h"
+
+namespace objrec {
+namespace {
+
+std::vector<ObjectModel> ThreeObjects() {
+  return {MakeBox("box", Eigen::Vector3d(0.12, 0.08, 0.14), cv::Vec3b(40, 40, 200)),
+          MakeCylinder("can", 0.08, 0.15, cv::Vec3b(200, 60, 40)),
+          MakeSphere("ball", 0.11, cv::Vec3b(60, 200, 60))};
+}
+
+double Iou(const cv::Mat& a, const cv::Mat& b) {
+  const int inter = cv::countNonZero(a & b);
+  const int uni = cv::countNonZero(a | b);
+  return uni ? double(inter) / uni : 0.0;
+}
+
+// Full-image mask of a candidate.
+cv::Mat FullMask(const Candidate& c, const cv::Size& size) {
+  cv::Mat mask = cv::Mat::zeros(size, CV_8UC1);
+  c.mask.copyTo(mask(c.bbox));
+  return mask;
+}
+
+// Mean of the noise-free points of object i in the colour camera frame.
+Eigen::Vector3d TrueCentroid(const SceneSpec& spec, const std::vector<ObjectModel>& catalog,
+                             int i) {
+  RenderOptions exact;
+  exact.depth_noise = false;
+  const RenderedScene clean = Render(spec, catalog, exact);
+  const cv::Mat points = clean.frame.DepthPoints();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (int v = 0; v < points.rows; ++v)
+    for (int u = 0; u < points.cols; ++u) {
+      const cv::Vec3f p = points.at<cv::Vec3f>(v, u);
+      if (clean.frame.labels.at<int>(v, u) != kLabelFirstObject + i || !std::isfinite(p[2]))
+        continue;
+      sum += clean.frame.color_from_depth * Eigen::Vector3d(p[0], p[1], p[2]);
+      ++n;
+    }
+  return sum / n;
+}
+
+struct Match {
+  const Candidate* candidate = nullptr;
+  double iou = 0.0;
+};
+
+// The candidate with the best colour-mask IoU for each ground-truth object.
+std::vector<Match> MatchObjects(const SegmentationResult& result, const RenderedScene& scene) {
+  std::vector<Match> matches(scene.objects.size());
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const cv::Mat truth = LabelMask(scene.color_labels, scene.objects[i].label_value);
+    for (const Candidate& c : result.candidates) {
+      const double iou = Iou(FullMask(c, truth.size()), truth);
+      if (iou > matches[i].iou) matches[i] = {&c, iou};
+    }
+  }
+  return matches;
+}
+
+class SeparatedObjectsTest : public ::testing::TestWithParam<SegmentationMethod> {};
+
+TEST_P(SeparatedObjectsTest, FindsThreeObjectsWithTightMasksAndCentroids) {
+  const auto catalog = ThreeObjects();
+  SceneOptions scene_options;
+  // The paper's 4 cm clustering merges anything closer.
+  scene_options.min_gap_m = 0.08;
+  scene_options.max_camera_distance_m = 0.9;
+  for (uint64_t seed : {1, 2, 3}) {
+    const SceneSpec spec = RandomScene(catalog, 3, seed, scene_options);
+    const RenderedScene scene = Render(spec, catalog);
+    SegmentationOptions options;
+    options.method = GetParam();
+    const SegmentationResult result = Segmenter(options).Segment(scene.frame);
+    ASSERT_TRUE(result.plane.has_value());
+    ASSERT_EQ(result.candidates.size(), 3u) << "seed " << seed;
+    const auto matches = MatchObjects(result, scene);
+    for (size_t i = 0; i < matches.size(); ++i) {
+      ASSERT_NE(matches[i].candidate, nullptr);
+      EXPECT_GE(matches[i].iou, 0.9) << "seed " << seed << " object " << i;
+      const Eigen::Vector3d truth = TrueCentroid(spec, catalog, static_cast<int>(i));
+      EXPECT_LT((*matches[i].candidate->centroid - truth).norm(), 0.01)
+          << "seed " << seed << " object " << i;
+      ASSERT_TRUE(matches[i].candidate->centroid_world.has_value());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllMethods, SeparatedObjectsTest,
+                         ::testing::Values(SegmentationMethod::kPaper,
+                                           SegmentationMethod::kOrganized,
+                                           SegmentationMethod::kSplit),
+                         [](const auto& info) { return SegmentationMethodName(info.param); });
+
+TEST(SegmenterTest, PlaneAndExtentOfAKnownBox) {
+  const std::vector<ObjectModel> catalog = {
+      MakeBox("box", Eigen::Vector3d(0.20, 0.10, 0.12), cv::Vec3b(50, 90, 200))};
+  SceneOptions scene_options;
+  scene_options.random_yaw = false;
+  const SceneSpec spec = RandomScene(catalog, 1, 4, scene_options);
+  RenderOptions exact;
+  exact.depth_noise = false;
+  const RenderedScene scene = Render(spec, catalog, exact);
+  const SegmentationResult result = Segmenter().Segment(scene.frame);
+  ASSERT_EQ(result.candidates.size(), 1u);
+  // The plane z = 0 of the world, seen from the colour camera.
+  const Eigen::Isometry3d camera_from_world = scene.frame.world_from_camera->inverse();
+  const Eigen::Vector3d normal = camera_from_world.rotation() * Eigen::Vector3d::UnitZ();
+  const double d = -normal.dot(camera_from_world.translation());
+  EXPECT_NEAR(std::abs(result.plane->head<3>().dot(normal)), 1.0, 1e-4);
+  EXPECT_NEAR(std::abs((*result.plane)[3]), std::abs(d), 2e-3);
+  // Footprint and height of the visible box; the bottom 5 mm are cut off
+  // with the plane's inlier band.
+  const Eigen::Vector3d extent = *result.candidates[0].extent;
+  EXPECT_NEAR(extent[0], 0.20, 0.01);
+  EXPECT_NEAR(extent[1], 0.10, 0.01);
+  EXPECT_NEAR(extent[2], 0.12, 0.01);
+}
+
+TEST(SegmenterTest, SecondColourCameraGivesDenseMasks) {
+  const auto catalog = ThreeObjects();
+  for (bool occlusion : {false, true}) {
+    SceneOptions scene_options;
+    scene_options.separate_color_camera = true;
+    scene_options.color_scale = 2.0;
+    scene_options.occlusion = occlusion;
+    scene_options.min_gap_m = 0.05;
+    const SceneSpec spec = RandomScene(catalog, 3, 11, scene_options);
+    const RenderedScene scene = Render(spec, catalog);
+    ASSERT_FALSE(scene.frame.IsRegistered());
+    ASSERT_EQ(scene.frame.color.cols, 1280);
+    for (SegmentationMethod method :
+         {SegmentationMethod::kPaper, SegmentationMethod::kOrganized, SegmentationMethod::kSplit}) {
+      if (occlusion && method == SegmentationMethod::kPaper) continue;  // 4 cm merges them.
+      SegmentationOptions options;
+      options.method = method;
+      const SegmentationResult result = Segmenter(options).Segment(scene.frame);
+      ASSERT_EQ(result.candidates.size(), 3u)
+          << SegmentationMethodName(method) << " occlusion " << occlusion;
+      const auto matches = MatchObjects(result, scene);
+      for (size_t i = 0; i < matches.size(); ++i) {
+        EXPECT_GE(matches[i].iou, 0.85) << SegmentationMethodName(method) << " occlusion "
+                                        << occlusion << " object " << i;
+      }
+      EXPECT_EQ(result.candidates[0].crop.cols, result.candidates[0].bbox.width);
+      EXPECT_EQ(result.candidates[0].crop_depth.size(), result.candidates[0].mask.size());
+    }
+  }
+}
+
+SceneSpec TouchingBoxes(const std::vector<ObjectModel>& catalog) {
+  SceneSpec spec;
+  spec.depth_camera = KinectDepthCamera();
+  spec.world_from_depth_camera = LookAt({0.0, -0.75, 0.6}, {0.0, 0.0, 0.05});
+  // Side by side along x, touching: the left box is 12 cm wide.
+  PlacedObject left, right;
+  left.model = 0;
+  left.world_from_object.translation() = Eigen::Vector3d(-0.06, 0, 0);
+  right.model = 1;
+  right.world_from_object.translation() = Eigen::Vector3d(0.05, 0, 0);
+  spec.objects = {left, right};
+  spec.Check(static_cast<int>(catalog.size()));
+  return spec;
+}
+
+TEST(SegmenterTest, SplitMethodSeparatesTouchingBoxes) {
+  const std::vector<ObjectModel> catalog = {
+      MakeBox("tall", Eigen::Vector3d(0.12, 0.10, 0.16), cv::Vec3b(60, 60, 180)),
+      MakeBox("low", Eigen::Vector3d(0.10, 0.10, 0.08), cv::Vec3b(180, 60, 60))};
+  const RenderedScene scene = Render(TouchingBoxes(catalog), catalog);
+  SegmentationOptions options;
+  options.method = SegmentationMethod::kOrganized;
+  EXPECT_EQ(Segmenter(options).Segment(scene.frame).candidates.size(), 1u)
+      << "touching boxes should be one cluster for the plain methods";
+  options.method = SegmentationMethod::kSplit;
+  const SegmentationResult split = Segmenter(options).Segment(scene.frame);
+  ASSERT_EQ(split.candidates.size(), 2u);
+  for (const Match& m : MatchObjects(split, scene)) EXPECT_GE(m.iou, 0.8);
+}
+
+TEST(SegmenterTest, EmptyTableGivesNoCandidates) {
+  const auto catalog = ThreeObjects();
+  SceneSpec spec = RandomScene(catalog, 1, 5);
+  spec.objects.clear();
+  const RenderedScene scene = Render(spec, catalog);
+  for (SegmentationMethod method :
+       {SegmentationMethod::kPaper, SegmentationMethod::kOrganized, SegmentationMethod::kSplit}) {
+    SegmentationOptions options;
+    options.method = method;
+    const SegmentationResult result = Segmenter(options).Segment(scene.frame);
+    EXPECT_TRUE(result.plane.has_value());
+    EXPECT_TRUE(result.candidates.empty()) << SegmentationMethodName(method);
+    EXPECT_EQ(cv::countNonZero(result.labels), 0);
+  }
+}
+
+TEST(SegmenterTest, FrameWithoutValidDepthIsAnError) {
+  const auto catalog = ThreeObjects();
+  RenderedScene scene = Render(RandomScene(catalog, 2, 6), catalog);
+  scene.frame.source = "nan_frame";
+  scene.frame.depth = cv::Mat(scene.frame.depth.size(), CV_32FC1,
+                              cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  scene.frame.depth_scale_m = 1.0;
+  try {
+    Segmenter().Segment(scene.frame);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nan_frame"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("no valid depth"), std::string::npos);
+  }
+  scene.frame.depth = cv::Mat();
+  EXPECT_THROW(Segmenter().Segment(scene.frame), Error);
+}
+
+TEST(SegmenterTest, LabelsMatchCandidates) {
+  const auto catalog = ThreeObjects();
+  const RenderedScene scene = Render(RandomScene(catalog, 3, 8), catalog);
+  const SegmentationResult result = Segmenter().Segment(scene.frame);
+  ASSERT_FALSE(result.candidates.empty());
+  for (const Candidate& c : result.candidates) {
+    EXPECT_EQ(cv::countNonZero(result.labels == c.id + 1), static_cast<int>(c.points.size()));
+    // Registered frame: the mask is exactly the labelled pixels.
+    EXPECT_EQ(c.MaskArea(), static_cast<int>(c.points.size()));
+  }
+  // Largest first.
+  for (size_t i = 1; i < result.candidates.size(); ++i)
+    EXPECT_GE(result.candidates[i - 1].points.size(), result.candidates[i].points.size());
+}
+
+TEST(SegmenterTest, OptionsAreChecked) {
+  SegmentationOptions options;
+  options.voxel_size_m = 0;
+  EXPECT_THROW(Segmenter{options}, Error);
+  EXPECT_THROW(ParseSegmentationMethod("magic"), Error);
+  EXPECT_EQ(ParseSegmentationMethod("paper"), SegmentationMethod::kPaper);
+}
+
+}  // namespace
+}  // namespace objrec

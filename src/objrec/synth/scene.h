@@ -1,0 +1,170 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+#include "objrec/core/camera.h"
+#include "objrec/synth/object_model.h"
+
+namespace objrec {
+
+// A directional light plus ambient light. Shading of a surface with albedo a
+// and unit normal n: a * color_bgr * (ambient + diffuse * max(0, n . l)),
+// where l = `direction`, and the diffuse term is 0 in shadow.
+struct Lighting {
+  // Unit vector from the scene towards the light, world frame. Default: from
+  // above, slightly to one side.
+  Eigen::Vector3d direction = Eigen::Vector3d(0.3, 0.2, 0.93).normalized();
+  // Ambient and diffuse intensities (default 0.35 and 0.65: a surface facing
+  // the light shows its albedo).
+  double ambient = 0.35;
+  double diffuse = 0.65;
+  // Per-channel (B, G, R) gain of the light, default white (1, 1, 1).
+  Eigen::Vector3d color_bgr = Eigen::Vector3d::Ones();
+
+  // Throws objrec::Error when the direction is not a unit vector or an
+  // intensity is negative.
+  void Check() const;
+};
+
+// The support surface: the table top is the rectangle |x| <= size_m.x()/2,
+// |y| <= size_m.y()/2 of the world plane z = 0.
+struct TableSpec {
+  // Table top side lengths, metres (default 1.2 x 0.8).
+  Eigen::Vector2d size_m = Eigen::Vector2d(1.2, 0.8);
+  // Table albedo (BGR), a light neutral beige by default.
+  cv::Vec3b color = cv::Vec3b(150, 172, 188);
+  // Relative amplitude of the smooth procedural albedo variation (default
+  // 0.08: +-8 %; blurry waves, few corners) and the seed of its pattern.
+  double texture_contrast = 0.08;
+  uint64_t texture_seed = 0;
+  // Optional floor: the plane z = floor_z_m (default off, -0.72 m).
+  bool floor = false;
+  double floor_z_m = -0.72;
+  cv::Vec3b floor_color = cv::Vec3b(70, 80, 90);
+  // Colour where a ray meets nothing (default dark grey).
+  cv::Vec3b background_color = cv::Vec3b(20, 20, 20);
+
+  // Throws objrec::Error for a non-positive size or a floor above the table.
+  void Check() const;
+};
+
+// One object instance in a scene.
+struct PlacedObject {
+  // Index of the object's model in the catalog.
+  int model = 0;
+  // Pose of the object frame (base centre, z up) in the world.
+  Eigen::Isometry3d world_from_object = Eigen::Isometry3d::Identity();
+};
+
+// Everything Render needs to draw one scene.
+struct SceneSpec {
+  std::vector<PlacedObject> objects;
+  TableSpec table;
+  // The depth camera: its pose in the world and intrinsics.
+  Eigen::Isometry3d world_from_depth_camera = Eigen::Isometry3d::Identity();
+  Camera depth_camera;
+  // A separate colour camera; nullopt means colour is rendered by the depth
+  // camera itself (registered; color_from_depth must then be identity).
+  std::optional<Camera> color_camera;
+  // Maps points from the depth camera's frame into the colour camera's.
+  Eigen::Isometry3d color_from_depth = Eigen::Isometry3d::Identity();
+  Lighting lighting;
+  // Seed of the sensor noise (depth and colour) drawn by Render.
+  uint64_t noise_seed = 0;
+
+  // The colour camera (color_camera, or depth_camera when registered).
+  const Camera& ColorCamera() const {
+    return color_camera ? *color_camera : depth_camera;
+  }
+  // Pose of the colour camera in the world.
+  Eigen::Isometry3d WorldFromColorCamera() const {
+    return world_from_depth_camera * color_from_depth.inverse();
+  }
+
+  // Throws objrec::Error when a camera is invalid, a model index is outside
+  // [0, num_models), or a registered spec has a non-identity
+  // color_from_depth.
+  void Check(int num_models) const;
+};
+
+// The default depth camera: Kinect-like 640 x 480, fx = fy = 525,
+// cx = 319.5, cy = 239.5, no distortion.
+Camera KinectDepthCamera();
+
+// Pose (world_from_camera) of a camera at `eye` looking at `target` with
+// zero roll: camera z towards the target, x to the right, y down (world z
+// up). Throws objrec::Error when eye == target or the view is vertical.
+Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye,
+                         const Eigen::Vector3d& target);
+
+// Options of RandomScene and TrainingViewScene.
+struct SceneOptions {
+  TableSpec table;
+  // Objects are placed with their centres in |x| <= placement_half_extent_m.x,
+  // |y| <= .y (default 0.35 x 0.22 m: inside the table and, from the default
+  // camera ranges, inside the view).
+  Eigen::Vector2d placement_half_extent_m = Eigen::Vector2d(0.35, 0.22);
+  // Minimum gap between the footprint circles of two objects, metres
+  // (default 0.03). Set 0 to allow touching.
+  double min_gap_m = 0.03;
+  // When true (and there are >= 2 objects), object 1 is put right behind
+  // object 0 as seen from the camera (footprints 5 mm apart), so that object
+  // 0 partially occludes it.
+  bool occlusion = false;
+  // Camera distance to the look-at point, metres (default 0.7 to 1.1), and
+  // elevation above the table plane, degrees (default 35 to 60). The azimuth
+  // is uniform in [0, 360).
+  double min_camera_distance_m = 0.7;
+  double max_camera_distance_m = 1.1;
+  double min_elevation_deg = 35.0;
+  double max_elevation_deg = 60.0;
+  // The look-at point is the table centre moved by up to this much in x and
+  // y, metres (default 0.03).
+  double target_jitter_m = 0.03;
+  // Random object yaw around the world z axis (default on).
+  bool random_yaw = true;
+  // Depth camera intrinsics (default KinectDepthCamera()).
+  Camera depth_camera = KinectDepthCamera();
+  // A separate colour camera (default off: registered colour). When on, its
+  // intrinsics are depth_camera.Scaled(color_scale) (default 2.0: 1280 x
+  // 960), its centre sits color_baseline_m (default 0.025) along the depth
+  // camera's +x axis, and it is rotated by color_rotation_deg (default 1.5)
+  // about a fixed oblique axis.
+  bool separate_color_camera = false;
+  double color_scale = 2.0;
+  double color_baseline_m = 0.025;
+  double color_rotation_deg = 1.5;
+  // Random lighting (default on): light elevation 30 to 80 degrees, random
+  // azimuth, ambient 0.25 to 0.45, diffuse 0.5 to 0.8, per-channel gain
+  // 0.95 to 1.05. When off, Lighting{} is used.
+  bool random_lighting = true;
+  // Placement attempts per object (default 200); after that RandomScene
+  // starts the whole placement over, up to 20 times, then gives up.
+  int max_placement_attempts = 200;
+
+  // Throws objrec::Error when a value is out of range.
+  void Check() const;
+};
+
+// A random tabletop scene with `num_objects` instances of catalog models
+// (distinct models while num_objects <= catalog size, chosen at random),
+// upright at random yaw, footprint circles min_gap_m apart, each with its
+// centre inside both cameras' images. Objects are ordered by decreasing
+// footprint (so with `occlusion`, the larger one is in front). Deterministic
+// per seed. Throws objrec::Error when the catalog is empty, the options are
+// invalid, or the objects do not fit.
+SceneSpec RandomScene(const std::vector<ObjectModel>& catalog, int num_objects,
+                      uint64_t seed, const SceneOptions& options = {});
+
+// A scene with catalog[model] alone at the table centre, at a random yaw,
+// seen from a random azimuth, elevation and distance of the options.
+// Deterministic per seed. Throws objrec::Error for a bad model index.
+SceneSpec TrainingViewScene(const std::vector<ObjectModel>& catalog, int model,
+                            uint64_t seed, const SceneOptions& options = {});
+
+}  // namespace objrec

@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.22)
+project(objrec_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(objrec REQUIRED)
+add_executable(consumer main.cc)
+target_link_libraries(consumer PRIVATE objrec::objrec)
