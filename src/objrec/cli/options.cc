@@ -29,7 +29,7 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o, std::stri
       "organized/split: neighbour join distance at z = 0, metres");
   add("neighbor_distance_slope_per_m", o.neighbor_distance_slope_per_m,
       "organized/split: growth of the join distance per z^2");
-  add("normal_radius_px", o.normal_radius_px, "split: normal estimation radius, pixels");
+  add("normal_radius_m", o.normal_radius_m, "split: normal estimation radius, metres");
   add("crease_angle_deg", o.crease_angle_deg, "split: concave crease angle that cuts, degrees");
   add("mask_growth_factor", o.mask_growth_factor,
       "colour mask growing, times the mean neighbour distance");

@@ -103,25 +103,31 @@ void MarkForeground(const SegmentationOptions& options,
 }
 
 // Pixels on concave creases between two surfaces (split method).
-cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws) {
+cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
+                       double focal_px) {
   const cv::Mat& points = ws.points;
-  const int r = options.normal_radius_px;
+  // The normals' support is fixed in metres, so their noise does not grow
+  // when objects come closer and pixels get smaller.
+  auto radius_px = [&](float z) {
+    return std::clamp(static_cast<int>(std::lround(options.normal_radius_m * focal_px / z)), 2,
+                      16);
+  };
+  auto fg = [&](int u, int v) {
+    return u >= 0 && v >= 0 && u < points.cols && v < points.rows &&
+           ws.foreground.at<uint8_t>(v, u);
+  };
   cv::Mat normals(points.size(), CV_32FC3, cv::Scalar(0, 0, 0));
-  for (int v = r; v < points.rows - r; ++v) {
-    for (int u = r; u < points.cols - r; ++u) {
-      if (!ws.foreground.at<uint8_t>(v, u)) continue;
-      const cv::Vec3f& l = points.at<cv::Vec3f>(v, u - r);
-      const cv::Vec3f& rr = points.at<cv::Vec3f>(v, u + r);
-      const cv::Vec3f& t = points.at<cv::Vec3f>(v - r, u);
-      const cv::Vec3f& b = points.at<cv::Vec3f>(v + r, u);
-      if (!Finite(l) || !Finite(rr) || !Finite(t) || !Finite(b)) continue;
+  cv::Mat radii(points.size(), CV_32SC1, cv::Scalar(0));
+  for (int v = 0; v < points.rows; ++v) {
+    for (int u = 0; u < points.cols; ++u) {
+      if (!fg(u, v)) continue;
+      const int r = radius_px(points.at<cv::Vec3f>(v, u)[2]);
+      radii.at<int>(v, u) = r;
       // Normals that mix in table points would mark every object's foot as
-      // a crease.
-      if (!ws.foreground.at<uint8_t>(v, u - r) || !ws.foreground.at<uint8_t>(v, u + r) ||
-          !ws.foreground.at<uint8_t>(v - r, u) || !ws.foreground.at<uint8_t>(v + r, u))
-        continue;
-      const Eigen::Vector3f dx(rr[0] - l[0], rr[1] - l[1], rr[2] - l[2]);
-      const Eigen::Vector3f dy(b[0] - t[0], b[1] - t[1], b[2] - t[2]);
+      // a crease, so all four ends must be object points.
+      if (!fg(u - r, v) || !fg(u + r, v) || !fg(u, v - r) || !fg(u, v + r)) continue;
+      const Eigen::Vector3f dx = At(points, u + r, v) - At(points, u - r, v);
+      const Eigen::Vector3f dy = At(points, u, v + r) - At(points, u, v - r);
       Eigen::Vector3f n = dx.cross(dy);
       const float norm = n.norm();
       if (norm <= 0.f) continue;
@@ -131,16 +137,16 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws) 
     }
   }
   const float cos_limit = static_cast<float>(std::cos(options.crease_angle_deg * M_PI / 180.0));
-  const int k = r + 1;
   const int steps[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
   cv::Mat creases = cv::Mat::zeros(points.size(), CV_8UC1);
-  for (int v = k; v < points.rows - k; ++v) {
-    for (int u = k; u < points.cols - k; ++u) {
-      if (!ws.foreground.at<uint8_t>(v, u)) continue;
-      const Eigen::Vector3f p = At(points, u, v);
+  for (int v = 0; v < points.rows; ++v) {
+    for (int u = 0; u < points.cols; ++u) {
+      if (!fg(u, v)) continue;
+      const int k = radii.at<int>(v, u) + 1;
       for (const auto& s : steps) {
         const int ua = u - k * s[0], va = v - k * s[1];
         const int ub = u + k * s[0], vb = v + k * s[1];
+        if (!fg(ua, va) || !fg(ub, vb)) continue;
         const cv::Vec3f& na = normals.at<cv::Vec3f>(va, ua);
         const cv::Vec3f& nb = normals.at<cv::Vec3f>(vb, ub);
         if (na[2] == 0.f || nb[2] == 0.f) continue;
@@ -148,8 +154,8 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws) 
         if (n1.dot(n2) > cos_limit) continue;
         const Eigen::Vector3f p1 = At(points, ua, va), p2 = At(points, ub, vb);
         // A depth jump is an occlusion edge, not a crease.
-        const float spacing = p.z() / 500.f * k * 2.f;
-        if ((p1 - p2).norm() > 4.f * spacing + 0.01f) continue;
+        const float reach = 2.f * k * points.at<cv::Vec3f>(v, u)[2] / static_cast<float>(focal_px);
+        if ((p1 - p2).norm() > 3.f * reach + 0.01f) continue;
         // Convex when the normals open away from each other (LCCP's test).
         if ((n1 - n2).dot(p1 - p2) < 0.f) {
           creases.at<uint8_t>(v, u) = 1;
@@ -406,7 +412,7 @@ void SegmentationOptions::Check() const {
           "min_cluster_voxels and min_cluster_pixels must be at least 1");
   require(plane_subsample_step >= 1, "plane_subsample_step must be at least 1");
   require(neighbor_distance_m > 0, "neighbor_distance_m must be positive");
-  require(normal_radius_px >= 1, "normal_radius_px must be at least 1");
+  require(normal_radius_m > 0, "normal_radius_m must be positive");
   require(crease_angle_deg > 0 && crease_angle_deg < 180,
           "crease_angle_deg must be in (0, 180)");
   require(mask_growth_factor >= 0, "mask_growth_factor must be non-negative");
@@ -486,7 +492,8 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
         if (raw.at<int>(v, u) >= 0) spacing[raw.at<int>(v, u)] = voxel_spacing[before.at<int>(v, u)];
   } else {
     cv::Mat blocked;
-    if (options_.method == SegmentationMethod::kSplit) blocked = ConcaveCreases(options_, ws);
+    if (options_.method == SegmentationMethod::kSplit)
+      blocked = ConcaveCreases(options_, ws, frame.depth_camera.fx);
     raw = ConnectedComponents3d(options_, ws, blocked);
     if (!blocked.empty()) {
       // Tiny pieces between creases are not objects: drop them before
@@ -512,9 +519,11 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
 
   // Masks in the colour image.
   cv::Mat color_labels, color_depth;
+  cv::Mat no_depth;
   if (frame.IsRegistered()) {
     color_labels = raw;
     color_depth = frame.DepthMetres();
+    no_depth = color_depth == 0.f;
   } else {
     ProjectLabels(frame, ws.points, raw, spacing, options_, color_labels, color_depth);
   }
@@ -532,6 +541,15 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
   for (int i = 0; i < num; ++i) {
     Candidate& c = result.candidates[i];
     cv::Mat full_mask = (color_labels == i);
+    if (frame.IsRegistered()) {
+      // Sensors drop depth at object edges; pixels without depth that the
+      // closed mask covers belong to the object, as no other point can claim
+      // them.
+      cv::Mat closed;
+      cv::morphologyEx(full_mask, closed, cv::MORPH_CLOSE,
+                       cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+      full_mask |= closed & no_depth;
+    }
     c.camera = frame.color_camera;
     c.bbox = cv::boundingRect(full_mask);
     if (c.bbox.area() > 0) {

@@ -70,10 +70,11 @@ struct SegmentationOptions {
   double neighbor_distance_m = 0.006;
   double neighbor_distance_slope_per_m = 0.004;
 
-  // Split method: normals from central differences over this many pixels,
-  // and the angle (degrees) between the normals on both sides of a concave
-  // crease above which the crease cuts.
-  int normal_radius_px = 3;
+  // Split method: normals from central differences over this distance
+  // (metres, turned into 2 to 16 pixels at each point's depth), and the angle
+  // (degrees) between the normals on both sides of a concave crease above
+  // which the crease cuts.
+  double normal_radius_m = 0.008;
   double crease_angle_deg = 25.0;
 
   // Mask projection into a colour camera that differs from the depth camera:

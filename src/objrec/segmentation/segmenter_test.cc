@@ -86,7 +86,10 @@ TEST_P(SeparatedObjectsTest, FindsThreeObjectsWithTightMasksAndCentroids) {
     const auto matches = MatchObjects(result, scene);
     for (size_t i = 0; i < matches.size(); ++i) {
       ASSERT_NE(matches[i].candidate, nullptr);
-      EXPECT_GE(matches[i].iou, 0.9) << "seed " << seed << " object " << i;
+      EXPECT_GE(matches[i].iou, 0.9)
+          << "seed " << seed << " object " << i << " (" << scene.objects[i].label << ", "
+          << scene.objects[i].visible_pixels << " visible px, candidate "
+          << matches[i].candidate->MaskArea() << " px)";
       const Eigen::Vector3d truth = TrueCentroid(spec, catalog, static_cast<int>(i));
       EXPECT_LT((*matches[i].candidate->centroid - truth).norm(), 0.01)
           << "seed " << seed << " object " << i;
