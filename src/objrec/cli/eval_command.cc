@@ -90,7 +90,9 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
       table[{c, "object"}] += objects;
     }
     ++done;
-    OBJREC_LOG_DEBUG("{}/{} {}: F1 {:.3f}", done, frames.size(), frames[i], parts.F1());
+    OBJREC_LOG_DEBUG("{}/{} {}: {} segments, {} candidates, {} matched, F1 {:.3f}", done,
+                     frames.size(), frames[i], parts.segments, parts.candidates, parts.matched,
+                     parts.F1());
     if (done % 10 == 0) OBJREC_LOG_INFO("{}/{} frames", done, frames.size());
   });
   std::sort(categories.begin(), categories.end(), [&](const auto& a, const auto& b) {

@@ -18,6 +18,8 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o, std::stri
   add("plane_min_inlier_ratio", o.plane_min_inlier_ratio,
       "smallest share of the points the support plane must hold");
   add("min_height_m", o.min_height_m, "object points lie higher than this above the plane");
+  add("min_height_slope_per_m", o.min_height_slope_per_m,
+      "growth of min_height_m with z^2 (depth noise), m per m^2");
   add("max_height_m", o.max_height_m, "and lower than this");
   add("hull_margin_m", o.hull_margin_m, "margin around the plane inliers' hull, metres");
   add("voxel_size_m", o.voxel_size_m, "paper: voxel grid leaf size, metres");
@@ -31,6 +33,8 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o, std::stri
       "organized/split: growth of the join distance per z^2");
   add("normal_radius_m", o.normal_radius_m, "split: normal estimation radius, metres");
   add("crease_angle_deg", o.crease_angle_deg, "split: concave crease angle that cuts, degrees");
+  add("min_piece_area_m2", o.min_piece_area_m2,
+      "split: smaller pieces cut off by a crease join their neighbour, m^2");
   add("mask_growth_factor", o.mask_growth_factor,
       "colour mask growing, times the mean neighbour distance");
   add("occlusion_tolerance_m", o.occlusion_tolerance_m,

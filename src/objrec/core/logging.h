@@ -18,6 +18,6 @@ void InitLogging();
 
 }  // namespace objrec
 
-#define OBJREC_LOG_DEBUG(...) SPDLOG_DEBUG(__VA_ARGS__)
-#define OBJREC_LOG_INFO(...) SPDLOG_INFO(__VA_ARGS__)
-#define OBJREC_LOG_WARN(...) SPDLOG_WARN(__VA_ARGS__)
+#define OBJREC_LOG_DEBUG(...) ::spdlog::debug(__VA_ARGS__)
+#define OBJREC_LOG_INFO(...) ::spdlog::info(__VA_ARGS__)
+#define OBJREC_LOG_WARN(...) ::spdlog::warn(__VA_ARGS__)

@@ -92,7 +92,10 @@ void MarkForeground(const SegmentationOptions& options,
       if (!Finite(q)) continue;
       const Eigen::Vector3f p(q[0], q[1], q[2]);
       const double h = Height(*plane, p);
-      if (h <= options.min_height_m || h >= options.max_height_m) continue;
+      // Kinect noise grows with z^2: so does the band above the plane that
+      // still counts as the plane.
+      const double min_height = options.min_height_m + options.min_height_slope_per_m * q[2] * q[2];
+      if (h <= min_height || h >= options.max_height_m) continue;
       if (hull.size() >= 3) {
         const cv::Point2f foot(e1.dot(p.cast<double>()), e2.dot(p.cast<double>()));
         if (cv::pointPolygonTest(hull, foot, true) < -options.hull_margin_m) continue;
@@ -123,11 +126,14 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
       if (!fg(u, v)) continue;
       const int r = radius_px(points.at<cv::Vec3f>(v, u)[2]);
       radii.at<int>(v, u) = r;
-      // Normals that mix in table points would mark every object's foot as
-      // a crease, so all four ends must be object points.
-      if (!fg(u - r, v) || !fg(u + r, v) || !fg(u, v - r) || !fg(u, v + r)) continue;
-      const Eigen::Vector3f dx = At(points, u + r, v) - At(points, u - r, v);
-      const Eigen::Vector3f dy = At(points, u, v + r) - At(points, u, v - r);
+      // Differences only between object points: normals that mix in table
+      // points would mark every object's foot as a crease. Next to the
+      // table the difference becomes one-sided.
+      const int ul = fg(u - r, v) ? u - r : u, ur = fg(u + r, v) ? u + r : u;
+      const int vt = fg(u, v - r) ? v - r : v, vb = fg(u, v + r) ? v + r : v;
+      if (ur - ul < r || vb - vt < r) continue;
+      const Eigen::Vector3f dx = At(points, ur, v) - At(points, ul, v);
+      const Eigen::Vector3f dy = At(points, u, vb) - At(points, u, vt);
       Eigen::Vector3f n = dx.cross(dy);
       const float norm = n.norm();
       if (norm <= 0.f) continue;
@@ -164,6 +170,9 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
       }
     }
   }
+  // Isolated crease pixels are noise on flat faces; real creases are bands.
+  cv::morphologyEx(creases, creases, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)));
   return creases;
 }
 
@@ -229,6 +238,60 @@ void GrowIntoBlocked(const SegmentationOptions& options, const Workspace& ws,
       queue.emplace(un, vn);
     }
   }
+}
+
+// Merges pieces smaller than options.min_piece_area_m2 (metric area of their
+// pixels) into the neighbouring piece they touch most in 3-D: a crease cut
+// them off a larger surface (a can's recessed lid, a cup's rim), they are not
+// objects of their own. Pieces that touch nothing stay.
+void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws, double focal_px,
+                      cv::Mat& labels) {
+  std::unordered_map<int, double> area;
+  for (int v = 0; v < labels.rows; ++v)
+    for (int u = 0; u < labels.cols; ++u) {
+      const int label = labels.at<int>(v, u);
+      if (label < 0) continue;
+      const double side = ws.points.at<cv::Vec3f>(v, u)[2] / focal_px;
+      area[label] += side * side;
+    }
+  std::vector<std::pair<double, int>> small;
+  for (const auto& [label, a] : area)
+    if (a < options.min_piece_area_m2) small.emplace_back(a, label);
+  if (small.empty()) return;
+  std::sort(small.begin(), small.end());
+  std::unordered_map<int, int> merged_into;
+  auto resolve = [&](int label) {
+    while (merged_into.count(label)) label = merged_into[label];
+    return label;
+  };
+  for (const auto& [a, label] : small) {
+    std::unordered_map<int, int> contacts;
+    for (int v = 1; v < labels.rows - 1; ++v) {
+      for (int u = 1; u < labels.cols - 1; ++u) {
+        if (resolve(labels.at<int>(v, u)) != label) continue;
+        const Eigen::Vector3f p = At(ws.points, u, v);
+        const double limit = 2.0 * (options.neighbor_distance_m +
+                                    options.neighbor_distance_slope_per_m * p.z() * p.z());
+        for (int dv = -1; dv <= 1; ++dv)
+          for (int du = -1; du <= 1; ++du) {
+            const int other = labels.at<int>(v + dv, u + du);
+            if (other < 0) continue;
+            const int root = resolve(other);
+            if (root == label || (At(ws.points, u + du, v + dv) - p).norm() >= limit) continue;
+            contacts[root]++;
+          }
+      }
+    }
+    int best = -1, best_count = 0;
+    for (const auto& [other, count] : contacts)
+      if (count > best_count || (count == best_count && other < best)) {
+        best = other;
+        best_count = count;
+      }
+    if (best >= 0) merged_into[label] = best;
+  }
+  for (auto it = labels.begin<int>(); it != labels.end<int>(); ++it)
+    if (*it >= 0) *it = resolve(*it);
 }
 
 // Renumbers raw labels to 0..n-1 by decreasing size, dropping those smaller
@@ -500,6 +563,7 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       // growing so that they join their neighbours.
       RelabelBySize(raw, std::max(1, options_.min_cluster_pixels / 4));
       GrowIntoBlocked(options_, ws, raw);
+      MergeSmallPieces(options_, ws, frame.depth_camera.fx, raw);
     }
     num = RelabelBySize(raw, options_.min_cluster_pixels);
     spacing = MeanNeighborSpacing(raw, ws.points, num);

@@ -44,10 +44,13 @@ struct SegmentationOptions {
   double plane_threshold_m = 0.005;
   int plane_max_iterations = 500;
   double plane_min_inlier_ratio = 0.05;
-  // Points are object points when they lie higher than this above the plane
-  // (paper: everything outside the 5 mm inlier band) and lower than
-  // max_height_m.
+  // Points are object points when they lie higher than min_height_m (+ the
+  // slope term below) above the plane (paper: everything outside the 5 mm
+  // inlier band) and lower than max_height_m.
   double min_height_m = 0.005;
+  // ... plus this times z^2 (z in metres), because the sensor's depth noise
+  // grows with z^2 (0 = the paper's fixed band).
+  double min_height_slope_per_m = 0.002;
   double max_height_m = 0.6;
   // Only points whose foot on the plane lies inside the convex hull of the
   // plane's inliers, grown by this margin, are kept (the "region around the
@@ -74,8 +77,11 @@ struct SegmentationOptions {
   // (metres, turned into 2 to 16 pixels at each point's depth), and the angle
   // (degrees) between the normals on both sides of a concave crease above
   // which the crease cuts.
-  double normal_radius_m = 0.008;
-  double crease_angle_deg = 25.0;
+  double normal_radius_m = 0.006;
+  double crease_angle_deg = 35.0;
+  // Split method: pieces smaller than this (square metres of surface) that
+  // touch a neighbour across a crease join that neighbour.
+  double min_piece_area_m2 = 0.0015;
 
   // Mask projection into a colour camera that differs from the depth camera:
   // every point paints a disc whose radius is this factor times the mean

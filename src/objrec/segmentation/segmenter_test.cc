@@ -55,12 +55,19 @@ struct Match {
 };
 
 // The candidate with the best colour-mask IoU for each ground-truth object.
-std::vector<Match> MatchObjects(const SegmentationResult& result, const RenderedScene& scene) {
+// With `valid_depth_only` (registered frames), only pixels with a depth
+// measurement count, as in the mOSD evaluation: the sensor drops depth on
+// faces seen at grazing angles, and no depth-based segmenter can know those
+// pixels.
+std::vector<Match> MatchObjects(const SegmentationResult& result, const RenderedScene& scene,
+                                bool valid_depth_only = false) {
   std::vector<Match> matches(scene.objects.size());
+  cv::Mat valid(scene.color_labels.size(), CV_8UC1, cv::Scalar(255));
+  if (valid_depth_only) valid = scene.frame.DepthMetres() > 0.f;
   for (size_t i = 0; i < scene.objects.size(); ++i) {
-    const cv::Mat truth = LabelMask(scene.color_labels, scene.objects[i].label_value);
+    const cv::Mat truth = LabelMask(scene.color_labels, scene.objects[i].label_value) & valid;
     for (const Candidate& c : result.candidates) {
-      const double iou = Iou(FullMask(c, truth.size()), truth);
+      const double iou = Iou(FullMask(c, truth.size()) & valid, truth);
       if (iou > matches[i].iou) matches[i] = {&c, iou};
     }
   }
@@ -83,7 +90,7 @@ TEST_P(SeparatedObjectsTest, FindsThreeObjectsWithTightMasksAndCentroids) {
     const SegmentationResult result = Segmenter(options).Segment(scene.frame);
     ASSERT_TRUE(result.plane.has_value());
     ASSERT_EQ(result.candidates.size(), 3u) << "seed " << seed;
-    const auto matches = MatchObjects(result, scene);
+    const auto matches = MatchObjects(result, scene, /*valid_depth_only=*/true);
     for (size_t i = 0; i < matches.size(); ++i) {
       ASSERT_NE(matches[i].candidate, nullptr);
       EXPECT_GE(matches[i].iou, 0.9)
@@ -163,13 +170,16 @@ TEST(SegmenterTest, SecondColourCameraGivesDenseMasks) {
 SceneSpec TouchingBoxes(const std::vector<ObjectModel>& catalog) {
   SceneSpec spec;
   spec.depth_camera = KinectDepthCamera();
-  spec.world_from_depth_camera = LookAt({0.0, -0.75, 0.6}, {0.0, 0.0, 0.05});
-  // Side by side along x, touching: the left box is 12 cm wide.
+  // From the front right, so that the tall box's side shows above the low
+  // box: the two meet in a concave crease.
+  spec.world_from_depth_camera = LookAt({0.35, -0.7, 0.6}, {0.0, 0.0, 0.05});
+  // Side by side along x, touching (the left box is 12 cm wide); the low
+  // box stands 2 cm further back, as boxes put down by hand do.
   PlacedObject left, right;
   left.model = 0;
   left.world_from_object.translation() = Eigen::Vector3d(-0.06, 0, 0);
   right.model = 1;
-  right.world_from_object.translation() = Eigen::Vector3d(0.05, 0, 0);
+  right.world_from_object.translation() = Eigen::Vector3d(0.05, 0.02, 0);
   spec.objects = {left, right};
   spec.Check(static_cast<int>(catalog.size()));
   return spec;
@@ -230,9 +240,17 @@ TEST(SegmenterTest, LabelsMatchCandidates) {
   const SegmentationResult result = Segmenter().Segment(scene.frame);
   ASSERT_FALSE(result.candidates.empty());
   for (const Candidate& c : result.candidates) {
-    EXPECT_EQ(cv::countNonZero(result.labels == c.id + 1), static_cast<int>(c.points.size()));
-    // Registered frame: the mask is exactly the labelled pixels.
-    EXPECT_EQ(c.MaskArea(), static_cast<int>(c.points.size()));
+    const cv::Mat labelled = result.labels == c.id + 1;
+    EXPECT_EQ(cv::countNonZero(labelled), static_cast<int>(c.points.size()));
+    // Registered frame: the mask is the labelled pixels plus pixels without
+    // depth that the mask encloses.
+    cv::Mat mask = cv::Mat::zeros(labelled.size(), CV_8UC1);
+    c.mask.copyTo(mask(c.bbox));
+    EXPECT_EQ(cv::countNonZero(labelled & ~mask), 0);
+    const cv::Mat added = mask & ~labelled;
+    const cv::Mat depth = scene.frame.DepthMetres();
+    EXPECT_EQ(cv::countNonZero(added & (depth > 0.f)), 0);
+    EXPECT_LT(cv::countNonZero(added), c.MaskArea() / 10);
   }
   // Largest first.
   for (size_t i = 1; i < result.candidates.size(); ++i)
