@@ -86,6 +86,27 @@ void MarkForeground(const SegmentationOptions& options,
   }
   std::vector<cv::Point2f> hull;
   if (inliers.size() >= 3) cv::convexHull(inliers, hull);
+  // The hull grown by the margin, rasterized on a 5 mm grid of the plane:
+  // one lookup per pixel instead of a polygon distance test.
+  constexpr double kCell = 0.005;
+  cv::Mat inside;
+  cv::Point2f origin;
+  if (hull.size() >= 3) {
+    const cv::Rect2f box = cv::boundingRect(hull);
+    const float margin = static_cast<float>(options.hull_margin_m);
+    origin = {box.x - margin - float(kCell), box.y - margin - float(kCell)};
+    const int cols = static_cast<int>((box.width + 2 * margin) / kCell) + 3;
+    const int rows = static_cast<int>((box.height + 2 * margin) / kCell) + 3;
+    inside = cv::Mat::zeros(rows, cols, CV_8UC1);
+    std::vector<cv::Point> cells;
+    for (const auto& p : hull)
+      cells.emplace_back(cvRound((p.x - origin.x) / kCell), cvRound((p.y - origin.y) / kCell));
+    cv::fillConvexPoly(inside, cells, cv::Scalar(1));
+    const int grow = static_cast<int>(std::ceil(margin / kCell));
+    if (grow > 0)
+      cv::dilate(inside, inside,
+                 cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+  }
   for (int v = 0; v < points.rows; ++v) {
     for (int u = 0; u < points.cols; ++u) {
       const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
@@ -96,9 +117,12 @@ void MarkForeground(const SegmentationOptions& options,
       // still counts as the plane.
       const double min_height = options.min_height_m + options.min_height_slope_per_m * q[2] * q[2];
       if (h <= min_height || h >= options.max_height_m) continue;
-      if (hull.size() >= 3) {
-        const cv::Point2f foot(e1.dot(p.cast<double>()), e2.dot(p.cast<double>()));
-        if (cv::pointPolygonTest(hull, foot, true) < -options.hull_margin_m) continue;
+      if (!inside.empty()) {
+        const int cu = cvRound((e1.dot(p.cast<double>()) - origin.x) / kCell);
+        const int cv_ = cvRound((e2.dot(p.cast<double>()) - origin.y) / kCell);
+        if (cu < 0 || cv_ < 0 || cu >= inside.cols || cv_ >= inside.rows ||
+            !inside.at<uint8_t>(cv_, cu))
+          continue;
       }
       ws.foreground.at<uint8_t>(v, u) = 1;
     }
@@ -295,24 +319,25 @@ void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws, d
 }
 
 // Renumbers raw labels to 0..n-1 by decreasing size, dropping those smaller
-// than `min_size`; -1 stays background.
+// than `min_size`; -1 stays background. Raw labels are pixel indices (union-
+// find roots) or small cluster numbers, so all lie in [0, labels.total()).
 int RelabelBySize(cv::Mat& labels, int min_size) {
-  std::unordered_map<int, int> counts;
-  for (auto it = labels.begin<int>(); it != labels.end<int>(); ++it)
-    if (*it >= 0) counts[*it]++;
-  std::vector<std::pair<int, int>> order;
-  for (const auto& [label, count] : counts)
-    if (count >= min_size) order.emplace_back(count, label);
+  CV_Assert(labels.isContinuous() && labels.type() == CV_32SC1);
+  int* data = labels.ptr<int>();
+  const size_t n = labels.total();
+  std::vector<int> counts(n, 0);
+  for (size_t i = 0; i < n; ++i)
+    if (data[i] >= 0) counts[data[i]]++;
+  std::vector<std::pair<int, int>> order;  // (count, label)
+  for (size_t label = 0; label < n; ++label)
+    if (counts[label] >= min_size) order.emplace_back(counts[label], static_cast<int>(label));
   std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
     return a.first != b.first ? a.first > b.first : a.second < b.second;
   });
-  std::unordered_map<int, int> remap;
+  std::vector<int> remap(n, -1);
   for (size_t i = 0; i < order.size(); ++i) remap[order[i].second] = static_cast<int>(i);
-  for (auto it = labels.begin<int>(); it != labels.end<int>(); ++it) {
-    if (*it < 0) continue;
-    auto found = remap.find(*it);
-    *it = found == remap.end() ? -1 : found->second;
-  }
+  for (size_t i = 0; i < n; ++i)
+    if (data[i] >= 0) data[i] = remap[data[i]];
   return static_cast<int>(order.size());
 }
 
@@ -493,8 +518,9 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
   Workspace ws;
   ws.points = frame.DepthPoints();
   int valid = 0;
-  for (auto it = ws.points.begin<cv::Vec3f>(); it != ws.points.end<cv::Vec3f>(); ++it) {
-    cv::Vec3f& p = *it;
+  cv::Vec3f* all_points = ws.points.ptr<cv::Vec3f>();
+  for (size_t i = 0; i < ws.points.total(); ++i) {
+    cv::Vec3f& p = all_points[i];
     if (!Finite(p)) continue;
     if (p[2] < options_.min_depth_m || p[2] > options_.max_depth_m) {
       p = cv::Vec3f::all(std::numeric_limits<float>::quiet_NaN());
@@ -566,7 +592,8 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       MergeSmallPieces(options_, ws, frame.depth_camera.fx, raw);
     }
     num = RelabelBySize(raw, options_.min_cluster_pixels);
-    spacing = MeanNeighborSpacing(raw, ws.points, num);
+    // Only the projection into a separate colour camera needs the spacing.
+    if (!frame.IsRegistered()) spacing = MeanNeighborSpacing(raw, ws.points, num);
   }
 
   SegmentationResult result;
