@@ -1,11 +1,11 @@
 // Time per 640x480 mOSD frame: the paper pipeline against the organized fast
 // path and the split method, in one run.
 
+#include <benchmark/benchmark.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "objrec/io/frame_io.h"
 #include "objrec/segmentation/segmenter.h"
@@ -16,9 +16,10 @@ const std::vector<objrec::Frame>& Frames() {
   static const std::vector<objrec::Frame> frames = [] {
     std::vector<objrec::Frame> out;
     // One frame per mOSD category.
-    for (const char* name : {"test5", "test18", "test26", "test35", "test47", "test60"}) {
-      const std::string path =
-          std::string(OBJREC_SHARED_DATA_DIR) + "/mosd_test/test/" + name + ".pcd";
+    for (const char* name :
+         {"test5", "test18", "test26", "test35", "test47", "test60"}) {
+      const std::string path = std::string(OBJREC_SHARED_DATA_DIR) +
+                               "/mosd_test/test/" + name + ".pcd";
       if (std::filesystem::exists(path)) out.push_back(objrec::ReadFrame(path));
     }
     return out;
@@ -46,11 +47,14 @@ void BM_Segment(benchmark::State& state, objrec::SegmentationMethod method) {
 }
 
 BENCHMARK_CAPTURE(BM_Segment, paper, objrec::SegmentationMethod::kPaper)
-    ->Unit(benchmark::kMillisecond)->MinTime(3.0);
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 BENCHMARK_CAPTURE(BM_Segment, organized, objrec::SegmentationMethod::kOrganized)
-    ->Unit(benchmark::kMillisecond)->MinTime(3.0);
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 BENCHMARK_CAPTURE(BM_Segment, split, objrec::SegmentationMethod::kSplit)
-    ->Unit(benchmark::kMillisecond)->MinTime(3.0);
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 
 }  // namespace
 

@@ -1,16 +1,15 @@
 #pragma once
 
-#include <string>
-
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace objrec::cli {
 
 // Options every command shares, bound to the top-level program.
 struct GlobalOptions {
-  int threads = 0;                // --threads: 0 = one per hardware thread.
-  std::string log_level = "info"; // --log-level.
-  uint64_t seed = 1;              // --seed: every random choice derives from it.
+  int threads = 0;                 // --threads: 0 = one per hardware thread.
+  std::string log_level = "info";  // --log-level.
+  uint64_t seed = 1;  // --seed: every random choice derives from it.
 };
 
 // Applies the global options (log level) at the start of a command.

@@ -6,7 +6,6 @@
 #include <fstream>
 #include <map>
 #include <mutex>
-
 #include <nlohmann/json.hpp>
 
 #include "objrec/cli/commands.h"
@@ -36,24 +35,29 @@ std::vector<std::string> ListEvalFrames(const std::string& dir, bool& mosd) {
   if (!fs::is_directory(dir)) throw Error(dir + ": not a folder");
   std::vector<std::string> pcds, folders;
   for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() == ".pcd") pcds.push_back(entry.path().string());
+    if (entry.path().extension() == ".pcd")
+      pcds.push_back(entry.path().string());
     if (entry.is_directory() && fs::exists(entry.path() / "camera.json"))
       folders.push_back(entry.path().string());
   }
   // Natural order: test2 before test10.
   auto natural = [](const std::string& a, const std::string& b) {
-    const std::string sa = fs::path(a).stem().string(), sb = fs::path(b).stem().string();
+    const std::string sa = fs::path(a).stem().string(),
+                      sb = fs::path(b).stem().string();
     auto digits = [](const std::string& s) {
       size_t i = s.find_first_of("0123456789");
-      return i == std::string::npos ? std::make_pair(s, -1L)
-                                    : std::make_pair(s.substr(0, i), std::stol(s.substr(i)));
+      return i == std::string::npos
+                 ? std::make_pair(s, -1L)
+                 : std::make_pair(s.substr(0, i), std::stol(s.substr(i)));
     };
     return digits(sa) < digits(sb);
   };
   mosd = !pcds.empty();
   auto& frames = mosd ? pcds : folders;
   if (frames.empty())
-    throw Error(dir + ": no PCD files and no frame folders (with camera.json) to evaluate");
+    throw Error(
+        dir +
+        ": no PCD files and no frame folders (with camera.json) to evaluate");
   std::sort(frames.begin(), frames.end(), natural);
   return frames;
 }
@@ -63,7 +67,8 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
   const Segmenter segmenter(args.options);
   bool mosd = false;
   const std::vector<std::string> frames = ListEvalFrames(args.dataset, mosd);
-  OBJREC_LOG_INFO("evaluating {} on {} frames of {}", args.method, frames.size(), args.dataset);
+  OBJREC_LOG_INFO("evaluating {} on {} frames of {}", args.method,
+                  frames.size(), args.dataset);
 
   // (category, level) -> counts; "all" collects every frame.
   std::map<std::pair<std::string, std::string>, SegmentationCounts> table;
@@ -75,56 +80,77 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
     const Frame frame = ReadFrame(frames[i]);
     const auto start = std::chrono::steady_clock::now();
     const SegmentationResult result = segmenter.Segment(frame);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    const SegmentationTruth truth = mosd ? MosdTruth(frame) : SyntheticTruth(frame);
-    SegmentationCounts parts = CompareSegmentation(result.labels, truth.parts, truth.valid);
-    SegmentationCounts objects = CompareSegmentation(result.labels, truth.objects, truth.valid);
+    const double ms = std::chrono::duration<double, std::milli>(
+                          std::chrono::steady_clock::now() - start)
+                          .count();
+    const SegmentationTruth truth =
+        mosd ? MosdTruth(frame) : SyntheticTruth(frame);
+    SegmentationCounts parts =
+        CompareSegmentation(result.labels, truth.parts, truth.valid);
+    SegmentationCounts objects =
+        CompareSegmentation(result.labels, truth.objects, truth.valid);
     parts.time_ms = objects.time_ms = ms;
     const std::string category = mosd ? MosdCategory(frames[i]) : "synthetic";
     std::lock_guard<std::mutex> lock(mutex);
-    if (std::find(categories.begin(), categories.end(), category) == categories.end())
+    if (std::find(categories.begin(), categories.end(), category) ==
+        categories.end())
       categories.push_back(category);
     for (const std::string& c : {category, std::string("all")}) {
       table[{c, "part"}] += parts;
       table[{c, "object"}] += objects;
     }
     ++done;
-    OBJREC_LOG_DEBUG("{}/{} {}: {} segments, {} candidates, {} matched, F1 {:.3f}", done,
-                     frames.size(), frames[i], parts.segments, parts.candidates, parts.matched,
-                     parts.F1());
+    OBJREC_LOG_DEBUG(
+        "{}/{} {}: {} segments, {} candidates, {} matched, F1 {:.3f}", done,
+        frames.size(), frames[i], parts.segments, parts.candidates,
+        parts.matched, parts.F1());
     if (done % 10 == 0) OBJREC_LOG_INFO("{}/{} frames", done, frames.size());
   });
-  std::sort(categories.begin(), categories.end(), [&](const auto& a, const auto& b) {
-    return MosdCategoryOrder(a) < MosdCategoryOrder(b);
-  });
+  std::sort(categories.begin(), categories.end(),
+            [&](const auto& a, const auto& b) {
+              return MosdCategoryOrder(a) < MosdCategoryOrder(b);
+            });
   categories.push_back("all");
 
   std::printf("method %s on %s (%zu frames, IoU >= 0.5)\n", args.method.c_str(),
               args.dataset.c_str(), frames.size());
-  std::printf("%-10s %-6s %6s %5s %5s %6s %6s %6s %6s %5s %5s %9s\n", "category", "level",
-              "frames", "segs", "cands", "P", "R", "F1", "mIoU", "over", "under", "ms/frame");
+  std::printf("%-10s %-6s %6s %5s %5s %6s %6s %6s %6s %5s %5s %9s\n",
+              "category", "level", "frames", "segs", "cands", "P", "R", "F1",
+              "mIoU", "over", "under", "ms/frame");
   nlohmann::json rows = nlohmann::json::array();
-  std::string csv = "method,category,level,frames,segments,candidates,matched,precision,recall,"
-                    "f1,mean_iou,over_segmented,under_segmented,ms_per_frame\n";
+  std::string csv =
+      "method,category,level,frames,segments,candidates,matched,precision,"
+      "recall,"
+      "f1,mean_iou,over_segmented,under_segmented,ms_per_frame\n";
   for (const std::string& level : {"part", "object"}) {
     for (const std::string& category : categories) {
       const SegmentationCounts& c = table[{category, level}];
       const double ms = c.frames ? c.time_ms / c.frames : 0.0;
-      std::printf("%-10s %-6s %6d %5d %5d %6.3f %6.3f %6.3f %6.3f %5d %5d %9.1f\n",
-                  category.c_str(), level.c_str(), c.frames, c.segments, c.candidates,
-                  c.Precision(), c.Recall(), c.F1(), c.MeanIou(), c.over_segmented,
-                  c.under_segmented, ms);
-      rows.push_back({{"method", args.method}, {"category", category}, {"level", level},
-                      {"frames", c.frames}, {"segments", c.segments},
-                      {"candidates", c.candidates}, {"matched", c.matched},
-                      {"precision", c.Precision()}, {"recall", c.Recall()}, {"f1", c.F1()},
-                      {"mean_iou", c.MeanIou()}, {"over_segmented", c.over_segmented},
-                      {"under_segmented", c.under_segmented}, {"ms_per_frame", ms}});
+      std::printf(
+          "%-10s %-6s %6d %5d %5d %6.3f %6.3f %6.3f %6.3f %5d %5d %9.1f\n",
+          category.c_str(), level.c_str(), c.frames, c.segments, c.candidates,
+          c.Precision(), c.Recall(), c.F1(), c.MeanIou(), c.over_segmented,
+          c.under_segmented, ms);
+      rows.push_back({{"method", args.method},
+                      {"category", category},
+                      {"level", level},
+                      {"frames", c.frames},
+                      {"segments", c.segments},
+                      {"candidates", c.candidates},
+                      {"matched", c.matched},
+                      {"precision", c.Precision()},
+                      {"recall", c.Recall()},
+                      {"f1", c.F1()},
+                      {"mean_iou", c.MeanIou()},
+                      {"over_segmented", c.over_segmented},
+                      {"under_segmented", c.under_segmented},
+                      {"ms_per_frame", ms}});
       char line[512];
-      std::snprintf(line, sizeof line, "%s,%s,%s,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%d,%.2f\n",
-                    args.method.c_str(), category.c_str(), level.c_str(), c.frames, c.segments,
-                    c.candidates, c.matched, c.Precision(), c.Recall(), c.F1(), c.MeanIou(),
+      std::snprintf(line, sizeof line,
+                    "%s,%s,%s,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%d,%.2f\n",
+                    args.method.c_str(), category.c_str(), level.c_str(),
+                    c.frames, c.segments, c.candidates, c.matched,
+                    c.Precision(), c.Recall(), c.F1(), c.MeanIou(),
                     c.over_segmented, c.under_segmented, ms);
       csv += line;
     }
@@ -135,7 +161,8 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
     std::ofstream(base + ".csv") << csv;
     std::ofstream(base + ".json") << nlohmann::json{{"dataset", args.dataset},
                                                     {"method", args.method},
-                                                    {"rows", rows}}.dump(2)
+                                                    {"rows", rows}}
+                                         .dump(2)
                                   << "\n";
     std::printf("wrote %s.csv and %s.json\n", base.c_str(), base.c_str());
   }
@@ -144,17 +171,23 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
 }  // namespace
 
 void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
-  auto* eval = app.add_subcommand("eval", "evaluation protocols on labelled data");
+  auto* eval =
+      app.add_subcommand("eval", "evaluation protocols on labelled data");
   eval->require_subcommand(1);
 
   auto args = std::make_shared<EvalSegmentArgs>();
   args->method = SegmentationMethodName(args->options.method);
-  auto* segment = eval->add_subcommand(
-      "segment", "score segmentation against per-pixel ground truth (mOSD or synthetic scenes)");
-  segment->add_option("--dataset", args->dataset,
-                      "folder of PCD files (mOSD labels) or of synthetic frame folders")
+  auto* segment =
+      eval->add_subcommand("segment",
+                           "score segmentation against per-pixel ground truth "
+                           "(mOSD or synthetic scenes)");
+  segment
+      ->add_option(
+          "--dataset", args->dataset,
+          "folder of PCD files (mOSD labels) or of synthetic frame folders")
       ->required();
-  segment->add_option("--out", args->out_dir, "write segment_<method>.csv/.json here");
+  segment->add_option("--out", args->out_dir,
+                      "write segment_<method>.csv/.json here");
   AddSegmentationOptions(segment, args->options, args->method);
   segment->callback([args, &global] {
     ApplyGlobalOptions(global);

@@ -12,8 +12,9 @@ namespace objrec::cli {
 namespace {
 
 void PrintCamera(const char* name, const Camera& camera) {
-  std::printf("  %-6s %dx%d  fx %.2f fy %.2f cx %.2f cy %.2f", name, camera.width,
-              camera.height, camera.fx, camera.fy, camera.cx, camera.cy);
+  std::printf("  %-6s %dx%d  fx %.2f fy %.2f cx %.2f cy %.2f", name,
+              camera.width, camera.height, camera.fx, camera.fy, camera.cx,
+              camera.cy);
   if (camera.HasDistortion()) {
     std::printf("  distortion");
     for (double d : camera.distortion) std::printf(" %.4g", d);
@@ -34,13 +35,16 @@ void PrintFrame(const std::string& path) {
   } else {
     const Eigen::Vector3d t = frame.color_from_depth.translation();
     const double angle_deg =
-        Eigen::AngleAxisd(frame.color_from_depth.rotation()).angle() * 180.0 / M_PI;
-    std::printf("  color_from_depth: translation %.4f %.4f %.4f m, rotation %.3f deg\n",
-                t.x(), t.y(), t.z(), angle_deg);
+        Eigen::AngleAxisd(frame.color_from_depth.rotation()).angle() * 180.0 /
+        M_PI;
+    std::printf(
+        "  color_from_depth: translation %.4f %.4f %.4f m, rotation %.3f deg\n",
+        t.x(), t.y(), t.z(), angle_deg);
   }
   if (frame.world_from_camera) {
     const Eigen::Vector3d t = frame.world_from_camera->translation();
-    std::printf("  world_from_camera: camera at %.4f %.4f %.4f m\n", t.x(), t.y(), t.z());
+    std::printf("  world_from_camera: camera at %.4f %.4f %.4f m\n", t.x(),
+                t.y(), t.z());
   }
   float lo = INFINITY, hi = 0.f;
   for (int v = 0; v < frame.depth.rows; ++v) {
@@ -51,14 +55,15 @@ void PrintFrame(const std::string& path) {
       hi = std::max(hi, z);
     }
   }
-  std::printf("  depth scale %.6g m/unit, valid depth %.1f%%", frame.depth_scale_m,
-              100.0 * frame.ValidDepthRatio());
+  std::printf("  depth scale %.6g m/unit, valid depth %.1f%%",
+              frame.depth_scale_m, 100.0 * frame.ValidDepthRatio());
   if (hi > 0.f) std::printf(", range %.3f-%.3f m", lo, hi);
   std::printf("\n");
   if (!frame.labels.empty()) {
     std::set<int> labels(frame.labels.begin<int>(), frame.labels.end<int>());
     labels.erase(0);
-    std::printf("  ground-truth labels: %zu distinct non-zero\n", labels.size());
+    std::printf("  ground-truth labels: %zu distinct non-zero\n",
+                labels.size());
   }
 }
 
@@ -66,9 +71,11 @@ void PrintFrame(const std::string& path) {
 
 void AddInfoCommand(CLI::App& app, const GlobalOptions& global) {
   auto* command = app.add_subcommand(
-      "info", "print a frame's sizes, cameras, valid-depth ratio and depth range");
+      "info",
+      "print a frame's sizes, cameras, valid-depth ratio and depth range");
   auto paths = std::make_shared<std::vector<std::string>>();
-  command->add_option("FRAME", *paths, "frame folders or PCD files")->required();
+  command->add_option("FRAME", *paths, "frame folders or PCD files")
+      ->required();
   command->callback([paths, &global] {
     ApplyGlobalOptions(global);
     for (const auto& path : *paths) PrintFrame(path);

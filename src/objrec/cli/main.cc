@@ -1,9 +1,8 @@
 // The objrec program: one executable, one subcommand per task.
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
-
-#include <CLI/CLI.hpp>
 
 #include "objrec/cli/commands.h"
 #include "objrec/core/error.h"
@@ -16,10 +15,13 @@ int main(int argc, char** argv) {
       "them in cluttered scenes."};
   app.set_version_flag("--version", std::string("objrec ") + objrec::kVersion);
   app.require_subcommand(1);
-  app.set_config("--config", "", "read options from a TOML/INI file (same keys as the options)");
+  app.set_config(
+      "--config", "",
+      "read options from a TOML/INI file (same keys as the options)");
 
   objrec::cli::GlobalOptions global;
-  app.add_option("--threads", global.threads, "worker threads (0 = one per core)")
+  app.add_option("--threads", global.threads,
+                 "worker threads (0 = one per core)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--log-level", global.log_level,
                  "trace, debug, info, warn, error or off")

@@ -13,7 +13,8 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& options,
                             std::string& method);
 
 // Applies --method to the options and checks them.
-void FinishSegmentationOptions(SegmentationOptions& options, const std::string& method);
+void FinishSegmentationOptions(SegmentationOptions& options,
+                               const std::string& method);
 
 // The file stem a frame's outputs are named after: test0 for test0.pcd, the
 // folder's name for a frame folder.

@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "objrec/cli/commands.h"
@@ -35,26 +34,33 @@ void Run(SegmentArgs& args) {
   for (const std::string& path : args.frames) {
     const Frame frame = ReadFrame(path);
     const SegmentationResult result = segmenter.Segment(frame);
-    std::printf("%s: %zu candidates (%s, %.1f ms)%s\n", path.c_str(), result.candidates.size(),
+    std::printf("%s: %zu candidates (%s, %.1f ms)%s\n", path.c_str(),
+                result.candidates.size(),
                 SegmentationMethodName(args.options.method), result.time_ms,
                 result.plane ? "" : "; no support plane found");
     nlohmann::json candidates = nlohmann::json::array();
     for (const Candidate& c : result.candidates) {
-      const Eigen::Vector3d centroid = c.centroid.value_or(Eigen::Vector3d::Zero());
+      const Eigen::Vector3d centroid =
+          c.centroid.value_or(Eigen::Vector3d::Zero());
       const Eigen::Vector3d extent = c.extent.value_or(Eigen::Vector3d::Zero());
-      std::printf("  %2d  box %4d %4d %4d %4d  centroid %7.3f %7.3f %7.3f m  %6zu points\n",
-                  c.id, c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height, centroid.x(),
-                  centroid.y(), centroid.z(), c.points.size());
-      nlohmann::json cj = {{"id", c.id},
-                           {"bbox", {c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height}},
-                           {"centroid_m", Vec(centroid)},
-                           {"extent_m", Vec(extent)},
-                           {"points", c.points.size()},
-                           {"mask_area", c.MaskArea()}};
+      std::printf(
+          "  %2d  box %4d %4d %4d %4d  centroid %7.3f %7.3f %7.3f m  %6zu "
+          "points\n",
+          c.id, c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height, centroid.x(),
+          centroid.y(), centroid.z(), c.points.size());
+      nlohmann::json cj = {
+          {"id", c.id},
+          {"bbox", {c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height}},
+          {"centroid_m", Vec(centroid)},
+          {"extent_m", Vec(extent)},
+          {"points", c.points.size()},
+          {"mask_area", c.MaskArea()}};
       if (c.centroid_world) cj["centroid_world_m"] = Vec(*c.centroid_world);
       candidates.push_back(cj);
     }
-    nlohmann::json fj = {{"input", path}, {"candidates", candidates}, {"time_ms", result.time_ms}};
+    nlohmann::json fj = {{"input", path},
+                         {"candidates", candidates},
+                         {"time_ms", result.time_ms}};
     if (result.plane) {
       const Eigen::Vector4d& p = *result.plane;
       fj["plane"] = {p[0], p[1], p[2], p[3]};
@@ -88,13 +94,18 @@ void AddSegmentCommand(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<SegmentArgs>();
   args->method = SegmentationMethodName(args->options.method);
   auto* command = app.add_subcommand(
-      "segment", "cut object candidates out of RGB-D frames (support plane + clusters)");
-  command->add_option("FRAME", args->frames, "frame folders or PCD files")->required();
-  command->add_option("--json", args->json_path, "write the candidates as JSON to this file");
-  command->add_option("--annotate", args->annotate_dir,
-                      "write each colour image with masks, boxes and ids to this folder");
-  command->add_option("--labels-out", args->labels_dir,
-                      "write a 16-bit label PNG per frame (depth grid, id + 1) to this folder");
+      "segment",
+      "cut object candidates out of RGB-D frames (support plane + clusters)");
+  command->add_option("FRAME", args->frames, "frame folders or PCD files")
+      ->required();
+  command->add_option("--json", args->json_path,
+                      "write the candidates as JSON to this file");
+  command->add_option(
+      "--annotate", args->annotate_dir,
+      "write each colour image with masks, boxes and ids to this folder");
+  command->add_option(
+      "--labels-out", args->labels_dir,
+      "write a 16-bit label PNG per frame (depth grid, id + 1) to this folder");
   AddSegmentationOptions(command, args->options, args->method);
   command->callback([args, &global] {
     ApplyGlobalOptions(global);

@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -38,7 +37,8 @@ cv::Mat To16U(const cv::Mat& labels) {
 
 }  // namespace
 
-SynthDatasetSummary WriteSynthDataset(const std::string& dir, const SynthDatasetOptions& options) {
+SynthDatasetSummary WriteSynthDataset(const std::string& dir,
+                                      const SynthDatasetOptions& options) {
   if (options.scenes < 0 || options.objects < 1 || options.views < 0)
     throw Error("synth needs --scenes >= 0, --objects >= 1 and --views >= 0");
   fs::create_directories(dir + "/scenes");
@@ -52,7 +52,8 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir, const SynthDataset
                        {"size_m", {m.size_m.x(), m.size_m.y(), m.size_m.z()}},
                        {"texture", TextureStyleName(m.texture_style)}});
   }
-  WriteJson(dir + "/catalog.json", {{"seed", options.seed}, {"objects", catalog}});
+  WriteJson(dir + "/catalog.json",
+            {{"seed", options.seed}, {"objects", catalog}});
 
   SceneOptions scene_options;
   scene_options.occlusion = options.occlusion;
@@ -65,7 +66,8 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir, const SynthDataset
 
   for (int s = 0; s < options.scenes; ++s) {
     const uint64_t seed = options.seed * 1000003ULL + s;
-    const SceneSpec spec = RandomScene(summary.catalog, options.objects, seed, scene_options);
+    const SceneSpec spec =
+        RandomScene(summary.catalog, options.objects, seed, scene_options);
     const RenderedScene scene = Render(spec, summary.catalog, render_options);
     char name[32];
     std::snprintf(name, sizeof name, "scene_%03d", s);
@@ -81,14 +83,16 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir, const SynthDataset
                          {"visible_pixels", o.visible_pixels},
                          {"visible_color_pixels", o.visible_color_pixels}});
     }
-    WriteJson(scene_dir + "/scene.json",
-              {{"seed", seed},
-               {"labels", "0 = no surface, 1 = table, label_value = object"},
-               {"world_from_depth_camera", Matrix(scene.world_from_depth_camera)},
-               {"objects", objects}});
+    WriteJson(
+        scene_dir + "/scene.json",
+        {{"seed", seed},
+         {"labels", "0 = no surface, 1 = table, label_value = object"},
+         {"world_from_depth_camera", Matrix(scene.world_from_depth_camera)},
+         {"objects", objects}});
     summary.scene_dirs.push_back(scene_dir);
     summary.scene_objects.push_back(scene.objects);
-    OBJREC_LOG_INFO("scene {}/{} written to {}", s + 1, options.scenes, scene_dir);
+    OBJREC_LOG_INFO("scene {}/{} written to {}", s + 1, options.scenes,
+                    scene_dir);
   }
 
   if (options.views > 0) {
@@ -98,9 +102,11 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir, const SynthDataset
   for (size_t m = 0; m < summary.catalog.size(); ++m) {
     for (int k = 0; k < options.views; ++k) {
       const uint64_t seed = options.seed * 7919ULL + m * 101 + k;
-      const RenderedScene view = RenderTrainingView(summary.catalog, static_cast<int>(m), seed,
-                                                    scene_options, render_options);
-      const std::string name = summary.catalog[m].label + "__" + std::to_string(k);
+      const RenderedScene view =
+          RenderTrainingView(summary.catalog, static_cast<int>(m), seed,
+                             scene_options, render_options);
+      const std::string name =
+          summary.catalog[m].label + "__" + std::to_string(k);
       WriteFrameFolder(view.frame, dir + "/view_frames/" + name);
       const cv::Mat mask = LabelMask(view.color_labels, kLabelFirstObject);
       const cv::Rect box = cv::boundingRect(mask);

@@ -12,13 +12,13 @@ namespace objrec::cli {
 
 // What `objrec synth` writes.
 struct SynthDatasetOptions {
-  int scenes = 5;          // Cluttered scenes.
-  int objects = 6;         // Objects in the catalog; every scene shows all.
-  int views = 4;           // Single-object training views per object.
-  uint64_t seed = 1;       // Everything derives from it.
-  double color_scale = 0;  // > 0: a separate colour camera at this scale.
-  bool occlusion = false;  // Put one object partly behind another.
-  bool depth_noise = true; // Kinect-like depth noise.
+  int scenes = 5;           // Cluttered scenes.
+  int objects = 6;          // Objects in the catalog; every scene shows all.
+  int views = 4;            // Single-object training views per object.
+  uint64_t seed = 1;        // Everything derives from it.
+  double color_scale = 0;   // > 0: a separate colour camera at this scale.
+  bool occlusion = false;   // Put one object partly behind another.
+  bool depth_noise = true;  // Kinect-like depth noise.
 };
 
 // Summary of a written data set.
@@ -34,6 +34,7 @@ struct SynthDatasetSummary {
 // scene.json with the objects' poses); views/<label>__<k>.png with
 // <label>__<k>_mask.png (a crop data set in COIL naming); view_frames/
 // <label>__<k>/ (the training views as RGB-D frames). Deterministic per seed.
-SynthDatasetSummary WriteSynthDataset(const std::string& dir, const SynthDatasetOptions& options);
+SynthDatasetSummary WriteSynthDataset(const std::string& dir,
+                                      const SynthDatasetOptions& options);
 
 }  // namespace objrec::cli

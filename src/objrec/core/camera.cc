@@ -1,7 +1,6 @@
 #include "objrec/core/camera.h"
 
 #include <cmath>
-
 #include <opencv2/calib3d.hpp>
 
 namespace objrec {
@@ -23,8 +22,8 @@ Eigen::Vector2d Camera::Project(const Eigen::Vector3d& point) const {
   }
   std::vector<cv::Point3d> object = {{point.x(), point.y(), point.z()}};
   std::vector<cv::Point2d> image;
-  cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cv::Mat(K()),
-                    distortion, image);
+  cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0),
+                    cv::Mat(K()), distortion, image);
   return {image[0].x, image[0].y};
 }
 

@@ -1,17 +1,16 @@
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace objrec {
 
 // A pinhole camera with OpenCV's distortion model. Pixel (u, v) = (0, 0) is
 // the centre of the top-left pixel; x right, y down, z forward, metres.
 struct Camera {
-  int width = 0;   // Image width in pixels.
-  int height = 0;  // Image height in pixels.
+  int width = 0;          // Image width in pixels.
+  int height = 0;         // Image height in pixels.
   double fx = 0, fy = 0;  // Focal lengths in pixels.
   double cx = 0, cy = 0;  // Principal point in pixels.
   // OpenCV distortion coefficients (k1, k2, p1, p2[, k3[, k4, k5, k6]]);

@@ -1,8 +1,7 @@
 #include "objrec/core/candidate.h"
 
-#include <algorithm>
-
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 
 namespace objrec {
 

@@ -25,12 +25,12 @@ namespace internal {
 // Throws objrec::Error with file:line when a precondition does not hold.
 // For broken contracts (a caller's bug); user errors get a plain
 // `throw objrec::Error("...")` with a message a user can act on.
-#define OBJREC_CHECK(condition, message)                                     \
-  do {                                                                       \
-    if (!(condition)) {                                                      \
-      std::ostringstream objrec_check_stream_;                               \
-      objrec_check_stream_ << message;                                       \
-      ::objrec::internal::ThrowCheckFailure(__FILE__, __LINE__, #condition,  \
-                                            objrec_check_stream_.str());     \
-    }                                                                        \
+#define OBJREC_CHECK(condition, message)                                    \
+  do {                                                                      \
+    if (!(condition)) {                                                     \
+      std::ostringstream objrec_check_stream_;                              \
+      objrec_check_stream_ << message;                                      \
+      ::objrec::internal::ThrowCheckFailure(__FILE__, __LINE__, #condition, \
+                                            objrec_check_stream_.str());    \
+    }                                                                       \
   } while (false)

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-
 #include <opencv2/calib3d.hpp>
 
 #include "objrec/core/error.h"
@@ -87,13 +86,14 @@ void Frame::Check() const {
   if (!color_camera.IsValid())
     throw Error(where + ": colour camera has no valid size and focal length");
   if (color.cols != color_camera.width || color.rows != color_camera.height)
-    throw Error(where + ": colour image is " + std::to_string(color.cols) + "x" +
-                std::to_string(color.rows) + " but its camera says " +
+    throw Error(where + ": colour image is " + std::to_string(color.cols) +
+                "x" + std::to_string(color.rows) + " but its camera says " +
                 std::to_string(color_camera.width) + "x" +
                 std::to_string(color_camera.height));
   if (depth.empty()) return;
   if (depth.type() != CV_16UC1 && depth.type() != CV_32FC1)
-    throw Error(where + ": depth image must be 16-bit unsigned or 32-bit float");
+    throw Error(where +
+                ": depth image must be 16-bit unsigned or 32-bit float");
   if (!depth_camera.IsValid())
     throw Error(where + ": depth camera has no valid size and focal length");
   if (depth.cols != depth_camera.width || depth.rows != depth_camera.height)

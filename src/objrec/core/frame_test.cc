@@ -73,13 +73,15 @@ TEST(CandidateTest, ExtentOfABoxOfPoints) {
   for (int i = 0; i <= 30; ++i)
     for (int j = 0; j <= 20; ++j)
       for (int k = 0; k <= 10; ++k)
-        candidate.points.emplace_back(0.01f * i, 0.01f * j + 1.f, 0.01f * k + 2.f);
+        candidate.points.emplace_back(0.01f * i, 0.01f * j + 1.f,
+                                      0.01f * k + 2.f);
   ComputeCentroidAndExtent(candidate);
   ASSERT_TRUE(candidate.extent.has_value());
   EXPECT_NEAR((*candidate.extent)[0], 0.3, 1e-5);
   EXPECT_NEAR((*candidate.extent)[1], 0.2, 1e-5);
   EXPECT_NEAR((*candidate.extent)[2], 0.1, 1e-5);
-  EXPECT_NEAR((*candidate.centroid - Eigen::Vector3d(0.15, 1.1, 2.05)).norm(), 0, 1e-5);
+  EXPECT_NEAR((*candidate.centroid - Eigen::Vector3d(0.15, 1.1, 2.05)).norm(),
+              0, 1e-5);
 }
 
 }  // namespace

@@ -7,7 +7,8 @@
 namespace objrec {
 
 void SetLogLevel(const std::string& level) {
-  static const char* kNames[] = {"trace", "debug", "info", "warn", "error", "off"};
+  static const char* kNames[] = {"trace", "debug", "info",
+                                 "warn",  "error", "off"};
   static const spdlog::level::level_enum kLevels[] = {
       spdlog::level::trace, spdlog::level::debug, spdlog::level::info,
       spdlog::level::warn,  spdlog::level::err,   spdlog::level::off};

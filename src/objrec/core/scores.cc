@@ -7,7 +7,8 @@
 
 namespace objrec {
 
-LabelSet::LabelSet(std::vector<std::string> labels) : labels_(std::move(labels)) {
+LabelSet::LabelSet(std::vector<std::string> labels)
+    : labels_(std::move(labels)) {
   std::sort(labels_.begin(), labels_.end());
   labels_.erase(std::unique(labels_.begin(), labels_.end()), labels_.end());
 }
@@ -26,8 +27,8 @@ ObjectId LabelSet::Id(const std::string& label) const {
     known += (i ? ", " : "") + labels_[i];
   }
   if (labels_.size() > 10) known += ", ...";
-  throw Error("unknown object '" + label + "' (known: " +
-              (known.empty() ? "none" : known) + ")");
+  throw Error("unknown object '" + label +
+              "' (known: " + (known.empty() ? "none" : known) + ")");
 }
 
 const std::string& LabelSet::Label(ObjectId id) const {

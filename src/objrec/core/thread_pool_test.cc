@@ -1,9 +1,9 @@
 #include "objrec/core/thread_pool.h"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 namespace objrec {
 namespace {

@@ -11,7 +11,8 @@
 
 namespace objrec {
 
-SegmentationCounts& SegmentationCounts::operator+=(const SegmentationCounts& o) {
+SegmentationCounts& SegmentationCounts::operator+=(
+    const SegmentationCounts& o) {
   frames += o.frames;
   segments += o.segments;
   candidates += o.candidates;
@@ -28,13 +29,17 @@ double SegmentationCounts::F1() const {
   return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
 }
 
-SegmentationCounts CompareSegmentation(const cv::Mat& predicted, const cv::Mat& truth,
-                                       const cv::Mat& valid, double iou_threshold) {
+SegmentationCounts CompareSegmentation(const cv::Mat& predicted,
+                                       const cv::Mat& truth,
+                                       const cv::Mat& valid,
+                                       double iou_threshold) {
   if (predicted.size() != truth.size() || valid.size() != truth.size() ||
-      predicted.type() != CV_32SC1 || truth.type() != CV_32SC1 || valid.type() != CV_8UC1)
+      predicted.type() != CV_32SC1 || truth.type() != CV_32SC1 ||
+      valid.type() != CV_8UC1)
     throw Error("segmentation comparison needs label images of one size");
   std::map<int, int> seg_size, cand_size;
-  std::map<std::pair<int, int>, int> overlap;  // (segment, candidate) -> pixels.
+  std::map<std::pair<int, int>, int>
+      overlap;  // (segment, candidate) -> pixels.
   for (int v = 0; v < truth.rows; ++v) {
     for (int u = 0; u < truth.cols; ++u) {
       if (!valid.at<uint8_t>(v, u)) continue;
@@ -48,8 +53,9 @@ SegmentationCounts CompareSegmentation(const cv::Mat& predicted, const cv::Mat& 
   counts.frames = 1;
   counts.segments = static_cast<int>(seg_size.size());
   counts.candidates = static_cast<int>(cand_size.size());
-  std::map<int, int> pieces;                // segment -> candidates mostly inside it
-  std::map<int, std::vector<int>> holds;    // candidate -> segments it holds >= 50% of
+  std::map<int, int> pieces;  // segment -> candidates mostly inside it
+  std::map<int, std::vector<int>>
+      holds;  // candidate -> segments it holds >= 50% of
   std::vector<std::tuple<double, int, int>> pairs;  // (IoU, segment, candidate)
   for (const auto& [key, n] : overlap) {
     const auto [s, c] = key;
@@ -81,7 +87,8 @@ namespace {
 cv::Mat ValidPixels(const Frame& frame) {
   cv::Mat valid(frame.depth.size(), CV_8UC1);
   for (int v = 0; v < valid.rows; ++v)
-    for (int u = 0; u < valid.cols; ++u) valid.at<uint8_t>(v, u) = frame.DepthAt(u, v) > 0.f;
+    for (int u = 0; u < valid.cols; ++u)
+      valid.at<uint8_t>(v, u) = frame.DepthAt(u, v) > 0.f;
   return valid;
 }
 
@@ -118,7 +125,8 @@ SegmentationTruth SyntheticTruth(const Frame& frame) {
   for (int v = 0; v < frame.labels.rows; ++v)
     for (int u = 0; u < frame.labels.cols; ++u) {
       const int label = frame.labels.at<int>(v, u);
-      if (truth.valid.at<uint8_t>(v, u) && label >= 2) truth.parts.at<int>(v, u) = label;
+      if (truth.valid.at<uint8_t>(v, u) && label >= 2)
+        truth.parts.at<int>(v, u) = label;
     }
   truth.objects = truth.parts.clone();
   return truth;
@@ -139,7 +147,8 @@ std::string MosdCategory(const std::string& path) {
 }
 
 int MosdCategoryOrder(const std::string& category) {
-  static const char* kOrder[] = {"boxes", "stacked", "occluded", "cylinders", "mixed", "complex"};
+  static const char* kOrder[] = {"boxes",     "stacked", "occluded",
+                                 "cylinders", "mixed",   "complex"};
   for (int i = 0; i < 6; ++i)
     if (category == kOrder[i]) return i;
   return 6;

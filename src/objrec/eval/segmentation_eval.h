@@ -1,9 +1,8 @@
 #pragma once
 
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "objrec/core/frame.h"
 
@@ -15,7 +14,7 @@ struct SegmentationCounts {
   int frames = 0;
   int segments = 0;    // Ground-truth segments.
   int candidates = 0;  // Predicted candidates.
-  int matched = 0;     // Segments covered by one candidate with IoU >= threshold.
+  int matched = 0;  // Segments covered by one candidate with IoU >= threshold.
   // Segments split among two or more candidates that each lie mostly (>= 50%
   // of their pixels) inside the segment.
   int over_segmented = 0;
@@ -26,7 +25,9 @@ struct SegmentationCounts {
   double time_ms = 0.0;  // Sum of the segmentation times.
 
   SegmentationCounts& operator+=(const SegmentationCounts& other);
-  double Precision() const { return candidates ? double(matched) / candidates : 0.0; }
+  double Precision() const {
+    return candidates ? double(matched) / candidates : 0.0;
+  }
   double Recall() const { return segments ? double(matched) / segments : 0.0; }
   double F1() const;
   double MeanIou() const { return matched ? sum_iou / matched : 0.0; }
@@ -37,8 +38,10 @@ struct SegmentationCounts {
 // pixels where `valid` (CV_8UC1) is non-zero. A segment counts as found when
 // one candidate covers it with IoU >= iou_threshold; a candidate matches at
 // most one segment.
-SegmentationCounts CompareSegmentation(const cv::Mat& predicted, const cv::Mat& truth,
-                                       const cv::Mat& valid, double iou_threshold = 0.5);
+SegmentationCounts CompareSegmentation(const cv::Mat& predicted,
+                                       const cv::Mat& truth,
+                                       const cv::Mat& valid,
+                                       double iou_threshold = 0.5);
 
 // Ground truth of one frame at two levels.
 struct SegmentationTruth {

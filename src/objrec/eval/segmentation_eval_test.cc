@@ -5,7 +5,9 @@
 namespace objrec {
 namespace {
 
-cv::Mat Labels(int rows, int cols) { return cv::Mat::zeros(rows, cols, CV_32SC1); }
+cv::Mat Labels(int rows, int cols) {
+  return cv::Mat::zeros(rows, cols, CV_32SC1);
+}
 
 TEST(CompareSegmentationTest, PerfectMatch) {
   cv::Mat truth = Labels(10, 20), predicted = Labels(10, 20);

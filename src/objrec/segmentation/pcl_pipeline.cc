@@ -16,7 +16,8 @@
 namespace objrec::internal {
 namespace {
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr ToCloud(const std::vector<Eigen::Vector3f>& points) {
+pcl::PointCloud<pcl::PointXYZ>::Ptr ToCloud(
+    const std::vector<Eigen::Vector3f>& points) {
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   cloud->resize(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
@@ -41,7 +42,8 @@ std::optional<PlaneFit> FitPlane(const std::vector<Eigen::Vector3f>& points,
   pcl::PointIndices inliers;
   pcl::ModelCoefficients coefficients;
   sac.segment(inliers, coefficients);
-  if (inliers.indices.size() < 3 || coefficients.values.size() != 4) return std::nullopt;
+  if (inliers.indices.size() < 3 || coefficients.values.size() != 4)
+    return std::nullopt;
   Eigen::Vector4d plane(coefficients.values[0], coefficients.values[1],
                         coefficients.values[2], coefficients.values[3]);
   plane /= plane.head<3>().norm();
@@ -50,8 +52,8 @@ std::optional<PlaneFit> FitPlane(const std::vector<Eigen::Vector3f>& points,
   return PlaneFit{plane, static_cast<int>(inliers.indices.size())};
 }
 
-std::vector<Eigen::Vector3f> Downsample(const std::vector<Eigen::Vector3f>& points,
-                                        double voxel_size_m) {
+std::vector<Eigen::Vector3f> Downsample(
+    const std::vector<Eigen::Vector3f>& points, double voxel_size_m) {
   auto cloud = ToCloud(points);
   pcl::VoxelGrid<pcl::PointXYZ> grid;
   const float leaf = static_cast<float>(voxel_size_m);

@@ -2,11 +2,10 @@
 
 // Pieces shared by the segmentation .cc files; not installed.
 
-#include <optional>
-#include <vector>
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
 
 #include "objrec/segmentation/segmenter.h"
 
@@ -33,8 +32,8 @@ VoxelClusters ClusterVoxels(const std::vector<Eigen::Vector3f>& points,
                             const SegmentationOptions& options);
 
 // Voxel-grid downsampling (PCL) of `points`.
-std::vector<Eigen::Vector3f> Downsample(const std::vector<Eigen::Vector3f>& points,
-                                        double voxel_size_m);
+std::vector<Eigen::Vector3f> Downsample(
+    const std::vector<Eigen::Vector3f>& points, double voxel_size_m);
 
 // Mean distance from each point to its nearest other point (k-d tree).
 double MeanNearestNeighborDistance(const std::vector<Eigen::Vector3f>& points);

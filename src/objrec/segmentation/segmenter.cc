@@ -4,10 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 #include <queue>
 #include <unordered_map>
-
-#include <opencv2/imgproc.hpp>
 
 #include "objrec/core/error.h"
 #include "objrec/segmentation/segmentation_internal.h"
@@ -18,7 +17,9 @@ namespace {
 // Union-find over pixel indices.
 class DisjointSets {
  public:
-  explicit DisjointSets(int n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  explicit DisjointSets(int n) : parent_(n) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
   int Find(int i) {
     while (parent_[i] != i) {
       parent_[i] = parent_[parent_[i]];
@@ -48,7 +49,8 @@ double Height(const Eigen::Vector4d& plane, const Eigen::Vector3f& p) {
 }
 
 // Two unit vectors spanning the plane.
-void PlaneBasis(const Eigen::Vector4d& plane, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
+void PlaneBasis(const Eigen::Vector4d& plane, Eigen::Vector3d& e1,
+                Eigen::Vector3d& e2) {
   const Eigen::Vector3d n = plane.head<3>();
   e1 = n.unitOrthogonal();
   e2 = n.cross(e1);
@@ -62,7 +64,8 @@ struct Workspace {
 
 // Marks the object points above the plane and inside the table's hull.
 void MarkForeground(const SegmentationOptions& options,
-                    const std::optional<Eigen::Vector4d>& plane, Workspace& ws) {
+                    const std::optional<Eigen::Vector4d>& plane,
+                    Workspace& ws) {
   const cv::Mat& points = ws.points;
   ws.foreground = cv::Mat::zeros(points.size(), CV_8UC1);
   if (!plane) {
@@ -80,7 +83,8 @@ void MarkForeground(const SegmentationOptions& options,
       if (!Finite(q)) continue;
       const Eigen::Vector3f p(q[0], q[1], q[2]);
       if (std::abs(Height(*plane, p)) < options.plane_threshold_m) {
-        inliers.emplace_back(e1.dot(p.cast<double>()), e2.dot(p.cast<double>()));
+        inliers.emplace_back(e1.dot(p.cast<double>()),
+                             e2.dot(p.cast<double>()));
       }
     }
   }
@@ -100,12 +104,14 @@ void MarkForeground(const SegmentationOptions& options,
     inside = cv::Mat::zeros(rows, cols, CV_8UC1);
     std::vector<cv::Point> cells;
     for (const auto& p : hull)
-      cells.emplace_back(cvRound((p.x - origin.x) / kCell), cvRound((p.y - origin.y) / kCell));
+      cells.emplace_back(cvRound((p.x - origin.x) / kCell),
+                         cvRound((p.y - origin.y) / kCell));
     cv::fillConvexPoly(inside, cells, cv::Scalar(1));
     const int grow = static_cast<int>(std::ceil(margin / kCell));
     if (grow > 0)
       cv::dilate(inside, inside,
-                 cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+                 cv::getStructuringElement(
+                     cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
   }
   for (int v = 0; v < points.rows; ++v) {
     for (int u = 0; u < points.cols; ++u) {
@@ -115,7 +121,8 @@ void MarkForeground(const SegmentationOptions& options,
       const double h = Height(*plane, p);
       // Kinect noise grows with z^2: so does the band above the plane that
       // still counts as the plane.
-      const double min_height = options.min_height_m + options.min_height_slope_per_m * q[2] * q[2];
+      const double min_height =
+          options.min_height_m + options.min_height_slope_per_m * q[2] * q[2];
       if (h <= min_height || h >= options.max_height_m) continue;
       if (!inside.empty()) {
         const int cu = cvRound((e1.dot(p.cast<double>()) - origin.x) / kCell);
@@ -136,8 +143,9 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
   // The normals' support is fixed in metres, so their noise does not grow
   // when objects come closer and pixels get smaller.
   auto radius_px = [&](float z) {
-    return std::clamp(static_cast<int>(std::lround(options.normal_radius_m * focal_px / z)), 2,
-                      16);
+    return std::clamp(
+        static_cast<int>(std::lround(options.normal_radius_m * focal_px / z)),
+        2, 16);
   };
   auto fg = [&](int u, int v) {
     return u >= 0 && v >= 0 && u < points.cols && v < points.rows &&
@@ -166,7 +174,8 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
       normals.at<cv::Vec3f>(v, u) = {n.x(), n.y(), n.z()};
     }
   }
-  const float cos_limit = static_cast<float>(std::cos(options.crease_angle_deg * M_PI / 180.0));
+  const float cos_limit =
+      static_cast<float>(std::cos(options.crease_angle_deg * M_PI / 180.0));
   const int steps[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
   cv::Mat creases = cv::Mat::zeros(points.size(), CV_8UC1);
   for (int v = 0; v < points.rows; ++v) {
@@ -184,7 +193,8 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
         if (n1.dot(n2) > cos_limit) continue;
         const Eigen::Vector3f p1 = At(points, ua, va), p2 = At(points, ub, vb);
         // A depth jump is an occlusion edge, not a crease.
-        const float reach = 2.f * k * points.at<cv::Vec3f>(v, u)[2] / static_cast<float>(focal_px);
+        const float reach = 2.f * k * points.at<cv::Vec3f>(v, u)[2] /
+                            static_cast<float>(focal_px);
         if ((p1 - p2).norm() > 3.f * reach + 0.01f) continue;
         // Convex when the normals open away from each other (LCCP's test).
         if ((n1 - n2).dot(p1 - p2) < 0.f) {
@@ -203,13 +213,14 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
 // Connected components of the foreground pixels (minus `blocked`) where
 // neighbours are closer in 3-D than the distance threshold; returns labels
 // (-1 = none) before size filtering.
-cv::Mat ConnectedComponents3d(const SegmentationOptions& options, const Workspace& ws,
-                              const cv::Mat& blocked) {
+cv::Mat ConnectedComponents3d(const SegmentationOptions& options,
+                              const Workspace& ws, const cv::Mat& blocked) {
   const cv::Mat& points = ws.points;
   const int width = points.cols, height = points.rows;
   DisjointSets sets(width * height);
   auto usable = [&](int u, int v) {
-    return ws.foreground.at<uint8_t>(v, u) && (blocked.empty() || !blocked.at<uint8_t>(v, u));
+    return ws.foreground.at<uint8_t>(v, u) &&
+           (blocked.empty() || !blocked.at<uint8_t>(v, u));
   };
   // Neighbours ahead in scan order; the 2-pixel steps bridge single missing
   // pixels.
@@ -218,8 +229,9 @@ cv::Mat ConnectedComponents3d(const SegmentationOptions& options, const Workspac
     for (int u = 0; u < width; ++u) {
       if (!usable(u, v)) continue;
       const Eigen::Vector3f p = At(points, u, v);
-      const double limit = options.neighbor_distance_m +
-                           options.neighbor_distance_slope_per_m * p.z() * p.z();
+      const double limit =
+          options.neighbor_distance_m +
+          options.neighbor_distance_slope_per_m * p.z() * p.z();
       for (const auto& o : offsets) {
         const int un = u + o[0], vn = v + o[1];
         if (un < 0 || un >= width || vn >= height || !usable(un, vn)) continue;
@@ -246,7 +258,8 @@ void GrowIntoBlocked(const SegmentationOptions& options, const Workspace& ws,
   for (int v = 0; v < height; ++v)
     for (int u = 0; u < width; ++u)
       if (labels.at<int>(v, u) >= 0) queue.emplace(u, v);
-  const int offsets[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+  const int offsets[8][2] = {{1, 0}, {-1, 0},  {0, 1},  {0, -1},
+                             {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
   while (!queue.empty()) {
     const auto [u, v] = queue.front();
     queue.pop();
@@ -256,7 +269,8 @@ void GrowIntoBlocked(const SegmentationOptions& options, const Workspace& ws,
     for (const auto& o : offsets) {
       const int un = u + o[0], vn = v + o[1];
       if (un < 0 || un >= width || vn < 0 || vn >= height) continue;
-      if (!ws.foreground.at<uint8_t>(vn, un) || labels.at<int>(vn, un) >= 0) continue;
+      if (!ws.foreground.at<uint8_t>(vn, un) || labels.at<int>(vn, un) >= 0)
+        continue;
       if ((At(ws.points, un, vn) - p).norm() >= limit) continue;
       labels.at<int>(vn, un) = labels.at<int>(v, u);
       queue.emplace(un, vn);
@@ -268,8 +282,8 @@ void GrowIntoBlocked(const SegmentationOptions& options, const Workspace& ws,
 // pixels) into the neighbouring piece they touch most in 3-D: a crease cut
 // them off a larger surface (a can's recessed lid, a cup's rim), they are not
 // objects of their own. Pieces that touch nothing stay.
-void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws, double focal_px,
-                      cv::Mat& labels) {
+void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws,
+                      double focal_px, cv::Mat& labels) {
   std::unordered_map<int, double> area;
   for (int v = 0; v < labels.rows; ++v)
     for (int u = 0; u < labels.cols; ++u) {
@@ -294,14 +308,17 @@ void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws, d
       for (int u = 1; u < labels.cols - 1; ++u) {
         if (resolve(labels.at<int>(v, u)) != label) continue;
         const Eigen::Vector3f p = At(ws.points, u, v);
-        const double limit = 2.0 * (options.neighbor_distance_m +
-                                    options.neighbor_distance_slope_per_m * p.z() * p.z());
+        const double limit =
+            2.0 * (options.neighbor_distance_m +
+                   options.neighbor_distance_slope_per_m * p.z() * p.z());
         for (int dv = -1; dv <= 1; ++dv)
           for (int du = -1; du <= 1; ++du) {
             const int other = labels.at<int>(v + dv, u + du);
             if (other < 0) continue;
             const int root = resolve(other);
-            if (root == label || (At(ws.points, u + du, v + dv) - p).norm() >= limit) continue;
+            if (root == label ||
+                (At(ws.points, u + du, v + dv) - p).norm() >= limit)
+              continue;
             contacts[root]++;
           }
       }
@@ -330,12 +347,14 @@ int RelabelBySize(cv::Mat& labels, int min_size) {
     if (data[i] >= 0) counts[data[i]]++;
   std::vector<std::pair<int, int>> order;  // (count, label)
   for (size_t label = 0; label < n; ++label)
-    if (counts[label] >= min_size) order.emplace_back(counts[label], static_cast<int>(label));
+    if (counts[label] >= min_size)
+      order.emplace_back(counts[label], static_cast<int>(label));
   std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
     return a.first != b.first ? a.first > b.first : a.second < b.second;
   });
   std::vector<int> remap(n, -1);
-  for (size_t i = 0; i < order.size(); ++i) remap[order[i].second] = static_cast<int>(i);
+  for (size_t i = 0; i < order.size(); ++i)
+    remap[order[i].second] = static_cast<int>(i);
   for (size_t i = 0; i < n; ++i)
     if (data[i] >= 0) data[i] = remap[data[i]];
   return static_cast<int>(order.size());
@@ -343,8 +362,8 @@ int RelabelBySize(cv::Mat& labels, int min_size) {
 
 // Mean 3-D distance from each labelled pixel to its nearest same-label
 // 8-neighbour, per label.
-std::vector<double> MeanNeighborSpacing(const cv::Mat& labels, const cv::Mat& points,
-                                        int num_labels) {
+std::vector<double> MeanNeighborSpacing(const cv::Mat& labels,
+                                        const cv::Mat& points, int num_labels) {
   std::vector<double> sum(num_labels, 0.0);
   std::vector<int> count(num_labels, 0);
   for (int v = 0; v < labels.rows; ++v) {
@@ -368,20 +387,23 @@ std::vector<double> MeanNeighborSpacing(const cv::Mat& labels, const cv::Mat& po
       }
     }
   }
-  for (int i = 0; i < num_labels; ++i) sum[i] = count[i] ? sum[i] / count[i] : 0.0;
+  for (int i = 0; i < num_labels; ++i)
+    sum[i] = count[i] ? sum[i] / count[i] : 0.0;
   return sum;
 }
 
 // Paints each labelled depth pixel into the colour camera as a disc grown by
 // its label's spacing, behind a z-buffer of every valid depth pixel.
 // Returns colour-grid labels (-1 = none) and the z-buffer (metres, 0 = none).
-void ProjectLabels(const Frame& frame, const cv::Mat& points, const cv::Mat& labels,
-                   const std::vector<double>& spacing, const SegmentationOptions& options,
-                   cv::Mat& color_labels, cv::Mat& zbuffer) {
+void ProjectLabels(const Frame& frame, const cv::Mat& points,
+                   const cv::Mat& labels, const std::vector<double>& spacing,
+                   const SegmentationOptions& options, cv::Mat& color_labels,
+                   cv::Mat& zbuffer) {
   const Camera& camera = frame.color_camera;
   zbuffer = cv::Mat(camera.height, camera.width, CV_32FC1, cv::Scalar(0));
   color_labels = cv::Mat(camera.height, camera.width, CV_32SC1, cv::Scalar(-1));
-  const double default_spacing = 1.0 / frame.depth_camera.fx;  // Per metre of depth.
+  const double default_spacing =
+      1.0 / frame.depth_camera.fx;  // Per metre of depth.
   struct Splat {
     float u, v, z, radius;
     int label;
@@ -392,22 +414,28 @@ void ProjectLabels(const Frame& frame, const cv::Mat& points, const cv::Mat& lab
     for (int u = 0; u < points.cols; ++u) {
       const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
       if (!Finite(q)) continue;
-      const Eigen::Vector3d pc = frame.color_from_depth * Eigen::Vector3d(q[0], q[1], q[2]);
+      const Eigen::Vector3d pc =
+          frame.color_from_depth * Eigen::Vector3d(q[0], q[1], q[2]);
       if (pc.z() <= 0) continue;
       const Eigen::Vector2d uv = camera.Project(pc);
       const int label = labels.at<int>(v, u);
-      const double s = label >= 0 && spacing[label] > 0 ? spacing[label] : default_spacing * q[2];
+      const double s = label >= 0 && spacing[label] > 0
+                           ? spacing[label]
+                           : default_spacing * q[2];
       const double radius = options.mask_growth_factor * s * camera.fx / pc.z();
       splats.push_back({static_cast<float>(uv.x()), static_cast<float>(uv.y()),
-                        static_cast<float>(pc.z()), static_cast<float>(radius), label});
+                        static_cast<float>(pc.z()), static_cast<float>(radius),
+                        label});
     }
   }
   auto for_disc = [&](const Splat& s, auto&& paint) {
     const float r = std::max(s.radius, 0.5f);
     const int u0 = std::max(0, static_cast<int>(std::floor(s.u - r + 0.5f)));
-    const int u1 = std::min(camera.width - 1, static_cast<int>(std::floor(s.u + r + 0.5f)));
+    const int u1 = std::min(camera.width - 1,
+                            static_cast<int>(std::floor(s.u + r + 0.5f)));
     const int v0 = std::max(0, static_cast<int>(std::floor(s.v - r + 0.5f)));
-    const int v1 = std::min(camera.height - 1, static_cast<int>(std::floor(s.v + r + 0.5f)));
+    const int v1 = std::min(camera.height - 1,
+                            static_cast<int>(std::floor(s.v + r + 0.5f)));
     for (int v = v0; v <= v1; ++v)
       for (int u = u0; u <= u1; ++u) {
         const float du = u - s.u, dv = v - s.v;
@@ -430,7 +458,8 @@ void ProjectLabels(const Frame& frame, const cv::Mat& points, const cv::Mat& lab
   }
 }
 
-void FillExtent(const std::optional<Eigen::Vector4d>& plane_color, Candidate& candidate) {
+void FillExtent(const std::optional<Eigen::Vector4d>& plane_color,
+                Candidate& candidate) {
   ComputeCentroidAndExtent(candidate);
   if (!plane_color || candidate.points.size() < 3) return;
   // Objects stand on the plane: the box's vertical axis is the plane normal
@@ -468,7 +497,8 @@ SegmentationMethod ParseSegmentationMethod(const std::string& name) {
   if (name == "paper") return SegmentationMethod::kPaper;
   if (name == "organized") return SegmentationMethod::kOrganized;
   if (name == "split") return SegmentationMethod::kSplit;
-  throw Error("unknown segmentation method '" + name + "' (valid: paper, organized, split)");
+  throw Error("unknown segmentation method '" + name +
+              "' (valid: paper, organized, split)");
 }
 
 const char* SegmentationMethodName(SegmentationMethod method) {
@@ -529,8 +559,9 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     ++valid;
   }
   if (valid == 0) {
-    throw Error(where + ": no valid depth between " + std::to_string(options_.min_depth_m) +
-                " and " + std::to_string(options_.max_depth_m) + " m");
+    throw Error(where + ": no valid depth between " +
+                std::to_string(options_.min_depth_m) + " and " +
+                std::to_string(options_.max_depth_m) + " m");
   }
 
   // Support plane.
@@ -539,12 +570,14 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
   const int step = paper ? 1 : options_.plane_subsample_step;
   for (int v = 0; v < ws.points.rows; v += step)
     for (int u = 0; u < ws.points.cols; u += step)
-      if (Finite(ws.points.at<cv::Vec3f>(v, u))) sample.push_back(At(ws.points, u, v));
+      if (Finite(ws.points.at<cv::Vec3f>(v, u)))
+        sample.push_back(At(ws.points, u, v));
   if (paper) sample = internal::Downsample(sample, options_.voxel_size_m);
   std::optional<Eigen::Vector4d> plane;
   if (auto fit = internal::FitPlane(sample, options_.plane_threshold_m,
                                     options_.plane_max_iterations)) {
-    if (fit->inliers >= options_.plane_min_inlier_ratio * sample.size() && fit->inliers >= 50) {
+    if (fit->inliers >= options_.plane_min_inlier_ratio * sample.size() &&
+        fit->inliers >= 50) {
       plane = fit->plane;
     }
   }
@@ -562,23 +595,26 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
           fg_points.push_back(At(ws.points, u, v));
           fg_pixels.push_back(v * ws.points.cols + u);
         }
-    const internal::VoxelClusters clusters = internal::ClusterVoxels(fg_points, options_);
+    const internal::VoxelClusters clusters =
+        internal::ClusterVoxels(fg_points, options_);
     raw = cv::Mat(ws.points.size(), CV_32SC1, cv::Scalar(-1));
     for (size_t i = 0; i < fg_pixels.size(); ++i) {
-      raw.at<int>(fg_pixels[i] / ws.points.cols, fg_pixels[i] % ws.points.cols) =
-          clusters.point_cluster[i];
+      raw.at<int>(fg_pixels[i] / ws.points.cols,
+                  fg_pixels[i] % ws.points.cols) = clusters.point_cluster[i];
     }
     // Clusters are already size-filtered in voxels; keep them all, ordered by
     // pixel count.
     std::vector<double> voxel_spacing(clusters.cluster_voxels.size());
     for (size_t c = 0; c < clusters.cluster_voxels.size(); ++c)
-      voxel_spacing[c] = internal::MeanNearestNeighborDistance(clusters.cluster_voxels[c]);
+      voxel_spacing[c] =
+          internal::MeanNearestNeighborDistance(clusters.cluster_voxels[c]);
     cv::Mat before = raw.clone();
     num = RelabelBySize(raw, 1);
     spacing.assign(num, 0.0);
     for (int v = 0; v < raw.rows; ++v)
       for (int u = 0; u < raw.cols; ++u)
-        if (raw.at<int>(v, u) >= 0) spacing[raw.at<int>(v, u)] = voxel_spacing[before.at<int>(v, u)];
+        if (raw.at<int>(v, u) >= 0)
+          spacing[raw.at<int>(v, u)] = voxel_spacing[before.at<int>(v, u)];
   } else {
     cv::Mat blocked;
     if (options_.method == SegmentationMethod::kSplit)
@@ -593,7 +629,8 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     }
     num = RelabelBySize(raw, options_.min_cluster_pixels);
     // Only the projection into a separate colour camera needs the spacing.
-    if (!frame.IsRegistered()) spacing = MeanNeighborSpacing(raw, ws.points, num);
+    if (!frame.IsRegistered())
+      spacing = MeanNeighborSpacing(raw, ws.points, num);
   }
 
   SegmentationResult result;
@@ -606,7 +643,8 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     result.plane = Eigen::Vector4d(n.x(), n.y(), n.z(), d);
   }
   const auto segmented = std::chrono::steady_clock::now();
-  result.time_ms = std::chrono::duration<double, std::milli>(segmented - start).count();
+  result.time_ms =
+      std::chrono::duration<double, std::milli>(segmented - start).count();
 
   // Masks in the colour image.
   cv::Mat color_labels, color_depth;
@@ -616,7 +654,8 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     color_depth = frame.DepthMetres();
     no_depth = color_depth == 0.f;
   } else {
-    ProjectLabels(frame, ws.points, raw, spacing, options_, color_labels, color_depth);
+    ProjectLabels(frame, ws.points, raw, spacing, options_, color_labels,
+                  color_depth);
   }
   result.candidates.resize(num);
   for (int i = 0; i < num; ++i) result.candidates[i].id = i;
@@ -625,7 +664,8 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       const int label = raw.at<int>(v, u);
       if (label < 0) continue;
       const cv::Vec3f& q = ws.points.at<cv::Vec3f>(v, u);
-      const Eigen::Vector3d pc = frame.color_from_depth * Eigen::Vector3d(q[0], q[1], q[2]);
+      const Eigen::Vector3d pc =
+          frame.color_from_depth * Eigen::Vector3d(q[0], q[1], q[2]);
       result.candidates[label].points.push_back(pc.cast<float>());
     }
   }
@@ -637,8 +677,9 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       // closed mask covers belong to the object, as no other point can claim
       // them.
       cv::Mat closed;
-      cv::morphologyEx(full_mask, closed, cv::MORPH_CLOSE,
-                       cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+      cv::morphologyEx(
+          full_mask, closed, cv::MORPH_CLOSE,
+          cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
       full_mask |= closed & no_depth;
     }
     c.camera = frame.color_camera;
@@ -653,8 +694,9 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     for (const auto& p : c.points) {
       const Eigen::Vector2d uv = frame.color_camera.Project(p.cast<double>());
       if (frame.color_camera.Contains(uv)) {
-        c.point_colors.push_back(frame.color.at<cv::Vec3b>(static_cast<int>(std::lround(uv.y())),
-                                                            static_cast<int>(std::lround(uv.x()))));
+        c.point_colors.push_back(
+            frame.color.at<cv::Vec3b>(static_cast<int>(std::lround(uv.y())),
+                                      static_cast<int>(std::lround(uv.x()))));
       } else {
         c.point_colors.push_back(cv::Vec3b(0, 0, 0));
       }

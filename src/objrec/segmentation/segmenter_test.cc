@@ -11,9 +11,10 @@ namespace objrec {
 namespace {
 
 std::vector<ObjectModel> ThreeObjects() {
-  return {MakeBox("box", Eigen::Vector3d(0.12, 0.08, 0.14), cv::Vec3b(40, 40, 200)),
-          MakeCylinder("can", 0.08, 0.15, cv::Vec3b(200, 60, 40)),
-          MakeSphere("ball", 0.11, cv::Vec3b(60, 200, 60))};
+  return {
+      MakeBox("box", Eigen::Vector3d(0.12, 0.08, 0.14), cv::Vec3b(40, 40, 200)),
+      MakeCylinder("can", 0.08, 0.15, cv::Vec3b(200, 60, 40)),
+      MakeSphere("ball", 0.11, cv::Vec3b(60, 200, 60))};
 }
 
 double Iou(const cv::Mat& a, const cv::Mat& b) {
@@ -30,8 +31,8 @@ cv::Mat FullMask(const Candidate& c, const cv::Size& size) {
 }
 
 // Mean of the noise-free points of object i in the colour camera frame.
-Eigen::Vector3d TrueCentroid(const SceneSpec& spec, const std::vector<ObjectModel>& catalog,
-                             int i) {
+Eigen::Vector3d TrueCentroid(const SceneSpec& spec,
+                             const std::vector<ObjectModel>& catalog, int i) {
   RenderOptions exact;
   exact.depth_noise = false;
   const RenderedScene clean = Render(spec, catalog, exact);
@@ -41,7 +42,8 @@ Eigen::Vector3d TrueCentroid(const SceneSpec& spec, const std::vector<ObjectMode
   for (int v = 0; v < points.rows; ++v)
     for (int u = 0; u < points.cols; ++u) {
       const cv::Vec3f p = points.at<cv::Vec3f>(v, u);
-      if (clean.frame.labels.at<int>(v, u) != kLabelFirstObject + i || !std::isfinite(p[2]))
+      if (clean.frame.labels.at<int>(v, u) != kLabelFirstObject + i ||
+          !std::isfinite(p[2]))
         continue;
       sum += clean.frame.color_from_depth * Eigen::Vector3d(p[0], p[1], p[2]);
       ++n;
@@ -59,13 +61,15 @@ struct Match {
 // measurement count, as in the mOSD evaluation: the sensor drops depth on
 // faces seen at grazing angles, and no depth-based segmenter can know those
 // pixels.
-std::vector<Match> MatchObjects(const SegmentationResult& result, const RenderedScene& scene,
+std::vector<Match> MatchObjects(const SegmentationResult& result,
+                                const RenderedScene& scene,
                                 bool valid_depth_only = false) {
   std::vector<Match> matches(scene.objects.size());
   cv::Mat valid(scene.color_labels.size(), CV_8UC1, cv::Scalar(255));
   if (valid_depth_only) valid = scene.frame.DepthMetres() > 0.f;
   for (size_t i = 0; i < scene.objects.size(); ++i) {
-    const cv::Mat truth = LabelMask(scene.color_labels, scene.objects[i].label_value) & valid;
+    const cv::Mat truth =
+        LabelMask(scene.color_labels, scene.objects[i].label_value) & valid;
     for (const Candidate& c : result.candidates) {
       const double iou = Iou(FullMask(c, truth.size()) & valid, truth);
       if (iou > matches[i].iou) matches[i] = {&c, iou};
@@ -74,7 +78,8 @@ std::vector<Match> MatchObjects(const SegmentationResult& result, const Rendered
   return matches;
 }
 
-class SeparatedObjectsTest : public ::testing::TestWithParam<SegmentationMethod> {};
+class SeparatedObjectsTest
+    : public ::testing::TestWithParam<SegmentationMethod> {};
 
 TEST_P(SeparatedObjectsTest, FindsThreeObjectsWithTightMasksAndCentroids) {
   const auto catalog = ThreeObjects();
@@ -94,10 +99,12 @@ TEST_P(SeparatedObjectsTest, FindsThreeObjectsWithTightMasksAndCentroids) {
     for (size_t i = 0; i < matches.size(); ++i) {
       ASSERT_NE(matches[i].candidate, nullptr);
       EXPECT_GE(matches[i].iou, 0.9)
-          << "seed " << seed << " object " << i << " (" << scene.objects[i].label << ", "
-          << scene.objects[i].visible_pixels << " visible px, candidate "
-          << matches[i].candidate->MaskArea() << " px)";
-      const Eigen::Vector3d truth = TrueCentroid(spec, catalog, static_cast<int>(i));
+          << "seed " << seed << " object " << i << " ("
+          << scene.objects[i].label << ", " << scene.objects[i].visible_pixels
+          << " visible px, candidate " << matches[i].candidate->MaskArea()
+          << " px)";
+      const Eigen::Vector3d truth =
+          TrueCentroid(spec, catalog, static_cast<int>(i));
       EXPECT_LT((*matches[i].candidate->centroid - truth).norm(), 0.01)
           << "seed " << seed << " object " << i;
       ASSERT_TRUE(matches[i].candidate->centroid_world.has_value());
@@ -109,11 +116,13 @@ INSTANTIATE_TEST_SUITE_P(AllMethods, SeparatedObjectsTest,
                          ::testing::Values(SegmentationMethod::kPaper,
                                            SegmentationMethod::kOrganized,
                                            SegmentationMethod::kSplit),
-                         [](const auto& info) { return SegmentationMethodName(info.param); });
+                         [](const auto& info) {
+                           return SegmentationMethodName(info.param);
+                         });
 
 TEST(SegmenterTest, PlaneAndExtentOfAKnownBox) {
-  const std::vector<ObjectModel> catalog = {
-      MakeBox("box", Eigen::Vector3d(0.20, 0.10, 0.12), cv::Vec3b(50, 90, 200))};
+  const std::vector<ObjectModel> catalog = {MakeBox(
+      "box", Eigen::Vector3d(0.20, 0.10, 0.12), cv::Vec3b(50, 90, 200))};
   SceneOptions scene_options;
   scene_options.random_yaw = false;
   const SceneSpec spec = RandomScene(catalog, 1, 4, scene_options);
@@ -123,8 +132,10 @@ TEST(SegmenterTest, PlaneAndExtentOfAKnownBox) {
   const SegmentationResult result = Segmenter().Segment(scene.frame);
   ASSERT_EQ(result.candidates.size(), 1u);
   // The plane z = 0 of the world, seen from the colour camera.
-  const Eigen::Isometry3d camera_from_world = scene.frame.world_from_camera->inverse();
-  const Eigen::Vector3d normal = camera_from_world.rotation() * Eigen::Vector3d::UnitZ();
+  const Eigen::Isometry3d camera_from_world =
+      scene.frame.world_from_camera->inverse();
+  const Eigen::Vector3d normal =
+      camera_from_world.rotation() * Eigen::Vector3d::UnitZ();
   const double d = -normal.dot(camera_from_world.translation());
   EXPECT_NEAR(std::abs(result.plane->head<3>().dot(normal)), 1.0, 1e-4);
   EXPECT_NEAR(std::abs((*result.plane)[3]), std::abs(d), 2e-3);
@@ -149,8 +160,10 @@ TEST(SegmenterTest, SecondColourCameraGivesDenseMasks) {
     ASSERT_FALSE(scene.frame.IsRegistered());
     ASSERT_EQ(scene.frame.color.cols, 1280);
     for (SegmentationMethod method :
-         {SegmentationMethod::kPaper, SegmentationMethod::kOrganized, SegmentationMethod::kSplit}) {
-      if (occlusion && method == SegmentationMethod::kPaper) continue;  // 4 cm merges them.
+         {SegmentationMethod::kPaper, SegmentationMethod::kOrganized,
+          SegmentationMethod::kSplit}) {
+      if (occlusion && method == SegmentationMethod::kPaper)
+        continue;  // 4 cm merges them.
       SegmentationOptions options;
       options.method = method;
       const SegmentationResult result = Segmenter(options).Segment(scene.frame);
@@ -158,11 +171,14 @@ TEST(SegmenterTest, SecondColourCameraGivesDenseMasks) {
           << SegmentationMethodName(method) << " occlusion " << occlusion;
       const auto matches = MatchObjects(result, scene);
       for (size_t i = 0; i < matches.size(); ++i) {
-        EXPECT_GE(matches[i].iou, 0.85) << SegmentationMethodName(method) << " occlusion "
-                                        << occlusion << " object " << i;
+        EXPECT_GE(matches[i].iou, 0.85)
+            << SegmentationMethodName(method) << " occlusion " << occlusion
+            << " object " << i;
       }
-      EXPECT_EQ(result.candidates[0].crop.cols, result.candidates[0].bbox.width);
-      EXPECT_EQ(result.candidates[0].crop_depth.size(), result.candidates[0].mask.size());
+      EXPECT_EQ(result.candidates[0].crop.cols,
+                result.candidates[0].bbox.width);
+      EXPECT_EQ(result.candidates[0].crop_depth.size(),
+                result.candidates[0].mask.size());
     }
   }
 }
@@ -187,8 +203,10 @@ SceneSpec TouchingBoxes(const std::vector<ObjectModel>& catalog) {
 
 TEST(SegmenterTest, SplitMethodSeparatesTouchingBoxes) {
   const std::vector<ObjectModel> catalog = {
-      MakeBox("tall", Eigen::Vector3d(0.12, 0.10, 0.16), cv::Vec3b(60, 60, 180)),
-      MakeBox("low", Eigen::Vector3d(0.10, 0.10, 0.08), cv::Vec3b(180, 60, 60))};
+      MakeBox("tall", Eigen::Vector3d(0.12, 0.10, 0.16),
+              cv::Vec3b(60, 60, 180)),
+      MakeBox("low", Eigen::Vector3d(0.10, 0.10, 0.08),
+              cv::Vec3b(180, 60, 60))};
   const RenderedScene scene = Render(TouchingBoxes(catalog), catalog);
   SegmentationOptions options;
   options.method = SegmentationMethod::kOrganized;
@@ -206,7 +224,8 @@ TEST(SegmenterTest, EmptyTableGivesNoCandidates) {
   spec.objects.clear();
   const RenderedScene scene = Render(spec, catalog);
   for (SegmentationMethod method :
-       {SegmentationMethod::kPaper, SegmentationMethod::kOrganized, SegmentationMethod::kSplit}) {
+       {SegmentationMethod::kPaper, SegmentationMethod::kOrganized,
+        SegmentationMethod::kSplit}) {
     SegmentationOptions options;
     options.method = method;
     const SegmentationResult result = Segmenter(options).Segment(scene.frame);
@@ -220,8 +239,9 @@ TEST(SegmenterTest, FrameWithoutValidDepthIsAnError) {
   const auto catalog = ThreeObjects();
   RenderedScene scene = Render(RandomScene(catalog, 2, 6), catalog);
   scene.frame.source = "nan_frame";
-  scene.frame.depth = cv::Mat(scene.frame.depth.size(), CV_32FC1,
-                              cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  scene.frame.depth =
+      cv::Mat(scene.frame.depth.size(), CV_32FC1,
+              cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
   scene.frame.depth_scale_m = 1.0;
   try {
     Segmenter().Segment(scene.frame);
@@ -254,7 +274,8 @@ TEST(SegmenterTest, LabelsMatchCandidates) {
   }
   // Largest first.
   for (size_t i = 1; i < result.candidates.size(); ++i)
-    EXPECT_GE(result.candidates[i - 1].points.size(), result.candidates[i].points.size());
+    EXPECT_GE(result.candidates[i - 1].points.size(),
+              result.candidates[i].points.size());
 }
 
 TEST(SegmenterTest, OptionsAreChecked) {

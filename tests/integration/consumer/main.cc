@@ -8,7 +8,8 @@
 int main() {
   const objrec::LabelSet labels({"mug", "box"});
   const objrec::Segmenter segmenter;
-  std::printf("objrec %s: %d labels, method %s\n", objrec::kVersion, labels.size(),
+  std::printf("objrec %s: %d labels, method %s\n", objrec::kVersion,
+              labels.size(),
               objrec::SegmentationMethodName(segmenter.options().method));
   return labels.Id("mug") == 1 ? 0 : 1;
 }
