@@ -64,8 +64,7 @@ struct Workspace {
 
 // Marks the object points above the plane and inside the table's hull.
 void MarkForeground(const SegmentationOptions& options,
-                    const std::optional<Eigen::Vector4d>& plane,
-                    Workspace& ws) {
+                    std::optional<Eigen::Vector4d>& plane, Workspace& ws) {
   const cv::Mat& points = ws.points;
   ws.foreground = cv::Mat::zeros(points.size(), CV_8UC1);
   if (!plane) {
@@ -90,6 +89,13 @@ void MarkForeground(const SegmentationOptions& options,
   }
   std::vector<cv::Point2f> hull;
   if (inliers.size() >= 3) cv::convexHull(inliers, hull);
+  // A support surface is large: a plane that covers less is an object's face
+  // (a frame without the table), not what the objects stand on.
+  if (hull.size() < 3 || cv::contourArea(hull) < options.plane_min_area_m2) {
+    plane.reset();
+    MarkForeground(options, plane, ws);
+    return;
+  }
   // The hull grown by the margin, rasterized on a 5 mm grid of the plane:
   // one lookup per pixel instead of a polygon distance test.
   constexpr double kCell = 0.005;
@@ -523,6 +529,7 @@ void SegmentationOptions::Check() const {
   require(plane_max_iterations > 0, "plane_max_iterations must be positive");
   require(plane_min_inlier_ratio >= 0 && plane_min_inlier_ratio <= 1,
           "plane_min_inlier_ratio must be in [0, 1]");
+  require(plane_min_area_m2 >= 0, "plane_min_area_m2 must be non-negative");
   require(max_height_m > min_height_m, "max_height_m must exceed min_height_m");
   require(voxel_size_m > 0, "voxel_size_m must be positive");
   require(cluster_tolerance_m > 0, "cluster_tolerance_m must be positive");

@@ -43,6 +43,9 @@ struct SegmentationOptions {
   double plane_threshold_m = 0.005;
   int plane_max_iterations = 500;
   double plane_min_inlier_ratio = 0.05;
+  // ... and cover at least this area (convex hull of its inliers, square
+  // metres): smaller planes are faces of objects.
+  double plane_min_area_m2 = 0.06;
   // Points are object points when they lie higher than min_height_m (+ the
   // slope term below) above the plane (paper: everything outside the 5 mm
   // inlier band) and lower than max_height_m.

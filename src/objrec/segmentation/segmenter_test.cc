@@ -235,6 +235,20 @@ TEST(SegmenterTest, EmptyTableGivesNoCandidates) {
   }
 }
 
+TEST(SegmenterTest, WithoutASupportPlaneTheClustersAreStillReported) {
+  const auto catalog = ThreeObjects();
+  SceneOptions scene_options;
+  scene_options.min_gap_m = 0.08;
+  RenderedScene scene = Render(RandomScene(catalog, 3, 9, scene_options), catalog);
+  // Remove the table: only the objects remain, floating in the void.
+  scene.frame.depth.setTo(0, scene.frame.labels < kLabelFirstObject);
+  const SegmentationResult result = Segmenter().Segment(scene.frame);
+  EXPECT_FALSE(result.plane.has_value());
+  EXPECT_EQ(result.candidates.size(), 3u);
+  for (const Match& m : MatchObjects(result, scene, /*valid_depth_only=*/true))
+    EXPECT_GE(m.iou, 0.8);
+}
+
 TEST(SegmenterTest, FrameWithoutValidDepthIsAnError) {
   const auto catalog = ThreeObjects();
   RenderedScene scene = Render(RandomScene(catalog, 2, 6), catalog);
