@@ -23,7 +23,8 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o,
   add("plane_min_inlier_ratio", o.plane_min_inlier_ratio,
       "smallest share of the points the support plane must hold");
   add("plane_min_area_m2", o.plane_min_area_m2,
-      "smallest area of the support plane's inliers, m^2 (smaller = an object face)");
+      "smallest area of the support plane's inliers, m^2 (smaller = an object "
+      "face)");
   add("min_height_m", o.min_height_m,
       "object points lie higher than this above the plane");
   add("min_height_slope_per_m", o.min_height_slope_per_m,

@@ -239,7 +239,8 @@ TEST(SegmenterTest, WithoutASupportPlaneTheClustersAreStillReported) {
   const auto catalog = ThreeObjects();
   SceneOptions scene_options;
   scene_options.min_gap_m = 0.08;
-  RenderedScene scene = Render(RandomScene(catalog, 3, 9, scene_options), catalog);
+  RenderedScene scene =
+      Render(RandomScene(catalog, 3, 9, scene_options), catalog);
   // Remove the table: only the objects remain, floating in the void.
   scene.frame.depth.setTo(0, scene.frame.labels < kLabelFirstObject);
   const SegmentationResult result = Segmenter().Segment(scene.frame);
