@@ -3,3 +3,6 @@ add_executable(segmentation_bench segmentation_bench.cc)
 target_link_libraries(segmentation_bench PRIVATE objrec_segmentation objrec_io benchmark::benchmark)
 target_compile_definitions(segmentation_bench PRIVATE
   OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")
+
+add_executable(shape_bench shape_bench.cc)
+target_link_libraries(shape_bench PRIVATE objrec_recognizers objrec_segmentation objrec_synth benchmark::benchmark)

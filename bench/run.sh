@@ -10,6 +10,9 @@ mkdir -p "$out"
 echo "== segmentation speed (Google Benchmark, mOSD frames)"
 "$build/bench/segmentation_bench" --benchmark_out="$out/segmentation_bench.json" \
   --benchmark_out_format=json
+echo "== shape recognizer (Google Benchmark, synthetic views)"
+"$build/bench/shape_bench" --benchmark_out="$out/shape_bench.json" \
+  --benchmark_out_format=json
 if [ -d "$data/mosd_test/test" ]; then
   for method in paper organized split; do
     echo "== objrec eval segment --method $method on mOSD"
