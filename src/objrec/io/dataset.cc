@@ -100,7 +100,8 @@ std::vector<DatasetEntry> ReadManifest(const fs::path& folder,
         (columns == 3 && fields[2].empty()))
       throw Error(where + ": empty path, label or view");
     const fs::path file = (folder / fields[0]).lexically_normal();
-    if (!fs::is_regular_file(file))
+    // A frame folder is a valid entry as well as an image or PCD file.
+    if (!fs::is_regular_file(file) && !fs::is_directory(file))
       throw Error(where + ": file '" + fields[0] +
                   "' does not exist (paths "
                   "are relative to the folder of labels.csv)");

@@ -34,13 +34,15 @@ struct Dataset {
 // Reads the dataset folder `dir`.
 //
 // With a `labels.csv` in `dir`: a header line `path,label` or
-// `path,label,view`, then one line per image with the image's path relative
-// to `dir` (or absolute), its label and optionally its view name (default:
-// the file's stem). Fields are separated by commas without quoting and
-// trimmed of spaces; empty lines are skipped.
-// Without labels.csv: every image file directly in `dir` (.png .jpg .jpeg
-// .bmp .tif .tiff) named `<label>__<view>.<ext>` (split at the last "__"),
-// COIL-100's naming; `*_mask.png` files and files not matching are skipped.
+// `path,label,view`, then one line per entry with its path relative to `dir`
+// (or absolute), its label and optionally its view name (default: the file's
+// stem). An entry is an image, a PCD file or a frame folder (see
+// DetectInputKind); ReadDataset only checks that it exists. Fields are
+// separated by commas without quoting and trimmed of spaces; empty lines are
+// skipped. Without labels.csv: every image file directly in `dir` (.png .jpg
+// .jpeg .bmp .tif .tiff) named `<label>__<view>.<ext>` (split at the last
+// "__"), COIL-100's naming; `*_mask.png` files and files not matching are
+// skipped.
 //
 // Throws objrec::Error naming the file (and line) when `dir` is not a folder,
 // labels.csv is malformed or lists a file that does not exist, or there is no

@@ -74,6 +74,14 @@ TEST(DatasetTest, ManifestWithAndWithoutViews) {
   EXPECT_EQ(dataset.entries[2].label, "cup");
   EXPECT_EQ(dataset.entries[2].path, (fs::path(dir) / "a/one.png").string());
 
+  // A frame folder is an entry like a file.
+  fs::create_directories(dir + "/frame7");
+  std::ofstream(dir + "/labels.csv") << "path,label\nframe7,mug\n";
+  dataset = ReadDataset(dir);
+  ASSERT_EQ(dataset.entries.size(), 1u);
+  EXPECT_EQ(dataset.entries[0].path, (fs::path(dir) / "frame7").string());
+  EXPECT_EQ(dataset.entries[0].view_name, "frame7");
+
   std::ofstream(dir + "/labels.csv")
       << "path,label,view\na/one.png,cup,90\nb/two.jpg,cup,180\n";
   dataset = ReadDataset(dir);
