@@ -1,6 +1,12 @@
 objrec_add_library(recognizers
-  SRCS blob.cc default_registry.cc registry.cc
-  PUBLIC_LINK objrec_core opencv_core)
+  SRCS blob.cc default_registry.cc registry.cc hs_histogram.cc sift_match.cc
+  PUBLIC_LINK objrec_core opencv_core
+  PRIVATE_LINK opencv_imgproc opencv_features2d opencv_flann opencv_calib3d)
 
 objrec_add_test(registry_test SRCS registry_test.cc LINK objrec_recognizers)
 objrec_add_test(blob_test SRCS blob_test.cc LINK objrec_recognizers)
+objrec_add_test(hs_histogram_test SRCS hs_histogram_test.cc
+  LINK objrec_recognizers objrec_io opencv_imgproc)
+objrec_add_test(sift_match_test SRCS sift_match_test.cc
+  LINK objrec_recognizers objrec_io objrec_synth objrec_segmentation opencv_imgproc
+       opencv_calib3d)

@@ -1,0 +1,136 @@
+#include "objrec/recognizers/hs_histogram.h"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "objrec/core/error.h"
+#include "objrec/recognizers/blob.h"
+
+namespace objrec {
+namespace {
+constexpr uint32_t kFormatVersion = 1;
+}  // namespace
+
+void HsHistogramOptions::Check() const {
+  if (h_bins < 1 || h_bins > 256)
+    throw Error("hs_histogram: h_bins must be in [1, 256], got " +
+                std::to_string(h_bins));
+  if (s_bins < 1 || s_bins > 256)
+    throw Error("hs_histogram: s_bins must be in [1, 256], got " +
+                std::to_string(s_bins));
+}
+
+cv::Mat HueSaturationHistogram(const cv::Mat& bgr, const cv::Mat& mask,
+                               int h_bins, int s_bins) {
+  OBJREC_CHECK(bgr.type() == CV_8UC3, "expects a CV_8UC3 BGR image");
+  OBJREC_CHECK(
+      mask.empty() || (mask.type() == CV_8UC1 && mask.size() == bgr.size()),
+      "the mask must be CV_8UC1 of the image's size");
+  cv::Mat hsv;
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  const int channels[] = {0, 1};
+  const int sizes[] = {h_bins, s_bins};
+  const float hue_range[] = {0, 180};
+  const float saturation_range[] = {0, 256};
+  const float* ranges[] = {hue_range, saturation_range};
+  cv::Mat histogram;
+  cv::calcHist(&hsv, 1, channels, mask, histogram, 2, sizes, ranges);
+  // NORM_L1 turns counts into a distribution; an all-zero histogram stays 0.
+  cv::normalize(histogram, histogram, 1.0, 0.0, cv::NORM_L1);
+  return histogram;
+}
+
+HsHistogramRecognizer::HsHistogramRecognizer(const HsHistogramOptions& options)
+    : options_(options) {
+  options_.Check();
+}
+
+std::unique_ptr<Recognizer> HsHistogramRecognizer::Create(
+    const RecognizerOptionMap& map) {
+  HsHistogramOptions options;
+  OptionReader reader("hs_histogram", map);
+  reader.Read("h_bins", options.h_bins);
+  reader.Read("s_bins", options.s_bins);
+  reader.Finish();
+  return std::make_unique<HsHistogramRecognizer>(options);
+}
+
+void HsHistogramRecognizer::Train(const std::vector<View>& views) {
+  if (views.empty()) throw Error("hs_histogram: no training views");
+  std::vector<std::string> names;
+  for (const View& view : views) names.push_back(view.label);
+  LabelSet labels(names);
+  std::vector<cv::Mat> histograms;
+  std::vector<ObjectId> view_objects;
+  for (const View& view : views) {
+    const Candidate& c = view.candidate;
+    if (c.crop.empty() || c.MaskArea() == 0)
+      throw Error("hs_histogram: training view '" + view.source +
+                  "' has no object pixels");
+    histograms.push_back(HueSaturationHistogram(c.crop, c.mask, options_.h_bins,
+                                                options_.s_bins));
+    view_objects.push_back(labels.Id(view.label));
+  }
+  labels_ = std::move(labels);
+  histograms_ = std::move(histograms);
+  view_objects_ = std::move(view_objects);
+}
+
+Scores HsHistogramRecognizer::Score(const Candidate& candidate) const {
+  if (labels_.empty()) throw Error("hs_histogram: not trained");
+  if (candidate.crop.empty() || candidate.MaskArea() == 0)
+    return Scores::CannotScore(labels_.size(), Polarity::kDistance);
+  const cv::Mat histogram = HueSaturationHistogram(
+      candidate.crop, candidate.mask, options_.h_bins, options_.s_bins);
+  Scores scores = Scores::Make(labels_.size(), Polarity::kDistance);
+  // Bhattacharyya distances lie in [0, 1]; start above that.
+  std::fill(scores.values.begin(), scores.values.end(), 2.0);
+  std::vector<bool> seen(labels_.size(), false);
+  for (size_t i = 0; i < histograms_.size(); ++i) {
+    const double distance =
+        cv::compareHist(histogram, histograms_[i], cv::HISTCMP_BHATTACHARYYA);
+    double& best = scores.values[view_objects_[i]];
+    best = std::min(best, distance);
+    seen[view_objects_[i]] = true;
+  }
+  for (int id = 0; id < labels_.size(); ++id) scores.valid[id] = seen[id];
+  return scores;
+}
+
+std::vector<uint8_t> HsHistogramRecognizer::Save() const {
+  if (labels_.empty()) throw Error("hs_histogram: not trained");
+  BlobWriter writer(Name(), kFormatVersion);
+  writer.Write<int32_t>(options_.h_bins);
+  writer.Write<int32_t>(options_.s_bins);
+  writer.WriteStrings(labels_.labels());
+  writer.WriteVector(view_objects_);
+  for (const cv::Mat& histogram : histograms_) writer.WriteMat(histogram);
+  return writer.Finish();
+}
+
+void HsHistogramRecognizer::Load(const std::vector<uint8_t>& blob) {
+  BlobReader reader(blob, Name(), kFormatVersion);
+  HsHistogramOptions options;
+  options.h_bins = reader.Read<int32_t>();
+  options.s_bins = reader.Read<int32_t>();
+  options.Check();
+  LabelSet labels(reader.ReadStrings());
+  std::vector<ObjectId> view_objects = reader.ReadVector<ObjectId>();
+  std::vector<cv::Mat> histograms;
+  for (size_t i = 0; i < view_objects.size(); ++i) {
+    cv::Mat histogram = reader.ReadMat();
+    if (histogram.type() != CV_32FC1 || histogram.rows != options.h_bins ||
+        histogram.cols != options.s_bins || view_objects[i] < 0 ||
+        view_objects[i] >= labels.size())
+      throw Error("hs_histogram model: corrupt view " + std::to_string(i));
+    histograms.push_back(histogram);
+  }
+  reader.Finish();
+  if (labels.empty()) throw Error("hs_histogram model: no objects");
+  options_ = options;
+  labels_ = std::move(labels);
+  view_objects_ = std::move(view_objects);
+  histograms_ = std::move(histograms);
+}
+
+}  // namespace objrec

@@ -1,0 +1,74 @@
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "objrec/recognizers/recognizer.h"
+#include "objrec/recognizers/registry.h"
+
+namespace objrec {
+
+// Options of the hs_histogram recognizer. Every field is also a key of
+// `--recognizer hs_histogram:key=value`.
+struct HsHistogramOptions {
+  // Bins along hue (OpenCV's 8-bit hue range [0, 180)) and saturation
+  // ([0, 256)). Defaults 16 x 16: on the COIL-100 4-view protocol (train
+  // 0/90/180/270 degrees, test the other 1970 views; ranks first 0.953 of the
+  // test views) 16 x 16 was best among {8, 16, 30, 32} x {8, 16, 32}: 30 x 32
+  // gives 0.942, 8 x 8 0.939 (bench/results.md).
+  int h_bins = 16;
+  int s_bins = 16;
+
+  // Throws objrec::Error when a bin count is outside [1, 256].
+  void Check() const;
+};
+
+// The hue-saturation histogram of the masked pixels of a BGR image (paper A
+// §III-C): HSV with the value channel ignored, h_bins x s_bins, CV_32FC1,
+// normalised to sum 1 (OpenCV calcHist + normalize). `mask` is CV_8UC1 of the
+// image's size (nonzero = use the pixel) or empty for every pixel. Returns an
+// all-zero histogram when the mask selects no pixel.
+cv::Mat HueSaturationHistogram(const cv::Mat& bgr, const cv::Mat& mask,
+                               int h_bins, int s_bins);
+
+// Colour recognizer of paper A §III-C: one hue-saturation histogram per
+// training view; the score of an object is the smallest Bhattacharyya
+// distance (OpenCV compareHist, HISTCMP_BHATTACHARYYA, in [0, 1]) between
+// the candidate's histogram and any of the object's view histograms
+// (Polarity::kDistance, lower is better). A candidate without mask pixels
+// gets Scores::CannotScore. Needs colour only.
+class HsHistogramRecognizer : public Recognizer {
+ public:
+  // Throws objrec::Error when the options are invalid.
+  explicit HsHistogramRecognizer(const HsHistogramOptions& options = {});
+
+  // The registry factory: options from `--recognizer hs_histogram:...` keys
+  // (the field names of HsHistogramOptions). Throws objrec::Error for an
+  // unknown key (listing the valid ones) or a bad value.
+  static std::unique_ptr<Recognizer> Create(const RecognizerOptionMap& options);
+
+  const HsHistogramOptions& options() const { return options_; }
+
+  std::string Name() const override { return "hs_histogram"; }
+  RecognizerInputs Inputs() const override { return {}; }
+  // Throws objrec::Error when `views` is empty or a view has no crop or no
+  // mask pixels (naming the view's source).
+  void Train(const std::vector<View>& views) override;
+  const LabelSet& Labels() const override { return labels_; }
+  Scores Score(const Candidate& candidate) const override;
+  // The blob holds the options too: Load() replaces this recognizer's
+  // options with the saved ones.
+  std::vector<uint8_t> Save() const override;
+  void Load(const std::vector<uint8_t>& blob) override;
+
+ private:
+  HsHistogramOptions options_;
+  LabelSet labels_;
+  // One histogram per training view and the object it shows.
+  std::vector<cv::Mat> histograms_;
+  std::vector<ObjectId> view_objects_;
+};
+
+}  // namespace objrec

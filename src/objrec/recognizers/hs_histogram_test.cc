@@ -1,0 +1,210 @@
+#include "objrec/recognizers/hs_histogram.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <thread>
+
+#include "objrec/core/error.h"
+#include "objrec/io/dataset.h"
+#include "objrec/io/image_io.h"
+#include "objrec/recognizers/registry.h"
+
+namespace objrec {
+namespace {
+
+// A 40 x 40 crop of one BGR colour with a little texture, fully masked.
+Candidate SolidCandidate(const cv::Scalar& bgr, double brightness = 1.0) {
+  Candidate c;
+  c.crop = cv::Mat(40, 40, CV_8UC3, bgr * brightness);
+  // Darker squares of the same hue and saturation (a pure scaling of BGR).
+  c.crop(cv::Rect(5, 5, 10, 10)) = bgr * (0.6 * brightness);
+  c.mask = cv::Mat(40, 40, CV_8UC1, cv::Scalar(255));
+  c.bbox = cv::Rect(0, 0, 40, 40);
+  return c;
+}
+
+View MakeView(const Candidate& c, const std::string& label) {
+  View v;
+  v.candidate = c;
+  v.label = label;
+  v.source = label + ".png";
+  return v;
+}
+
+std::vector<View> ColourViews() {
+  return {MakeView(SolidCandidate({40, 40, 200}), "red"),
+          MakeView(SolidCandidate({40, 200, 40}), "green"),
+          MakeView(SolidCandidate({200, 60, 40}), "blue"),
+          MakeView(SolidCandidate({40, 200, 200}), "yellow")};
+}
+
+TEST(HueSaturationHistogramTest, IgnoresValueAndFollowsMask) {
+  const Candidate red = SolidCandidate({40, 40, 200});
+  const Candidate dark_red = SolidCandidate({40, 40, 200}, 0.5);
+  const cv::Mat h1 = HueSaturationHistogram(red.crop, red.mask, 16, 16);
+  const cv::Mat h2 =
+      HueSaturationHistogram(dark_red.crop, dark_red.mask, 16, 16);
+  ASSERT_EQ(h1.rows, 16);
+  ASSERT_EQ(h1.cols, 16);
+  EXPECT_NEAR(cv::sum(h1)[0], 1.0, 1e-5);
+  EXPECT_LT(cv::compareHist(h1, h2, cv::HISTCMP_BHATTACHARYYA), 0.05);
+
+  // Left half red, right half green: a mask over the left half sees red only.
+  cv::Mat image(20, 20, CV_8UC3, cv::Scalar(40, 200, 40));
+  image(cv::Rect(0, 0, 10, 20)) = cv::Scalar(40, 40, 200);
+  cv::Mat left = cv::Mat::zeros(20, 20, CV_8UC1);
+  left(cv::Rect(0, 0, 10, 20)) = 255;
+  const cv::Mat h3 = HueSaturationHistogram(image, left, 16, 16);
+  EXPECT_LT(cv::compareHist(h1, h3, cv::HISTCMP_BHATTACHARYYA), 0.05);
+  const cv::Mat h4 = HueSaturationHistogram(image, cv::Mat(), 16, 16);
+  EXPECT_GT(cv::compareHist(h1, h4, cv::HISTCMP_BHATTACHARYYA), 0.5);
+}
+
+TEST(HsHistogramRecognizerTest, RanksTheObjectOfTheSameColourFirst) {
+  HsHistogramRecognizer recognizer;
+  recognizer.Train(ColourViews());
+  ASSERT_EQ(recognizer.Labels().size(), 4);
+  // Half as bright: value changes, hue and saturation do not.
+  const Scores scores = recognizer.Score(SolidCandidate({40, 40, 200}, 0.5));
+  EXPECT_EQ(scores.polarity, Polarity::kDistance);
+  ASSERT_EQ(scores.size(), 4);
+  const std::vector<ObjectId> ranking = scores.Ranking();
+  ASSERT_EQ(ranking.size(), 4u);
+  EXPECT_EQ(recognizer.Labels().Label(ranking[0]), "red");
+  EXPECT_LT(scores.values[ranking[0]], 0.05);
+  EXPECT_GT(scores.values[ranking[1]], 0.9);
+}
+
+TEST(HsHistogramRecognizerTest, TakesTheNearestViewOfAnObject) {
+  std::vector<View> views = ColourViews();
+  // A second "red" view that is actually green: the object's score is its
+  // best view's distance.
+  views.push_back(MakeView(SolidCandidate({40, 200, 40}), "red"));
+  HsHistogramRecognizer recognizer;
+  recognizer.Train(views);
+  const Scores scores = recognizer.Score(SolidCandidate({40, 200, 40}));
+  const LabelSet& labels = recognizer.Labels();
+  EXPECT_NEAR(scores.values[labels.Id("red")],
+              scores.values[labels.Id("green")], 1e-12);
+  EXPECT_LT(scores.values[labels.Id("red")], 0.05);
+}
+
+TEST(HsHistogramRecognizerTest, CannotScoreAnEmptyMaskAndNeedsTraining) {
+  HsHistogramRecognizer untrained;
+  Candidate c = SolidCandidate({40, 40, 200});
+  EXPECT_THROW(untrained.Score(c), Error);
+  HsHistogramRecognizer recognizer;
+  recognizer.Train(ColourViews());
+  c.mask.setTo(0);
+  const Scores scores = recognizer.Score(c);
+  EXPECT_FALSE(scores.AnyValid());
+  EXPECT_EQ(scores.size(), 4);
+  EXPECT_THROW(recognizer.Train({}), Error);
+}
+
+TEST(HsHistogramRecognizerTest, RegistryOptionsAndErrors) {
+  const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  auto recognizer = registry.Create("hs_histogram:h_bins=8,s_bins=4");
+  ASSERT_EQ(recognizer->Name(), "hs_histogram");
+  const auto& options =
+      dynamic_cast<HsHistogramRecognizer&>(*recognizer).options();
+  EXPECT_EQ(options.h_bins, 8);
+  EXPECT_EQ(options.s_bins, 4);
+  try {
+    registry.Create("hs_histogram:bins=3");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "unknown option 'bins' (valid: h_bins, s_bins)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(registry.Create("hs_histogram:h_bins=0"), Error);
+}
+
+TEST(HsHistogramRecognizerTest, SaveLoadAndThreadsGiveIdenticalScores) {
+  HsHistogramOptions options;
+  options.h_bins = 12;
+  HsHistogramRecognizer recognizer(options);
+  recognizer.Train(ColourViews());
+  std::vector<Candidate> queries;
+  for (int i = 0; i < 16; ++i)
+    queries.push_back(
+        SolidCandidate({40.0 + 10 * i, 200.0 - 9 * i, 30.0 + 5 * i}));
+  std::vector<Scores> serial;
+  for (const Candidate& q : queries) serial.push_back(recognizer.Score(q));
+
+  HsHistogramRecognizer loaded;  // Default options: Load() restores 12 bins.
+  loaded.Load(recognizer.Save());
+  EXPECT_EQ(loaded.options().h_bins, 12);
+  EXPECT_EQ(loaded.Labels(), recognizer.Labels());
+  for (size_t i = 0; i < queries.size(); ++i) {
+    const Scores s = loaded.Score(queries[i]);
+    EXPECT_EQ(s.values, serial[i].values);
+    EXPECT_EQ(s.valid, serial[i].valid);
+  }
+
+  std::vector<Scores> a(queries.size()), b(queries.size());
+  std::thread ta([&] {
+    for (size_t i = 0; i < queries.size(); ++i)
+      a[i] = recognizer.Score(queries[i]);
+  });
+  std::thread tb([&] {
+    for (size_t i = 0; i < queries.size(); ++i)
+      b[i] = recognizer.Score(queries[i]);
+  });
+  ta.join();
+  tb.join();
+  for (size_t i = 0; i < queries.size(); ++i) {
+    EXPECT_EQ(a[i].values, serial[i].values);
+    EXPECT_EQ(b[i].values, serial[i].values);
+  }
+
+  std::vector<uint8_t> blob = recognizer.Save();
+  blob.resize(blob.size() - 7);
+  EXPECT_THROW(loaded.Load(blob), Error);
+}
+
+// COIL-100 4-view protocol: train on 0/90/180/270 degrees, test the others.
+TEST(HsHistogramRecognizerTest, Coil100FourViewProtocol) {
+  const std::string dir =
+      std::string(OBJREC_SHARED_DATA_DIR) + "/coil100_15deg/images";
+  if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << dir << " is absent";
+  const Dataset dataset = ReadDataset(dir);
+  ASSERT_EQ(dataset.Labels().size(), 99);
+  const std::set<std::string> train_views = {"0", "90", "180", "270"};
+  std::vector<View> train;
+  std::vector<std::pair<Candidate, std::string>> test;
+  for (const DatasetEntry& e : dataset.entries) {
+    Candidate c = ReadCrop(e.path);
+    if (train_views.count(e.view_name)) {
+      View v;
+      v.candidate = std::move(c);
+      v.label = e.label;
+      v.source = e.path;
+      train.push_back(std::move(v));
+    } else {
+      test.emplace_back(std::move(c), e.label);
+    }
+  }
+  ASSERT_EQ(train.size(), 396u);
+  ASSERT_EQ(test.size(), 1970u);  // 10 of the 2376 COIL views are missing.
+  HsHistogramRecognizer recognizer;
+  recognizer.Train(train);
+  int correct = 0;
+  for (const auto& [candidate, label] : test) {
+    const std::vector<ObjectId> ranking = recognizer.Score(candidate).Ranking();
+    if (!ranking.empty() && recognizer.Labels().Label(ranking[0]) == label)
+      ++correct;
+  }
+  const double accuracy = double(correct) / test.size();
+  std::printf("hs_histogram COIL-100 4-view top-1: %.4f (%d/%zu)\n", accuracy,
+              correct, test.size());
+  EXPECT_GE(accuracy, 0.90);
+}
+
+}  // namespace
+}  // namespace objrec

@@ -1,0 +1,127 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "objrec/recognizers/recognizer.h"
+#include "objrec/recognizers/registry.h"
+
+namespace objrec {
+
+// Options of the sift_match recognizer. Every field is also a key of
+// `--recognizer sift_match:key=value`.
+struct SiftMatchOptions {
+  // SIFT detector (OpenCV cv::SIFT): the strongest max_features keypoints
+  // per image (0 = all; default 0), contrast threshold (default 0.04) and
+  // edge threshold (default 10), OpenCV's own defaults.
+  int max_features = 0;
+  double contrast_threshold = 0.04;
+  double edge_threshold = 10.0;
+  // The mask is eroded by this many pixels before detection (default 2), so
+  // that keypoints on the silhouette, whose descriptors mostly see the
+  // background, are not used.
+  int mask_erosion_px = 2;
+  // A candidate with fewer keypoints than this is "textureless": Score()
+  // returns Scores::CannotScore (default 10).
+  int min_keypoints = 10;
+
+  // Matching: approximate nearest neighbours with OpenCV's FLANN
+  // (randomized k-d trees), per object, 2 neighbours; a match is kept when
+  // the nearest distance is below ratio x the second nearest (Lowe's ratio
+  // test; default 0.8).
+  double ratio = 0.8;
+  int flann_trees = 4;
+  int flann_checks = 64;
+
+  // Geometric verification by RANSAC against each model view: PnP
+  // (solvePnPRansac, reprojection threshold in pixels) when the view has 3-D
+  // feature positions and the candidate has a camera, else a homography
+  // (findHomography, same threshold). PnP hypotheses come from SQPnP and the
+  // winner is refined by Levenberg-Marquardt on its inliers. Defaults 2 px,
+  // 1000 iterations, confidence 0.995: on the graffiti pair img1 -> img3 a
+  // 2 px threshold puts the corners 2.7 px from the true homography's, 4 px
+  // lets a consistent off-plane group at the image bottom in (8.3 px). OpenCV's
+  // RANSAC draws from its own fixed-seed generator, so the result is
+  // deterministic.
+  double ransac_threshold_px = 2.0;
+  int ransac_iterations = 1000;
+  double ransac_confidence = 0.995;
+  // Fewer verified inliers than this count as no match (score 0, no pose);
+  // default 6.
+  int min_inliers = 6;
+  // Poses are returned for at most this many objects, best first (default 5).
+  int max_poses = 5;
+
+  // Seed of std::srand right before each FLANN index is built (FLANN picks
+  // its tree splits with the global rand()). Default 1.
+  uint64_t seed = 1;
+
+  // Throws objrec::Error naming the first field out of range.
+  void Check() const;
+};
+
+// Texture recognizer of paper A §III-B, MOPED-style: a database of SIFT
+// features per object from its training views (with the 3-D position of
+// every feature where the view has depth), matched by approximate nearest
+// neighbours with the ratio test and verified geometrically by RANSAC.
+//
+// The score of an object is the largest number of verified inliers over its
+// views (Polarity::kSimilarity; 0 when below min_inliers). A candidate with
+// fewer than min_keypoints keypoints gets Scores::CannotScore; an object
+// without any model feature is not valid.
+//
+// Poses (Scores::poses, best objects first, inliers >= min_inliers):
+//  * camera_from_object when the best view has 3-D feature positions and the
+//    candidate has a valid camera. The OBJECT FRAME is the colour-camera
+//    frame of the matched model view: the pose maps points expressed in the
+//    model view's camera frame into the candidate's colour-camera frame.
+//  * image_from_model otherwise: a homography from the model view's full
+//    colour image (pixel coordinates of the image the view was cut from, so
+//    crop coordinates plus its bbox offset) to the candidate's full colour
+//    image (crop coordinates plus its bbox offset).
+//
+// 3-D positions of model features: pixel (u, v) of the crop with depth z =
+// crop_depth(v, u) > 0 is camera.Unproject(u + bbox.x, v + bbox.y, z), in
+// the view's colour-camera frame.
+class SiftMatchRecognizer : public Recognizer {
+ public:
+  // Throws objrec::Error when the options are invalid.
+  explicit SiftMatchRecognizer(const SiftMatchOptions& options = {});
+  ~SiftMatchRecognizer() override;
+
+  // The registry factory: options from `--recognizer sift_match:...` keys
+  // (the field names of SiftMatchOptions). Throws objrec::Error for an
+  // unknown key (listing the valid ones) or a bad value.
+  static std::unique_ptr<Recognizer> Create(const RecognizerOptionMap& options);
+
+  const SiftMatchOptions& options() const { return options_; }
+
+  std::string Name() const override { return "sift_match"; }
+  // Colour; depth is used when present (3-D model points, PnP).
+  RecognizerInputs Inputs() const override { return {}; }
+  // Throws objrec::Error when `views` is empty or a view has no crop or no
+  // mask pixels. Logs progress every 100 views.
+  void Train(const std::vector<View>& views) override;
+  const LabelSet& Labels() const override { return labels_; }
+  Scores Score(const Candidate& candidate) const override;
+  // The blob holds the options and the feature database; Load() rebuilds
+  // the FLANN indices with the saved seed, so scores are identical.
+  std::vector<uint8_t> Save() const override;
+  void Load(const std::vector<uint8_t>& blob) override;
+
+  // Number of model features of object `id` (for tests and reports).
+  int NumModelFeatures(ObjectId id) const;
+
+ private:
+  struct ObjectModel;
+  void BuildIndices();
+
+  SiftMatchOptions options_;
+  LabelSet labels_;
+  std::vector<std::unique_ptr<ObjectModel>> objects_;
+};
+
+}  // namespace objrec
