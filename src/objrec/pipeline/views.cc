@@ -1,0 +1,70 @@
+#include "objrec/pipeline/views.h"
+
+#include "objrec/core/error.h"
+#include "objrec/core/logging.h"
+#include "objrec/io/frame_io.h"
+
+namespace objrec {
+
+void ViewLoadOptions::Check() const {
+  crop.Check();
+  segmentation.Check();
+  if (log_every_views < 0)
+    throw Error("log_every_views must be >= 0, got " +
+                std::to_string(log_every_views));
+}
+
+InputCandidates CandidatesOf(const std::string& input_path,
+                             const ViewLoadOptions& options) {
+  InputCandidates result;
+  result.input = input_path;
+  if (DetectInputKind(input_path) == InputKind::kImage) {
+    result.candidates.push_back(ReadCrop(input_path, options.crop));
+    return result;
+  }
+  result.is_scene = true;
+  const Frame frame = ReadFrame(input_path);
+  result.candidates = Segmenter(options.segmentation).Segment(frame).candidates;
+  return result;
+}
+
+std::vector<View> LoadViews(const Dataset& dataset,
+                            const ViewLoadOptions& options) {
+  options.Check();
+  std::vector<View> views;
+  const size_t n = dataset.entries.size();
+  for (size_t i = 0; i < n; ++i) {
+    const DatasetEntry& entry = dataset.entries[i];
+    InputCandidates input = CandidatesOf(entry.path, options);
+    if (input.candidates.empty())
+      throw Error(entry.path +
+                  ": the segmentation found no object in this training frame");
+    View view;
+    // Candidates come largest first.
+    view.candidate = std::move(input.candidates[0]);
+    view.label = entry.label;
+    view.source = entry.path;
+    view.view_name = entry.view_name;
+    views.push_back(std::move(view));
+    if (options.log_every_views > 0 &&
+        ((i + 1) % options.log_every_views == 0 || i + 1 == n))
+      OBJREC_LOG_INFO("loaded {}/{} training views", i + 1, n);
+  }
+  return views;
+}
+
+std::vector<Scores> ScoreCandidates(const Recognizer& recognizer,
+                                    const std::vector<Candidate>& candidates,
+                                    ThreadPool* pool) {
+  std::vector<Scores> scores(candidates.size());
+  auto score = [&](int i) { scores[i] = recognizer.Score(candidates[i]); };
+  const int n = static_cast<int>(candidates.size());
+  if (pool) {
+    pool->ParallelFor(n, score);
+  } else {
+    for (int i = 0; i < n; ++i) score(i);
+  }
+  return scores;
+}
+
+}  // namespace objrec

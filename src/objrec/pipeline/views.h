@@ -1,0 +1,64 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "objrec/core/candidate.h"
+#include "objrec/core/scores.h"
+#include "objrec/core/thread_pool.h"
+#include "objrec/io/dataset.h"
+#include "objrec/io/image_io.h"
+#include "objrec/recognizers/recognizer.h"
+#include "objrec/segmentation/segmenter.h"
+
+namespace objrec {
+
+// How dataset entries and recognition inputs become candidates.
+struct ViewLoadOptions {
+  // Images: the object mask (mask file, threshold or whole image).
+  CropOptions crop;
+  // RGB-D frames (frame folders, PCD files): the segmentation.
+  SegmentationOptions segmentation;
+  // LoadViews logs its progress every this many views (default 50; 0 = no
+  // progress messages).
+  int log_every_views = 50;
+
+  // Throws objrec::Error naming the first invalid option.
+  void Check() const;
+};
+
+// The training views of a dataset, one per entry, in the dataset's order,
+// with View::label, view_name and source (= the entry's path) set. An image
+// entry becomes ReadCrop(path, options.crop); a frame entry (frame folder or
+// PCD, see DetectInputKind) is segmented and its largest candidate is the
+// view (with depth, points and the colour camera). Throws objrec::Error
+// naming the entry when it cannot be read or a frame has no candidate.
+std::vector<View> LoadViews(const Dataset& dataset,
+                            const ViewLoadOptions& options = {});
+
+// What one recognition input holds.
+struct InputCandidates {
+  // The input path as given.
+  std::string input;
+  // True for an RGB-D frame (the candidates come from the segmenter, ids
+  // 0..n-1, largest first); false for an image (one candidate, id 0, from
+  // ReadCrop).
+  bool is_scene = false;
+  std::vector<Candidate> candidates;
+};
+
+// The candidates of `input_path`: an image gives one crop candidate, a frame
+// folder or PCD file the segmenter's candidates (possibly none). Throws
+// objrec::Error naming the path when it is missing, of an unknown kind or
+// unreadable.
+InputCandidates CandidatesOf(const std::string& input_path,
+                             const ViewLoadOptions& options = {});
+
+// Scores of every candidate by `recognizer`, in candidate order, spread over
+// `pool` (nullptr: on the calling thread). The results do not depend on the
+// number of threads. Rethrows the first error of a Score() call.
+std::vector<Scores> ScoreCandidates(const Recognizer& recognizer,
+                                    const std::vector<Candidate>& candidates,
+                                    ThreadPool* pool = nullptr);
+
+}  // namespace objrec
