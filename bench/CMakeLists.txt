@@ -3,3 +3,8 @@ add_executable(segmentation_bench segmentation_bench.cc)
 target_link_libraries(segmentation_bench PRIVATE objrec_segmentation objrec_io benchmark::benchmark)
 target_compile_definitions(segmentation_bench PRIVATE
   OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")
+
+add_executable(recognizers_bench recognizers_bench.cc)
+target_link_libraries(recognizers_bench PRIVATE objrec_recognizers objrec_io benchmark::benchmark)
+target_compile_definitions(recognizers_bench PRIVATE
+  OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")

@@ -10,6 +10,13 @@ mkdir -p "$out"
 echo "== segmentation speed (Google Benchmark, mOSD frames)"
 "$build/bench/segmentation_bench" --benchmark_out="$out/segmentation_bench.json" \
   --benchmark_out_format=json
+echo "== recognizer speed (Google Benchmark, COIL-100 4-view protocol)"
+"$build/bench/recognizers_bench" --benchmark_out="$out/recognizers_bench.json" \
+  --benchmark_out_format=json
+for spec in hs_histogram sift_match; do
+  echo "== COIL-100 4-view accuracy of $spec"
+  "$(dirname "$0")/coil_4view.sh" "$objrec" "$spec" "$out/coil_4view_$spec" --threads 1
+done
 if [ -d "$data/mosd_test/test" ]; then
   for method in paper organized split; do
     echo "== objrec eval segment --method $method on mOSD"

@@ -8,6 +8,9 @@ add_test(NAME integration/real_data
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_data_test.sh ${OBJREC_BIN} ${OBJREC_SHARED_DATA_DIR}
           ${INTEGRATION_TMP}/real_data)
 set_tests_properties(integration/real_data PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME integration/recognize
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/recognize_test.sh ${OBJREC_BIN} ${OBJREC_SHARED_DATA_DIR}
+          ${INTEGRATION_TMP}/recognize)
 add_test(NAME integration/synth_and_segment
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/synth_segment_test.sh ${OBJREC_BIN} ${INTEGRATION_TMP}/synth)
 add_test(NAME integration/install

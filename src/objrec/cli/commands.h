@@ -24,5 +24,6 @@ void AddSynthCommand(CLI::App& app, const GlobalOptions& global);
 void AddDemoCommand(CLI::App& app, const GlobalOptions& global);
 void AddSegmentCommand(CLI::App& app, const GlobalOptions& global);
 void AddEvalCommand(CLI::App& app, const GlobalOptions& global);
+void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace objrec::cli

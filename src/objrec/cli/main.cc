@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   objrec::cli::AddDemoCommand(app, global);
   objrec::cli::AddSegmentCommand(app, global);
   objrec::cli::AddEvalCommand(app, global);
+  objrec::cli::AddRecognizeCommand(app, global);
 
   objrec::InitLogging();
   try {

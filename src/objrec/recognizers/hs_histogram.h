@@ -14,11 +14,15 @@ namespace objrec {
 // `--recognizer hs_histogram:key=value`.
 struct HsHistogramOptions {
   // Bins along hue (OpenCV's 8-bit hue range [0, 180)) and saturation
-  // ([0, 256)). Defaults 16 x 16: on the COIL-100 4-view protocol (train
-  // 0/90/180/270 degrees, test the other 1970 views; ranks first 0.953 of the
-  // test views) 16 x 16 was best among {8, 16, 30, 32} x {8, 16, 32}: 30 x 32
-  // gives 0.942, 8 x 8 0.939 (bench/results.md).
-  int h_bins = 16;
+  // ([0, 256)). Defaults 45 x 16. Measured on the COIL-100 4-view protocol
+  // (train on the 0/90/180/270 degree views, rank the other 1970; top-1,
+  // bench/results.md): h_bins 8 / 16 / 30 / 45 / 60 / 90 / 180 with s_bins
+  // 16 give 0.953 / 0.961 / 0.964 / 0.970 / 0.971 / 0.970 / 0.968; s_bins 8
+  // or 32 move these by at most 0.4 points. 45 x 16 sits in the middle of
+  // the plateau (the best, 90 x 8, is 0.973) rather than at its noisy top,
+  // and 4-degree hue bins (8 degrees of real hue) still tolerate lighting
+  // tints.
+  int h_bins = 45;
   int s_bins = 16;
 
   // Throws objrec::Error when a bin count is outside [1, 256].

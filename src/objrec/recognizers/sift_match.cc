@@ -96,6 +96,7 @@ void WriteOptions(const SiftMatchOptions& o, BlobWriter& w) {
   w.Write(o.ratio);
   w.Write<int32_t>(o.flann_trees);
   w.Write<int32_t>(o.flann_checks);
+  w.Write<int32_t>(o.match_neighbors);
   w.Write(o.ransac_threshold_px);
   w.Write<int32_t>(o.ransac_iterations);
   w.Write(o.ransac_confidence);
@@ -114,6 +115,7 @@ SiftMatchOptions ReadOptions(BlobReader& r) {
   o.ratio = r.Read<double>();
   o.flann_trees = r.Read<int32_t>();
   o.flann_checks = r.Read<int32_t>();
+  o.match_neighbors = r.Read<int32_t>();
   o.ransac_threshold_px = r.Read<double>();
   o.ransac_iterations = r.Read<int32_t>();
   o.ransac_confidence = r.Read<double>();
@@ -131,12 +133,13 @@ struct Verification {
 
 }  // namespace
 
-// The feature database of one object: every keypoint of its training views.
-struct SiftMatchRecognizer::ObjectModel {
-  cv::Mat descriptors;                    // CV_32F, N x 128.
+// The feature database: every keypoint of every training view.
+struct SiftMatchRecognizer::Database {
+  cv::Mat descriptors;                    // CV_32F, one row per feature.
   std::vector<cv::Point2f> image_points;  // Full-image pixel of each feature.
   std::vector<cv::Point3f> points;        // 3-D position; NaN without depth.
-  std::vector<int32_t> view_of_feature;   // Index into view_has_3d.
+  std::vector<int32_t> feature_view;      // View of each feature.
+  std::vector<int32_t> view_object;       // Object of each view.
   std::vector<uint8_t> view_has_3d;       // Per view: depth and a camera.
   std::unique_ptr<cv::flann::Index> index;
 };
@@ -153,6 +156,7 @@ void SiftMatchOptions::Check() const {
   if (!(ratio > 0 && ratio <= 1)) fail("ratio must be in (0, 1]");
   if (flann_trees < 1) fail("flann_trees must be >= 1");
   if (flann_checks < 1) fail("flann_checks must be >= 1");
+  if (match_neighbors < 2) fail("match_neighbors must be >= 2");
   if (!(ransac_threshold_px > 0)) fail("ransac_threshold_px must be > 0");
   if (ransac_iterations < 1) fail("ransac_iterations must be >= 1");
   if (!(ransac_confidence > 0 && ransac_confidence < 1))
@@ -180,6 +184,7 @@ std::unique_ptr<Recognizer> SiftMatchRecognizer::Create(
   reader.Read("ratio", o.ratio);
   reader.Read("flann_trees", o.flann_trees);
   reader.Read("flann_checks", o.flann_checks);
+  reader.Read("match_neighbors", o.match_neighbors);
   reader.Read("ransac_threshold_px", o.ransac_threshold_px);
   reader.Read("ransac_iterations", o.ransac_iterations);
   reader.Read("ransac_confidence", o.ransac_confidence);
@@ -195,25 +200,21 @@ void SiftMatchRecognizer::Train(const std::vector<View>& views) {
   std::vector<std::string> names;
   for (const View& view : views) names.push_back(view.label);
   LabelSet labels(names);
-  std::vector<std::unique_ptr<ObjectModel>> objects;
-  for (int i = 0; i < labels.size(); ++i)
-    objects.push_back(std::make_unique<ObjectModel>());
-  std::vector<std::vector<cv::Mat>> descriptors(labels.size());
-
+  auto db = std::make_unique<Database>();
+  std::vector<cv::Mat> descriptors;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   for (size_t v = 0; v < views.size(); ++v) {
     const View& view = views[v];
     const Candidate& c = view.candidate;
     if (c.crop.empty() || (!c.mask.empty() && c.MaskArea() == 0))
       throw Error("sift_match: training view '" + view.source +
                   "' has no object pixels");
-    ObjectModel& model = *objects[labels.Id(view.label)];
     const Features features = Extract(c, options_);
     const bool has_3d = c.HasDepth() && c.camera.IsValid();
-    const int view_index = static_cast<int>(model.view_has_3d.size());
-    model.view_has_3d.push_back(has_3d ? 1 : 0);
-    const float nan = std::numeric_limits<float>::quiet_NaN();
+    db->view_object.push_back(labels.Id(view.label));
+    db->view_has_3d.push_back(has_3d ? 1 : 0);
     for (const cv::KeyPoint& kp : features.keypoints) {
-      model.image_points.emplace_back(kp.pt.x + c.bbox.x, kp.pt.y + c.bbox.y);
+      db->image_points.emplace_back(kp.pt.x + c.bbox.x, kp.pt.y + c.bbox.y);
       cv::Point3f point(nan, nan, nan);
       if (has_3d) {
         const int u = std::clamp(static_cast<int>(std::lround(kp.pt.x)), 0,
@@ -227,146 +228,168 @@ void SiftMatchRecognizer::Train(const std::vector<View>& views) {
           point = cv::Point3f(p.x(), p.y(), p.z());
         }
       }
-      model.points.push_back(point);
-      model.view_of_feature.push_back(view_index);
+      db->points.push_back(point);
+      db->feature_view.push_back(static_cast<int32_t>(v));
     }
     if (!features.descriptors.empty())
-      descriptors[labels.Id(view.label)].push_back(features.descriptors);
+      descriptors.push_back(features.descriptors);
     if ((v + 1) % kLogEveryViews == 0 || v + 1 == views.size())
       OBJREC_LOG_INFO("sift_match: features of {}/{} training views", v + 1,
                       views.size());
   }
-  for (int i = 0; i < labels.size(); ++i) {
-    if (descriptors[i].empty()) {
-      objects[i]->descriptors = cv::Mat(0, 128, CV_32F);
-    } else {
-      cv::vconcat(descriptors[i], objects[i]->descriptors);
-    }
+  if (descriptors.empty()) {
+    db->descriptors = cv::Mat(0, 128, CV_32F);
+  } else {
+    cv::vconcat(descriptors, db->descriptors);
   }
   labels_ = std::move(labels);
-  objects_ = std::move(objects);
-  BuildIndices();
+  db_ = std::move(db);
+  BuildIndex();
 }
 
-void SiftMatchRecognizer::BuildIndices() {
-  for (auto& object : objects_) {
-    object->index.reset();
-    if (object->descriptors.rows < 2) continue;
-    // FLANN chooses its randomized tree splits with the global rand().
-    std::srand(static_cast<unsigned>(options_.seed));
-    object->index = std::make_unique<cv::flann::Index>(
-        object->descriptors, cv::flann::KDTreeIndexParams(options_.flann_trees),
-        cvflann::FLANN_DIST_L2);
-  }
+void SiftMatchRecognizer::BuildIndex() {
+  db_->index.reset();
+  object_features_.assign(labels_.size(), 0);
+  for (int32_t view : db_->feature_view)
+    ++object_features_[db_->view_object[view]];
+  if (db_->descriptors.rows < 2) return;
+  // FLANN chooses its randomized tree splits with the global rand().
+  std::srand(static_cast<unsigned>(options_.seed));
+  db_->index = std::make_unique<cv::flann::Index>(
+      db_->descriptors, cv::flann::KDTreeIndexParams(options_.flann_trees),
+      cvflann::FLANN_DIST_L2);
 }
 
 int SiftMatchRecognizer::NumModelFeatures(ObjectId id) const {
-  OBJREC_CHECK(id >= 0 && id < static_cast<int>(objects_.size()),
+  OBJREC_CHECK(id >= 0 && id < static_cast<int>(object_features_.size()),
                "object id out of range");
-  return objects_[id]->descriptors.rows;
+  return object_features_[id];
 }
 
 Scores SiftMatchRecognizer::Score(const Candidate& candidate) const {
   if (labels_.empty()) throw Error("sift_match: not trained");
   const int n = labels_.size();
   const Features features = Extract(candidate, options_);
-  if (static_cast<int>(features.keypoints.size()) < options_.min_keypoints)
+  if (static_cast<int>(features.keypoints.size()) < options_.min_keypoints ||
+      !db_->index)
     return Scores::CannotScore(n, Polarity::kSimilarity);
 
   std::vector<cv::Point2f> query_points;
   for (const cv::KeyPoint& kp : features.keypoints)
     query_points.emplace_back(kp.pt.x + candidate.bbox.x,
                               kp.pt.y + candidate.bbox.y);
+  const Database& db = *db_;
+  const int k = std::min(options_.match_neighbors, db.descriptors.rows);
+  cv::Mat indices, distances;
+  db.index->knnSearch(features.descriptors, indices, distances, k,
+                      cv::flann::SearchParams(options_.flann_checks));
+  // FLANN's L2 distances are squared.
+  const float ratio2 = static_cast<float>(options_.ratio * options_.ratio);
+
+  // Matches per model view: (query feature, model feature). Lowe's ratio
+  // test compares the nearest neighbour with the nearest one that cannot be
+  // the same physical point: a feature of another object or another feature
+  // of the same view. Features of the same object in other views are the
+  // same point seen again, so they are not competitors; each such view gets
+  // its own nearest feature as a match.
+  std::map<int, std::vector<std::pair<int, int>>> by_view;
+  for (int q = 0; q < indices.rows; ++q) {
+    const int* idx = indices.ptr<int>(q);
+    const float* dist = distances.ptr<float>(q);
+    if (idx[0] < 0) continue;
+    const int view0 = db.feature_view[idx[0]];
+    const int object = db.view_object[view0];
+    int competitor = k - 1;
+    for (int j = 1; j < k; ++j) {
+      if (idx[j] < 0) break;
+      const int view = db.feature_view[idx[j]];
+      if (view == view0 || db.view_object[view] != object) {
+        competitor = j;
+        break;
+      }
+    }
+    const float limit = ratio2 * dist[competitor];
+    std::vector<int> views_seen;
+    for (int j = 0; j < competitor; ++j) {
+      if (idx[j] < 0 || !(dist[j] < limit)) break;
+      const int view = db.feature_view[idx[j]];
+      if (std::find(views_seen.begin(), views_seen.end(), view) !=
+          views_seen.end())
+        continue;
+      views_seen.push_back(view);
+      by_view[view].emplace_back(q, idx[j]);
+    }
+  }
+
   const bool query_has_camera = candidate.camera.IsValid();
   const cv::Mat K =
       query_has_camera ? cv::Mat(candidate.camera.K()) : cv::Mat();
   const cv::Mat distortion = DistortionOf(candidate.camera);
   const int min_matches = std::max(kMinimalSample, options_.min_inliers);
-  const float ratio2 = static_cast<float>(options_.ratio * options_.ratio);
+  std::vector<Verification> best(n);
+  for (const auto& [view, matches] : by_view) {
+    if (static_cast<int>(matches.size()) < min_matches) continue;
+    const ObjectId id = db.view_object[view];
+    Verification result;
+    result.pose.object = id;
+    std::vector<cv::Point2f> image_points;
+    if (db.view_has_3d[view] && query_has_camera) {
+      std::vector<cv::Point3f> object_points;
+      for (const auto& [q, m] : matches) {
+        if (!std::isfinite(db.points[m].z)) continue;
+        object_points.push_back(db.points[m]);
+        image_points.push_back(query_points[q]);
+      }
+      if (static_cast<int>(object_points.size()) < min_matches) continue;
+      cv::Mat rvec, tvec;
+      std::vector<int> inliers;
+      if (!cv::solvePnPRansac(object_points, image_points, K, distortion, rvec,
+                              tvec, false, options_.ransac_iterations,
+                              static_cast<float>(options_.ransac_threshold_px),
+                              options_.ransac_confidence, inliers,
+                              cv::SOLVEPNP_SQPNP))
+        continue;
+      result.inliers = static_cast<int>(inliers.size());
+      // Levenberg-Marquardt on the inliers' reprojection error (SQPnP
+      // minimises an object-space error).
+      std::vector<cv::Point3f> inlier_object;
+      std::vector<cv::Point2f> inlier_image;
+      for (int i : inliers) {
+        inlier_object.push_back(object_points[i]);
+        inlier_image.push_back(image_points[i]);
+      }
+      cv::solvePnPRefineLM(inlier_object, inlier_image, K, distortion, rvec,
+                           tvec);
+      result.pose.camera_from_object = IsometryFromRodrigues(rvec, tvec);
+    } else {
+      std::vector<cv::Point2f> model_points;
+      for (const auto& [q, m] : matches) {
+        model_points.push_back(db.image_points[m]);
+        image_points.push_back(query_points[q]);
+      }
+      cv::Mat inlier_mask;
+      const cv::Mat H = cv::findHomography(
+          model_points, image_points, cv::RANSAC, options_.ransac_threshold_px,
+          inlier_mask, options_.ransac_iterations, options_.ransac_confidence);
+      if (H.empty()) continue;
+      result.inliers = cv::countNonZero(inlier_mask);
+      Eigen::Matrix3d h;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) h(r, c) = H.at<double>(r, c);
+      result.pose.image_from_model = h;
+    }
+    result.pose.inliers = result.inliers;
+    // Views come in order, so ties keep the earlier view.
+    if (result.inliers > best[id].inliers) best[id] = result;
+  }
 
   Scores scores = Scores::Make(n, Polarity::kSimilarity);
   std::vector<ObjectPose> poses;
   for (ObjectId id = 0; id < n; ++id) {
-    const ObjectModel& model = *objects_[id];
-    if (!model.index) {
-      scores.valid[id] = false;
-      continue;
-    }
-    cv::Mat indices, distances;
-    model.index->knnSearch(features.descriptors, indices, distances, 2,
-                           cv::flann::SearchParams(options_.flann_checks));
-    // Matches grouped by model view: (query feature, model feature).
-    std::map<int, std::vector<std::pair<int, int>>> by_view;
-    for (int q = 0; q < indices.rows; ++q) {
-      const int m = indices.at<int>(q, 0);
-      // FLANN's L2 distances are squared.
-      if (m < 0 ||
-          !(distances.at<float>(q, 0) < ratio2 * distances.at<float>(q, 1)))
-        continue;
-      by_view[model.view_of_feature[m]].emplace_back(q, m);
-    }
-    Verification best;
-    for (const auto& [view, matches] : by_view) {
-      if (static_cast<int>(matches.size()) < min_matches) continue;
-      Verification result;
-      result.pose.object = id;
-      std::vector<cv::Point2f> image_points;
-      if (model.view_has_3d[view] && query_has_camera) {
-        std::vector<cv::Point3f> object_points;
-        for (const auto& [q, m] : matches) {
-          if (!std::isfinite(model.points[m].z)) continue;
-          object_points.push_back(model.points[m]);
-          image_points.push_back(query_points[q]);
-        }
-        if (static_cast<int>(object_points.size()) < min_matches) continue;
-        cv::Mat rvec, tvec;
-        std::vector<int> inliers;
-        if (!cv::solvePnPRansac(
-                object_points, image_points, K, distortion, rvec, tvec, false,
-                options_.ransac_iterations,
-                static_cast<float>(options_.ransac_threshold_px),
-                options_.ransac_confidence, inliers, cv::SOLVEPNP_SQPNP))
-          continue;
-        result.inliers = static_cast<int>(inliers.size());
-        {
-          // Levenberg-Marquardt on the inliers' reprojection error (SQPnP
-          // minimises an object-space error).
-          std::vector<cv::Point3f> inlier_object;
-          std::vector<cv::Point2f> inlier_image;
-          for (int k : inliers) {
-            inlier_object.push_back(object_points[k]);
-            inlier_image.push_back(image_points[k]);
-          }
-          cv::solvePnPRefineLM(inlier_object, inlier_image, K, distortion, rvec,
-                               tvec);
-        }
-        result.pose.camera_from_object = IsometryFromRodrigues(rvec, tvec);
-      } else {
-        std::vector<cv::Point2f> model_points;
-        for (const auto& [q, m] : matches) {
-          model_points.push_back(model.image_points[m]);
-          image_points.push_back(query_points[q]);
-        }
-        cv::Mat inlier_mask;
-        const cv::Mat H = cv::findHomography(
-            model_points, image_points, cv::RANSAC,
-            options_.ransac_threshold_px, inlier_mask,
-            options_.ransac_iterations, options_.ransac_confidence);
-        if (H.empty()) continue;
-        result.inliers = cv::countNonZero(inlier_mask);
-        Eigen::Matrix3d h;
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) h(r, c) = H.at<double>(r, c);
-        result.pose.image_from_model = h;
-      }
-      result.pose.inliers = result.inliers;
-      // Ties keep the earlier view.
-      if (result.inliers > best.inliers) best = result;
-    }
-    if (best.inliers >= options_.min_inliers) {
-      scores.values[id] = best.inliers;
-      poses.push_back(best.pose);
-    }
+    scores.valid[id] = object_features_[id] > 0;
+    if (best[id].inliers < options_.min_inliers) continue;
+    scores.values[id] = best[id].inliers;
+    poses.push_back(best[id].pose);
   }
   std::stable_sort(poses.begin(), poses.end(),
                    [](const ObjectPose& a, const ObjectPose& b) {
@@ -383,22 +406,21 @@ std::vector<uint8_t> SiftMatchRecognizer::Save() const {
   BlobWriter writer(Name(), kFormatVersion);
   WriteOptions(options_, writer);
   writer.WriteStrings(labels_.labels());
-  for (const auto& object : objects_) {
-    const int rows = static_cast<int>(object->image_points.size());
-    cv::Mat image_points(rows, 2, CV_32F), points(rows, 3, CV_32F);
-    for (int r = 0; r < rows; ++r) {
-      image_points.at<float>(r, 0) = object->image_points[r].x;
-      image_points.at<float>(r, 1) = object->image_points[r].y;
-      points.at<float>(r, 0) = object->points[r].x;
-      points.at<float>(r, 1) = object->points[r].y;
-      points.at<float>(r, 2) = object->points[r].z;
-    }
-    writer.WriteMat(object->descriptors);
-    writer.WriteMat(image_points);
-    writer.WriteMat(points);
-    writer.WriteVector(object->view_of_feature);
-    writer.WriteVector(object->view_has_3d);
+  const int rows = static_cast<int>(db_->image_points.size());
+  cv::Mat image_points(rows, 2, CV_32F), points(rows, 3, CV_32F);
+  for (int r = 0; r < rows; ++r) {
+    image_points.at<float>(r, 0) = db_->image_points[r].x;
+    image_points.at<float>(r, 1) = db_->image_points[r].y;
+    points.at<float>(r, 0) = db_->points[r].x;
+    points.at<float>(r, 1) = db_->points[r].y;
+    points.at<float>(r, 2) = db_->points[r].z;
   }
+  writer.WriteMat(db_->descriptors);
+  writer.WriteMat(image_points);
+  writer.WriteMat(points);
+  writer.WriteVector(db_->feature_view);
+  writer.WriteVector(db_->view_object);
+  writer.WriteVector(db_->view_has_3d);
   return writer.Finish();
 }
 
@@ -408,43 +430,38 @@ void SiftMatchRecognizer::Load(const std::vector<uint8_t>& blob) {
   options.Check();
   LabelSet labels(reader.ReadStrings());
   if (labels.empty()) throw Error("sift_match model: no objects");
-  std::vector<std::unique_ptr<ObjectModel>> objects;
-  for (int i = 0; i < labels.size(); ++i) {
-    auto object = std::make_unique<ObjectModel>();
-    object->descriptors = reader.ReadMat();
-    const cv::Mat image_points = reader.ReadMat();
-    const cv::Mat points = reader.ReadMat();
-    object->view_of_feature = reader.ReadVector<int32_t>();
-    object->view_has_3d = reader.ReadVector<uint8_t>();
-    const int rows = object->descriptors.rows;
-    const bool consistent =
-        object->descriptors.type() == CV_32F &&
-        object->descriptors.cols == 128 && image_points.type() == CV_32F &&
-        image_points.rows == rows && image_points.cols == 2 &&
-        points.type() == CV_32F && points.rows == rows && points.cols == 3 &&
-        static_cast<int>(object->view_of_feature.size()) == rows &&
-        std::all_of(object->view_of_feature.begin(),
-                    object->view_of_feature.end(), [&](int v) {
-                      return v >= 0 &&
-                             v < static_cast<int>(object->view_has_3d.size());
-                    });
-    if (!consistent)
-      throw Error("sift_match model: corrupt feature database of '" +
-                  labels.Label(i) + "'");
-    for (int r = 0; r < rows; ++r) {
-      object->image_points.emplace_back(image_points.at<float>(r, 0),
-                                        image_points.at<float>(r, 1));
-      object->points.emplace_back(points.at<float>(r, 0),
-                                  points.at<float>(r, 1),
-                                  points.at<float>(r, 2));
-    }
-    objects.push_back(std::move(object));
-  }
+  auto db = std::make_unique<Database>();
+  db->descriptors = reader.ReadMat();
+  const cv::Mat image_points = reader.ReadMat();
+  const cv::Mat points = reader.ReadMat();
+  db->feature_view = reader.ReadVector<int32_t>();
+  db->view_object = reader.ReadVector<int32_t>();
+  db->view_has_3d = reader.ReadVector<uint8_t>();
   reader.Finish();
+  const int rows = db->descriptors.rows;
+  const int num_views = static_cast<int>(db->view_object.size());
+  const bool consistent =
+      db->descriptors.type() == CV_32F && db->descriptors.cols == 128 &&
+      image_points.type() == CV_32F && image_points.rows == rows &&
+      image_points.cols == 2 && points.type() == CV_32F &&
+      points.rows == rows && points.cols == 3 &&
+      static_cast<int>(db->feature_view.size()) == rows &&
+      static_cast<int>(db->view_has_3d.size()) == num_views &&
+      std::all_of(db->feature_view.begin(), db->feature_view.end(),
+                  [&](int v) { return v >= 0 && v < num_views; }) &&
+      std::all_of(db->view_object.begin(), db->view_object.end(),
+                  [&](int o) { return o >= 0 && o < labels.size(); });
+  if (!consistent) throw Error("sift_match model: corrupt feature database");
+  for (int r = 0; r < rows; ++r) {
+    db->image_points.emplace_back(image_points.at<float>(r, 0),
+                                  image_points.at<float>(r, 1));
+    db->points.emplace_back(points.at<float>(r, 0), points.at<float>(r, 1),
+                            points.at<float>(r, 2));
+  }
   options_ = options;
   labels_ = std::move(labels);
-  objects_ = std::move(objects);
-  BuildIndices();
+  db_ = std::move(db);
+  BuildIndex();
 }
 
 }  // namespace objrec

@@ -29,26 +29,36 @@ struct SiftMatchOptions {
   int min_keypoints = 10;
 
   // Matching: approximate nearest neighbours with OpenCV's FLANN
-  // (randomized k-d trees), per object, 2 neighbours; a match is kept when
-  // the nearest distance is below ratio x the second nearest (Lowe's ratio
-  // test; default 0.8).
+  // (randomized k-d trees: flann_trees, default 4; flann_checks leaves
+  // visited, default 128) in one database of all objects' features, the
+  // match_neighbors nearest per query feature (default 8). Lowe's ratio
+  // test (default 0.8) compares the nearest model feature with the nearest
+  // one that cannot show the same physical point: a feature of another
+  // object, or another feature of the same view (the same object's other
+  // views see the same points again and do not count; each of them gets its
+  // own nearest feature as a match, also within the ratio). When all
+  // match_neighbors neighbours are such repeats, the farthest of them is the
+  // reference.
   double ratio = 0.8;
   int flann_trees = 4;
-  int flann_checks = 64;
+  int flann_checks = 128;
+  int match_neighbors = 8;
 
   // Geometric verification by RANSAC against each model view: PnP
   // (solvePnPRansac, reprojection threshold in pixels) when the view has 3-D
   // feature positions and the candidate has a camera, else a homography
   // (findHomography, same threshold). PnP hypotheses come from SQPnP and the
   // winner is refined by Levenberg-Marquardt on its inliers. Defaults 2 px,
-  // 1000 iterations, confidence 0.995: on the graffiti pair img1 -> img3 a
-  // 2 px threshold puts the corners 2.7 px from the true homography's, 4 px
-  // lets a consistent off-plane group at the image bottom in (8.3 px). OpenCV's
-  // RANSAC draws from its own fixed-seed generator, so the result is
-  // deterministic.
+  // at most 2000 iterations, confidence 0.999. On the graffiti pair img1 ->
+  // img3 (40 degrees of viewpoint change; a parked car and the wall's foot
+  // form a second, almost consistent group of ~200 matches) these put the
+  // corners 2.7-3.4 px from the true homography's; a 4 px threshold, or a
+  // confidence of 0.995 that stops the search early, can settle on a blend
+  // of both groups (8-9 px). OpenCV's RANSAC draws from its own fixed-seed
+  // generator, so the result is deterministic.
   double ransac_threshold_px = 2.0;
-  int ransac_iterations = 1000;
-  double ransac_confidence = 0.995;
+  int ransac_iterations = 2000;
+  double ransac_confidence = 0.999;
   // Fewer verified inliers than this count as no match (score 0, no pose);
   // default 6.
   int min_inliers = 6;
@@ -116,12 +126,14 @@ class SiftMatchRecognizer : public Recognizer {
   int NumModelFeatures(ObjectId id) const;
 
  private:
-  struct ObjectModel;
-  void BuildIndices();
+  struct Database;
+  void BuildIndex();
 
   SiftMatchOptions options_;
   LabelSet labels_;
-  std::vector<std::unique_ptr<ObjectModel>> objects_;
+  std::unique_ptr<Database> db_;
+  // Number of model features per object.
+  std::vector<int> object_features_;
 };
 
 }  // namespace objrec

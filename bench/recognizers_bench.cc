@@ -1,0 +1,91 @@
+// Train and score-one-candidate times of every built-in recognizer on the
+// COIL-100 4-view protocol (train on the 0/90/180/270 degree views of the 99
+// objects, score the other views).
+
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "objrec/io/dataset.h"
+#include "objrec/io/image_io.h"
+#include "objrec/recognizers/registry.h"
+
+namespace {
+
+struct Coil {
+  std::vector<objrec::View> train;
+  std::vector<objrec::Candidate> test;
+};
+
+const Coil& CoilData() {
+  static const Coil coil = [] {
+    Coil out;
+    const std::string dir =
+        std::string(OBJREC_SHARED_DATA_DIR) + "/coil100_15deg/images";
+    if (!std::filesystem::is_directory(dir)) return out;
+    const std::set<std::string> train_views = {"0", "90", "180", "270"};
+    for (const objrec::DatasetEntry& e : objrec::ReadDataset(dir).entries) {
+      objrec::Candidate c = objrec::ReadCrop(e.path);
+      if (train_views.count(e.view_name)) {
+        objrec::View v;
+        v.candidate = std::move(c);
+        v.label = e.label;
+        v.source = e.path;
+        out.train.push_back(std::move(v));
+      } else {
+        out.test.push_back(std::move(c));
+      }
+    }
+    return out;
+  }();
+  return coil;
+}
+
+void BM_Train(benchmark::State& state, const std::string& name) {
+  const Coil& coil = CoilData();
+  if (coil.train.empty()) {
+    state.SkipWithError("../shared/data/coil100_15deg is absent");
+    return;
+  }
+  const objrec::RecognizerRegistry registry =
+      objrec::DefaultRecognizerRegistry();
+  for (auto _ : state) {
+    auto recognizer = registry.Create(name);
+    recognizer->Train(coil.train);
+    benchmark::DoNotOptimize(recognizer);
+  }
+  state.counters["views"] = static_cast<double>(coil.train.size());
+}
+
+void BM_ScoreOneCandidate(benchmark::State& state, const std::string& name) {
+  const Coil& coil = CoilData();
+  if (coil.train.empty()) {
+    state.SkipWithError("../shared/data/coil100_15deg is absent");
+    return;
+  }
+  auto recognizer = objrec::DefaultRecognizerRegistry().Create(name);
+  recognizer->Train(coil.train);
+  size_t i = 0;
+  for (auto _ : state) {
+    auto scores = recognizer->Score(coil.test[i++ % coil.test.size()]);
+    benchmark::DoNotOptimize(scores);
+  }
+  state.counters["objects"] = recognizer->Labels().size();
+}
+
+BENCHMARK_CAPTURE(BM_Train, hs_histogram, std::string("hs_histogram"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Train, sift_match, std::string("sift_match"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ScoreOneCandidate, hs_histogram,
+                  std::string("hs_histogram"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ScoreOneCandidate, sift_match, std::string("sift_match"))
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
