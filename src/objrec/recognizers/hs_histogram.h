@@ -18,7 +18,7 @@ struct HsHistogramOptions {
   // (train on the 0/90/180/270 degree views, rank the other 1970; top-1,
   // bench/results.md): h_bins 8 / 16 / 30 / 45 / 60 / 90 / 180 with s_bins
   // 16 give 0.953 / 0.961 / 0.964 / 0.970 / 0.971 / 0.970 / 0.968; s_bins 8
-  // or 32 move these by at most 0.4 points. 45 x 16 sits in the middle of
+  // or 32 move these by at most 0.5 points. 45 x 16 sits in the middle of
   // the plateau (the best, 90 x 8, is 0.973) rather than at its noisy top,
   // and 4-degree hue bins (8 degrees of real hue) still tolerate lighting
   // tints.
