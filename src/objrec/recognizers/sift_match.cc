@@ -1,0 +1,467 @@
+#include "objrec/recognizers/sift_match.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/flann.hpp>
+#include <opencv2/imgproc.hpp>
+#include <tuple>
+
+#include "objrec/core/error.h"
+#include "objrec/core/logging.h"
+#include "objrec/recognizers/blob.h"
+
+namespace objrec {
+namespace {
+
+constexpr uint32_t kFormatVersion = 1;
+constexpr int kLogEveryViews = 100;
+// PnP and homographies need at least 4 correspondences.
+constexpr int kMinimalSample = 4;
+
+struct Features {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;  // CV_32F, one row per keypoint.
+};
+
+Features Extract(const Candidate& candidate, const SiftMatchOptions& options) {
+  Features features;
+  if (candidate.crop.empty()) return features;
+  cv::Mat grey;
+  cv::cvtColor(candidate.crop, grey, cv::COLOR_BGR2GRAY);
+  cv::Mat mask;
+  if (!candidate.mask.empty() && options.mask_erosion_px > 0) {
+    const int size = 2 * options.mask_erosion_px + 1;
+    // Pixels outside the crop count as object here: a mask that fills the
+    // crop (a whole-image view) keeps its border.
+    cv::erode(candidate.mask, mask,
+              cv::getStructuringElement(cv::MORPH_RECT, {size, size}));
+  } else {
+    mask = candidate.mask;
+  }
+  auto sift =
+      cv::SIFT::create(options.max_features, 3, options.contrast_threshold,
+                       options.edge_threshold, 1.6);
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  sift->detectAndCompute(grey, mask, keypoints, descriptors);
+  // SIFT gathers keypoints from its worker threads in no fixed order; sort
+  // them so that matching and RANSAC see the same sequence every time.
+  std::vector<int> order(keypoints.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int i, int j) {
+    const cv::KeyPoint &a = keypoints[i], &b = keypoints[j];
+    return std::tie(a.pt.y, a.pt.x, a.size, a.angle, a.response, a.octave) <
+           std::tie(b.pt.y, b.pt.x, b.size, b.angle, b.response, b.octave);
+  });
+  features.descriptors.create(static_cast<int>(order.size()), descriptors.cols,
+                              CV_32F);
+  for (size_t k = 0; k < order.size(); ++k) {
+    features.keypoints.push_back(keypoints[order[k]]);
+    descriptors.row(order[k]).copyTo(
+        features.descriptors.row(static_cast<int>(k)));
+  }
+  return features;
+}
+
+cv::Mat DistortionOf(const Camera& camera) {
+  if (!camera.HasDistortion()) return cv::Mat();
+  return cv::Mat(camera.distortion, true).reshape(1, 1);
+}
+
+Eigen::Isometry3d IsometryFromRodrigues(const cv::Mat& rvec,
+                                        const cv::Mat& tvec) {
+  cv::Mat rotation;
+  cv::Rodrigues(rvec, rotation);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) pose.linear()(r, c) = rotation.at<double>(r, c);
+    pose.translation()(r) = tvec.at<double>(r);
+  }
+  return pose;
+}
+
+// Field by field, so that the blob holds no padding bytes.
+void WriteOptions(const SiftMatchOptions& o, BlobWriter& w) {
+  w.Write<int32_t>(o.max_features);
+  w.Write(o.contrast_threshold);
+  w.Write(o.edge_threshold);
+  w.Write<int32_t>(o.mask_erosion_px);
+  w.Write<int32_t>(o.min_keypoints);
+  w.Write(o.ratio);
+  w.Write<int32_t>(o.flann_trees);
+  w.Write<int32_t>(o.flann_checks);
+  w.Write<int32_t>(o.match_neighbors);
+  w.Write(o.ransac_threshold_px);
+  w.Write<int32_t>(o.ransac_iterations);
+  w.Write(o.ransac_confidence);
+  w.Write<int32_t>(o.min_inliers);
+  w.Write<int32_t>(o.max_poses);
+  w.Write<uint64_t>(o.seed);
+}
+
+SiftMatchOptions ReadOptions(BlobReader& r) {
+  SiftMatchOptions o;
+  o.max_features = r.Read<int32_t>();
+  o.contrast_threshold = r.Read<double>();
+  o.edge_threshold = r.Read<double>();
+  o.mask_erosion_px = r.Read<int32_t>();
+  o.min_keypoints = r.Read<int32_t>();
+  o.ratio = r.Read<double>();
+  o.flann_trees = r.Read<int32_t>();
+  o.flann_checks = r.Read<int32_t>();
+  o.match_neighbors = r.Read<int32_t>();
+  o.ransac_threshold_px = r.Read<double>();
+  o.ransac_iterations = r.Read<int32_t>();
+  o.ransac_confidence = r.Read<double>();
+  o.min_inliers = r.Read<int32_t>();
+  o.max_poses = r.Read<int32_t>();
+  o.seed = r.Read<uint64_t>();
+  return o;
+}
+
+// One object's geometric verification against one model view.
+struct Verification {
+  int inliers = 0;
+  ObjectPose pose;
+};
+
+}  // namespace
+
+// The feature database: every keypoint of every training view.
+struct SiftMatchRecognizer::Database {
+  cv::Mat descriptors;                    // CV_32F, one row per feature.
+  std::vector<cv::Point2f> image_points;  // Full-image pixel of each feature.
+  std::vector<cv::Point3f> points;        // 3-D position; NaN without depth.
+  std::vector<int32_t> feature_view;      // View of each feature.
+  std::vector<int32_t> view_object;       // Object of each view.
+  std::vector<uint8_t> view_has_3d;       // Per view: depth and a camera.
+  std::unique_ptr<cv::flann::Index> index;
+};
+
+void SiftMatchOptions::Check() const {
+  auto fail = [](const std::string& what) {
+    throw Error("sift_match: " + what);
+  };
+  if (max_features < 0) fail("max_features must be >= 0");
+  if (!(contrast_threshold > 0)) fail("contrast_threshold must be > 0");
+  if (!(edge_threshold > 0)) fail("edge_threshold must be > 0");
+  if (mask_erosion_px < 0) fail("mask_erosion_px must be >= 0");
+  if (min_keypoints < 1) fail("min_keypoints must be >= 1");
+  if (!(ratio > 0 && ratio <= 1)) fail("ratio must be in (0, 1]");
+  if (flann_trees < 1) fail("flann_trees must be >= 1");
+  if (flann_checks < 1) fail("flann_checks must be >= 1");
+  if (match_neighbors < 2) fail("match_neighbors must be >= 2");
+  if (!(ransac_threshold_px > 0)) fail("ransac_threshold_px must be > 0");
+  if (ransac_iterations < 1) fail("ransac_iterations must be >= 1");
+  if (!(ransac_confidence > 0 && ransac_confidence < 1))
+    fail("ransac_confidence must be in (0, 1)");
+  if (min_inliers < kMinimalSample) fail("min_inliers must be >= 4");
+  if (max_poses < 0) fail("max_poses must be >= 0");
+}
+
+SiftMatchRecognizer::SiftMatchRecognizer(const SiftMatchOptions& options)
+    : options_(options) {
+  options_.Check();
+}
+
+SiftMatchRecognizer::~SiftMatchRecognizer() = default;
+
+std::unique_ptr<Recognizer> SiftMatchRecognizer::Create(
+    const RecognizerOptionMap& map) {
+  SiftMatchOptions o;
+  OptionReader reader("sift_match", map);
+  reader.Read("max_features", o.max_features);
+  reader.Read("contrast_threshold", o.contrast_threshold);
+  reader.Read("edge_threshold", o.edge_threshold);
+  reader.Read("mask_erosion_px", o.mask_erosion_px);
+  reader.Read("min_keypoints", o.min_keypoints);
+  reader.Read("ratio", o.ratio);
+  reader.Read("flann_trees", o.flann_trees);
+  reader.Read("flann_checks", o.flann_checks);
+  reader.Read("match_neighbors", o.match_neighbors);
+  reader.Read("ransac_threshold_px", o.ransac_threshold_px);
+  reader.Read("ransac_iterations", o.ransac_iterations);
+  reader.Read("ransac_confidence", o.ransac_confidence);
+  reader.Read("min_inliers", o.min_inliers);
+  reader.Read("max_poses", o.max_poses);
+  reader.Read("seed", o.seed);
+  reader.Finish();
+  return std::make_unique<SiftMatchRecognizer>(o);
+}
+
+void SiftMatchRecognizer::Train(const std::vector<View>& views) {
+  if (views.empty()) throw Error("sift_match: no training views");
+  std::vector<std::string> names;
+  for (const View& view : views) names.push_back(view.label);
+  LabelSet labels(names);
+  auto db = std::make_unique<Database>();
+  std::vector<cv::Mat> descriptors;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t v = 0; v < views.size(); ++v) {
+    const View& view = views[v];
+    const Candidate& c = view.candidate;
+    if (c.crop.empty() || (!c.mask.empty() && c.MaskArea() == 0))
+      throw Error("sift_match: training view '" + view.source +
+                  "' has no object pixels");
+    const Features features = Extract(c, options_);
+    const bool has_3d = c.HasDepth() && c.camera.IsValid();
+    db->view_object.push_back(labels.Id(view.label));
+    db->view_has_3d.push_back(has_3d ? 1 : 0);
+    for (const cv::KeyPoint& kp : features.keypoints) {
+      db->image_points.emplace_back(kp.pt.x + c.bbox.x, kp.pt.y + c.bbox.y);
+      cv::Point3f point(nan, nan, nan);
+      if (has_3d) {
+        const int u = std::clamp(static_cast<int>(std::lround(kp.pt.x)), 0,
+                                 c.crop_depth.cols - 1);
+        const int w = std::clamp(static_cast<int>(std::lround(kp.pt.y)), 0,
+                                 c.crop_depth.rows - 1);
+        const float z = c.crop_depth.at<float>(w, u);
+        if (z > 0 && std::isfinite(z)) {
+          const Eigen::Vector3d p =
+              c.camera.Unproject(kp.pt.x + c.bbox.x, kp.pt.y + c.bbox.y, z);
+          point = cv::Point3f(p.x(), p.y(), p.z());
+        }
+      }
+      db->points.push_back(point);
+      db->feature_view.push_back(static_cast<int32_t>(v));
+    }
+    if (!features.descriptors.empty())
+      descriptors.push_back(features.descriptors);
+    if ((v + 1) % kLogEveryViews == 0 || v + 1 == views.size())
+      OBJREC_LOG_INFO("sift_match: features of {}/{} training views", v + 1,
+                      views.size());
+  }
+  if (descriptors.empty()) {
+    db->descriptors = cv::Mat(0, 128, CV_32F);
+  } else {
+    cv::vconcat(descriptors, db->descriptors);
+  }
+  labels_ = std::move(labels);
+  db_ = std::move(db);
+  BuildIndex();
+}
+
+void SiftMatchRecognizer::BuildIndex() {
+  db_->index.reset();
+  object_features_.assign(labels_.size(), 0);
+  for (int32_t view : db_->feature_view)
+    ++object_features_[db_->view_object[view]];
+  if (db_->descriptors.rows < 2) return;
+  // FLANN chooses its randomized tree splits with the global rand().
+  std::srand(static_cast<unsigned>(options_.seed));
+  db_->index = std::make_unique<cv::flann::Index>(
+      db_->descriptors, cv::flann::KDTreeIndexParams(options_.flann_trees),
+      cvflann::FLANN_DIST_L2);
+}
+
+int SiftMatchRecognizer::NumModelFeatures(ObjectId id) const {
+  OBJREC_CHECK(id >= 0 && id < static_cast<int>(object_features_.size()),
+               "object id out of range");
+  return object_features_[id];
+}
+
+Scores SiftMatchRecognizer::Score(const Candidate& candidate) const {
+  if (labels_.empty()) throw Error("sift_match: not trained");
+  const int n = labels_.size();
+  const Features features = Extract(candidate, options_);
+  if (static_cast<int>(features.keypoints.size()) < options_.min_keypoints ||
+      !db_->index)
+    return Scores::CannotScore(n, Polarity::kSimilarity);
+
+  std::vector<cv::Point2f> query_points;
+  for (const cv::KeyPoint& kp : features.keypoints)
+    query_points.emplace_back(kp.pt.x + candidate.bbox.x,
+                              kp.pt.y + candidate.bbox.y);
+  const Database& db = *db_;
+  const int k = std::min(options_.match_neighbors, db.descriptors.rows);
+  cv::Mat indices, distances;
+  db.index->knnSearch(features.descriptors, indices, distances, k,
+                      cv::flann::SearchParams(options_.flann_checks));
+  // FLANN's L2 distances are squared.
+  const float ratio2 = static_cast<float>(options_.ratio * options_.ratio);
+
+  // Matches per model view: (query feature, model feature). Lowe's ratio
+  // test compares the nearest neighbour with the nearest one that cannot be
+  // the same physical point: a feature of another object or another feature
+  // of the same view. Features of the same object in other views are the
+  // same point seen again, so they are not competitors; each such view gets
+  // its own nearest feature as a match.
+  std::map<int, std::vector<std::pair<int, int>>> by_view;
+  for (int q = 0; q < indices.rows; ++q) {
+    const int* idx = indices.ptr<int>(q);
+    const float* dist = distances.ptr<float>(q);
+    if (idx[0] < 0) continue;
+    const int view0 = db.feature_view[idx[0]];
+    const int object = db.view_object[view0];
+    int competitor = k - 1;
+    for (int j = 1; j < k; ++j) {
+      if (idx[j] < 0) break;
+      const int view = db.feature_view[idx[j]];
+      if (view == view0 || db.view_object[view] != object) {
+        competitor = j;
+        break;
+      }
+    }
+    const float limit = ratio2 * dist[competitor];
+    std::vector<int> views_seen;
+    for (int j = 0; j < competitor; ++j) {
+      if (idx[j] < 0 || !(dist[j] < limit)) break;
+      const int view = db.feature_view[idx[j]];
+      if (std::find(views_seen.begin(), views_seen.end(), view) !=
+          views_seen.end())
+        continue;
+      views_seen.push_back(view);
+      by_view[view].emplace_back(q, idx[j]);
+    }
+  }
+
+  const bool query_has_camera = candidate.camera.IsValid();
+  const cv::Mat K =
+      query_has_camera ? cv::Mat(candidate.camera.K()) : cv::Mat();
+  const cv::Mat distortion = DistortionOf(candidate.camera);
+  const int min_matches = std::max(kMinimalSample, options_.min_inliers);
+  std::vector<Verification> best(n);
+  for (const auto& [view, matches] : by_view) {
+    if (static_cast<int>(matches.size()) < min_matches) continue;
+    const ObjectId id = db.view_object[view];
+    Verification result;
+    result.pose.object = id;
+    std::vector<cv::Point2f> image_points;
+    if (db.view_has_3d[view] && query_has_camera) {
+      std::vector<cv::Point3f> object_points;
+      for (const auto& [q, m] : matches) {
+        if (!std::isfinite(db.points[m].z)) continue;
+        object_points.push_back(db.points[m]);
+        image_points.push_back(query_points[q]);
+      }
+      if (static_cast<int>(object_points.size()) < min_matches) continue;
+      cv::Mat rvec, tvec;
+      std::vector<int> inliers;
+      if (!cv::solvePnPRansac(object_points, image_points, K, distortion, rvec,
+                              tvec, false, options_.ransac_iterations,
+                              static_cast<float>(options_.ransac_threshold_px),
+                              options_.ransac_confidence, inliers,
+                              cv::SOLVEPNP_SQPNP))
+        continue;
+      result.inliers = static_cast<int>(inliers.size());
+      // Levenberg-Marquardt on the inliers' reprojection error (SQPnP
+      // minimises an object-space error).
+      std::vector<cv::Point3f> inlier_object;
+      std::vector<cv::Point2f> inlier_image;
+      for (int i : inliers) {
+        inlier_object.push_back(object_points[i]);
+        inlier_image.push_back(image_points[i]);
+      }
+      cv::solvePnPRefineLM(inlier_object, inlier_image, K, distortion, rvec,
+                           tvec);
+      result.pose.camera_from_object = IsometryFromRodrigues(rvec, tvec);
+    } else {
+      std::vector<cv::Point2f> model_points;
+      for (const auto& [q, m] : matches) {
+        model_points.push_back(db.image_points[m]);
+        image_points.push_back(query_points[q]);
+      }
+      cv::Mat inlier_mask;
+      const cv::Mat H = cv::findHomography(
+          model_points, image_points, cv::RANSAC, options_.ransac_threshold_px,
+          inlier_mask, options_.ransac_iterations, options_.ransac_confidence);
+      if (H.empty()) continue;
+      result.inliers = cv::countNonZero(inlier_mask);
+      Eigen::Matrix3d h;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) h(r, c) = H.at<double>(r, c);
+      result.pose.image_from_model = h;
+    }
+    result.pose.inliers = result.inliers;
+    // Views come in order, so ties keep the earlier view.
+    if (result.inliers > best[id].inliers) best[id] = result;
+  }
+
+  Scores scores = Scores::Make(n, Polarity::kSimilarity);
+  std::vector<ObjectPose> poses;
+  for (ObjectId id = 0; id < n; ++id) {
+    scores.valid[id] = object_features_[id] > 0;
+    if (best[id].inliers < options_.min_inliers) continue;
+    scores.values[id] = best[id].inliers;
+    poses.push_back(best[id].pose);
+  }
+  std::stable_sort(poses.begin(), poses.end(),
+                   [](const ObjectPose& a, const ObjectPose& b) {
+                     return a.inliers > b.inliers;
+                   });
+  if (static_cast<int>(poses.size()) > options_.max_poses)
+    poses.resize(options_.max_poses);
+  scores.poses = std::move(poses);
+  return scores;
+}
+
+std::vector<uint8_t> SiftMatchRecognizer::Save() const {
+  if (labels_.empty()) throw Error("sift_match: not trained");
+  BlobWriter writer(Name(), kFormatVersion);
+  WriteOptions(options_, writer);
+  writer.WriteStrings(labels_.labels());
+  const int rows = static_cast<int>(db_->image_points.size());
+  cv::Mat image_points(rows, 2, CV_32F), points(rows, 3, CV_32F);
+  for (int r = 0; r < rows; ++r) {
+    image_points.at<float>(r, 0) = db_->image_points[r].x;
+    image_points.at<float>(r, 1) = db_->image_points[r].y;
+    points.at<float>(r, 0) = db_->points[r].x;
+    points.at<float>(r, 1) = db_->points[r].y;
+    points.at<float>(r, 2) = db_->points[r].z;
+  }
+  writer.WriteMat(db_->descriptors);
+  writer.WriteMat(image_points);
+  writer.WriteMat(points);
+  writer.WriteVector(db_->feature_view);
+  writer.WriteVector(db_->view_object);
+  writer.WriteVector(db_->view_has_3d);
+  return writer.Finish();
+}
+
+void SiftMatchRecognizer::Load(const std::vector<uint8_t>& blob) {
+  BlobReader reader(blob, Name(), kFormatVersion);
+  const SiftMatchOptions options = ReadOptions(reader);
+  options.Check();
+  LabelSet labels(reader.ReadStrings());
+  if (labels.empty()) throw Error("sift_match model: no objects");
+  auto db = std::make_unique<Database>();
+  db->descriptors = reader.ReadMat();
+  const cv::Mat image_points = reader.ReadMat();
+  const cv::Mat points = reader.ReadMat();
+  db->feature_view = reader.ReadVector<int32_t>();
+  db->view_object = reader.ReadVector<int32_t>();
+  db->view_has_3d = reader.ReadVector<uint8_t>();
+  reader.Finish();
+  const int rows = db->descriptors.rows;
+  const int num_views = static_cast<int>(db->view_object.size());
+  const bool consistent =
+      db->descriptors.type() == CV_32F && db->descriptors.cols == 128 &&
+      image_points.type() == CV_32F && image_points.rows == rows &&
+      image_points.cols == 2 && points.type() == CV_32F &&
+      points.rows == rows && points.cols == 3 &&
+      static_cast<int>(db->feature_view.size()) == rows &&
+      static_cast<int>(db->view_has_3d.size()) == num_views &&
+      std::all_of(db->feature_view.begin(), db->feature_view.end(),
+                  [&](int v) { return v >= 0 && v < num_views; }) &&
+      std::all_of(db->view_object.begin(), db->view_object.end(),
+                  [&](int o) { return o >= 0 && o < labels.size(); });
+  if (!consistent) throw Error("sift_match model: corrupt feature database");
+  for (int r = 0; r < rows; ++r) {
+    db->image_points.emplace_back(image_points.at<float>(r, 0),
+                                  image_points.at<float>(r, 1));
+    db->points.emplace_back(points.at<float>(r, 0), points.at<float>(r, 1),
+                            points.at<float>(r, 2));
+  }
+  options_ = options;
+  labels_ = std::move(labels);
+  db_ = std::move(db);
+  BuildIndex();
+}
+
+}  // namespace objrec
