@@ -8,6 +8,7 @@
 
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
+#include "objrec/io/dataset.h"
 #include "objrec/io/frame_io.h"
 #include "objrec/io/image_io.h"
 
@@ -99,6 +100,8 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir,
     fs::create_directories(dir + "/views");
     fs::create_directories(dir + "/view_frames");
   }
+  Dataset view_frames;
+  view_frames.root = dir + "/view_frames";
   for (size_t m = 0; m < summary.catalog.size(); ++m) {
     for (int k = 0; k < options.views; ++k) {
       const uint64_t seed = options.seed * 7919ULL + m * 101 + k;
@@ -108,6 +111,9 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir,
       const std::string name =
           summary.catalog[m].label + "__" + std::to_string(k);
       WriteFrameFolder(view.frame, dir + "/view_frames/" + name);
+      view_frames.entries.push_back({dir + "/view_frames/" + name,
+                                     summary.catalog[m].label,
+                                     std::to_string(k)});
       const cv::Mat mask = LabelMask(view.color_labels, kLabelFirstObject);
       const cv::Rect box = cv::boundingRect(mask);
       if (box.area() == 0) continue;
@@ -116,6 +122,11 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir,
       summary.view_count++;
     }
   }
+  // The training views as a dataset of frames, for `objrec recognize
+  // --train DIR/view_frames`.
+  if (!view_frames.entries.empty())
+    WriteDatasetManifest(view_frames, view_frames.root);
+  summary.view_frames_dir = view_frames.root;
   return summary;
 }
 

@@ -27,13 +27,16 @@ struct SynthDatasetSummary {
   std::vector<std::string> scene_dirs;
   std::vector<std::vector<ObjectGroundTruth>> scene_objects;
   int view_count = 0;
+  // The folder of the training views as frames, with their labels.csv.
+  std::string view_frames_dir;
 };
 
 // Writes, under `dir`: catalog.json; scenes/scene_NNN/ frame folders
 // (color.png, depth.png, camera.json, labels.png, labels_color.png,
 // scene.json with the objects' poses); views/<label>__<k>.png with
 // <label>__<k>_mask.png (a crop data set in COIL naming); view_frames/
-// <label>__<k>/ (the training views as RGB-D frames). Deterministic per seed.
+// <label>__<k>/ (the training views as RGB-D frames, listed in
+// view_frames/labels.csv). Deterministic per seed.
 SynthDatasetSummary WriteSynthDataset(const std::string& dir,
                                       const SynthDatasetOptions& options);
 
