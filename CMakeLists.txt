@@ -23,6 +23,11 @@ endif()
 
 if(OBJREC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # Under AddressSanitizer Eigen switches to its own aligned allocator, while
+  # the (uninstrumented) PCL libraries use malloc: memory that one side
+  # allocates and the other frees inline would not match. Malloc is 16-byte
+  # aligned on x86-64 with or without ASan, so keep Eigen on malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
