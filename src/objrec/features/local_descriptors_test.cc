@@ -1,0 +1,112 @@
+#include "objrec/features/local_descriptors.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "objrec/core/error.h"
+#include "objrec/features/dense_keypoints.h"
+
+namespace objrec {
+namespace {
+
+// A colourful object: saturated discs of several hues on black.
+cv::Mat ColourfulImage() {
+  cv::Mat image(120, 120, CV_8UC3, cv::Scalar::all(0));
+  cv::RNG rng(3);
+  for (int i = 0; i < 40; ++i) {
+    cv::Mat hsv(1, 1, CV_8UC3,
+                cv::Scalar(rng.uniform(0, 180), rng.uniform(150, 256), 230));
+    cv::Mat bgr;
+    cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+    const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
+    cv::circle(image, {rng.uniform(15, 105), rng.uniform(15, 105)},
+               rng.uniform(6, 20), cv::Scalar(c[0], c[1], c[2]), cv::FILLED);
+  }
+  return image;
+}
+
+std::vector<cv::KeyPoint> Keypoints(const cv::Mat& image) {
+  cv::Mat mask(image.size(), CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(10, 10, 100, 100)).setTo(255);
+  std::vector<cv::KeyPoint> kps = DenseGridKeypoints(mask, {});
+  OrientKeypoints(KeypointOrientation::kRadial, cv::Mat(),
+                  ComputeMaskGeometry(mask), kps);
+  return kps;
+}
+
+TEST(LocalDescriptorsTest, LengthsAndNames) {
+  const cv::Mat image = ColourfulImage();
+  const auto kps = Keypoints(image);
+  for (auto type :
+       {DescriptorType::kGray, DescriptorType::kHsv, DescriptorType::kOpponent,
+        DescriptorType::kLab, DescriptorType::kCyColor}) {
+    const cv::Mat d = ComputeDescriptors(image, kps, type);
+    EXPECT_EQ(d.rows, static_cast<int>(kps.size()));
+    EXPECT_EQ(d.cols, DescriptorLength(type));
+    EXPECT_EQ(d.type(), CV_32FC1);
+    EXPECT_EQ(ParseDescriptorType(DescriptorTypeName(type)), type);
+  }
+  EXPECT_THROW(ParseDescriptorType("rgb"), Error);
+}
+
+TEST(LocalDescriptorsTest, OpponentChannelsFollowVanDeSande) {
+  // B = 20, G = 100, R = 200.
+  const cv::Mat pixel(1, 1, CV_8UC3, cv::Scalar(20, 100, 200));
+  const std::vector<cv::Mat> o = SiftChannels(pixel, DescriptorType::kOpponent);
+  ASSERT_EQ(o.size(), 3u);
+  // O1 = (R-G)/sqrt2 mapped by 127.5 + O1 / sqrt2; O2 = (R+G-2B)/sqrt6 by
+  // 127.5 + O2 * sqrt6 / 4; O3 = (R+G+B)/sqrt3 by O3 / sqrt3.
+  EXPECT_EQ(o[0].at<uint8_t>(0, 0), 178);  // 127.5 + 50
+  EXPECT_EQ(o[1].at<uint8_t>(0, 0), 192);  // 127.5 + 65
+  EXPECT_EQ(o[2].at<uint8_t>(0, 0), 107);  // 320 / 3
+}
+
+TEST(LocalDescriptorsTest, CyColorMovesWithHueNotWithBrightness) {
+  const cv::Mat image = ColourfulImage();
+  const auto kps = Keypoints(image);
+  const cv::Mat base = CyColorDescriptors(image, kps);
+
+  // Value scaled by 0.6: H and S are unchanged up to 8-bit rounding.
+  cv::Mat darker;
+  image.convertTo(darker, CV_8UC3, 0.6);
+  const cv::Mat dark = CyColorDescriptors(darker, kps);
+  // Hue shifted by 60 degrees.
+  cv::Mat hsv;
+  cv::cvtColor(image, hsv, cv::COLOR_BGR2HSV);
+  for (int y = 0; y < hsv.rows; ++y)
+    for (int x = 0; x < hsv.cols; ++x) {
+      auto& p = hsv.at<cv::Vec3b>(y, x);
+      p[0] = static_cast<uint8_t>((p[0] + 30) % 180);
+    }
+  cv::Mat shifted_bgr;
+  cv::cvtColor(hsv, shifted_bgr, cv::COLOR_HSV2BGR);
+  const cv::Mat shifted = CyColorDescriptors(shifted_bgr, kps);
+
+  double max_dark = 0, mean_shift = 0;
+  int coloured = 0;
+  for (int i = 0; i < base.rows; ++i) {
+    max_dark =
+        std::max(max_dark, cv::norm(base.row(i), dark.row(i), cv::NORM_INF));
+    // Only keypoints on colour (the black background has no hue).
+    if (base.at<float>(i, 2) < 0.5f) continue;
+    const double a = std::atan2(base.at<float>(i, 0), base.at<float>(i, 1));
+    const double b =
+        std::atan2(shifted.at<float>(i, 0), shifted.at<float>(i, 1));
+    double d = std::abs(a - b) * 180 / CV_PI;
+    mean_shift += std::min(d, 360 - d);
+    ++coloured;
+  }
+  ASSERT_GT(coloured, 50);
+  mean_shift /= coloured;
+  // 8-bit rounding of a colour with value >= 0.6 * 150 moves its hue by at
+  // most about 0.5 / 90 of 60 degrees and its saturation by about 0.01.
+  EXPECT_LT(max_dark, 0.03);
+  // The mean hue of a keypoint moves by the shift (up to mixing of hues
+  // in the disc of one keypoint and 8-bit rounding).
+  EXPECT_NEAR(mean_shift, 60.0, 3.0);
+}
+
+}  // namespace
+}  // namespace objrec
