@@ -32,8 +32,8 @@ void BlobWriter::WriteMat(const cv::Mat& mat) {
   bytes_.insert(bytes_.end(), continuous.data, continuous.data + n);
 }
 
-BlobReader::BlobReader(const std::vector<uint8_t>& bytes, const std::string& kind,
-                       uint32_t version)
+BlobReader::BlobReader(const std::vector<uint8_t>& bytes,
+                       const std::string& kind, uint32_t version)
     : bytes_(bytes), kind_(kind) {
   if (bytes.size() < sizeof(kMagic) || Read<uint32_t>() != kMagic)
     throw Error(kind + " model: not an objrec model blob");
@@ -42,8 +42,10 @@ BlobReader::BlobReader(const std::vector<uint8_t>& bytes, const std::string& kin
     throw Error(kind + " model: the blob holds a '" + stored + "' model");
   const uint32_t stored_version = Read<uint32_t>();
   if (stored_version != version)
-    throw Error(kind + " model: format version " + std::to_string(stored_version) +
-                ", this objrec reads version " + std::to_string(version) + "; retrain it");
+    throw Error(kind + " model: format version " +
+                std::to_string(stored_version) +
+                ", this objrec reads version " + std::to_string(version) +
+                "; retrain it");
 }
 
 const uint8_t* BlobReader::Take(size_t n) {
@@ -53,7 +55,9 @@ const uint8_t* BlobReader::Take(size_t n) {
   return p;
 }
 
-void BlobReader::Truncated() const { throw Error(kind_ + " model: truncated blob"); }
+void BlobReader::Truncated() const {
+  throw Error(kind_ + " model: truncated blob");
+}
 
 std::string BlobReader::ReadString() {
   const uint64_t n = Read<uint64_t>();
@@ -71,7 +75,8 @@ std::vector<std::string> BlobReader::ReadStrings() {
 }
 
 cv::Mat BlobReader::ReadMat() {
-  const int rows = Read<int32_t>(), cols = Read<int32_t>(), type = Read<int32_t>();
+  const int rows = Read<int32_t>(), cols = Read<int32_t>(),
+            type = Read<int32_t>();
   if (rows < 0 || cols < 0) throw Error(kind_ + " model: corrupt matrix");
   cv::Mat mat(rows, cols, type);
   const size_t n = mat.total() * mat.elemSize();
@@ -80,7 +85,8 @@ cv::Mat BlobReader::ReadMat() {
 }
 
 void BlobReader::Finish() const {
-  if (offset_ != bytes_.size()) throw Error(kind_ + " model: unexpected bytes after the model");
+  if (offset_ != bytes_.size())
+    throw Error(kind_ + " model: unexpected bytes after the model");
 }
 
 }  // namespace objrec

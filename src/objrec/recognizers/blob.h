@@ -2,11 +2,10 @@
 
 #include <cstdint>
 #include <cstring>
+#include <opencv2/core.hpp>
 #include <string>
 #include <type_traits>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace objrec {
 
@@ -48,7 +47,8 @@ class BlobWriter {
 class BlobReader {
  public:
   // Throws objrec::Error when the blob is of another kind or version.
-  BlobReader(const std::vector<uint8_t>& bytes, const std::string& kind, uint32_t version);
+  BlobReader(const std::vector<uint8_t>& bytes, const std::string& kind,
+             uint32_t version);
 
   template <typename T>
   T Read() {

@@ -1,12 +1,35 @@
 // The built-in recognizers. Adding one: write its .h/.cc (and test), then add
 // one Register line here.
 
+#include "objrec/recognizers/bow_recognizer.h"
 #include "objrec/recognizers/registry.h"
 
 namespace objrec {
 
 RecognizerRegistry DefaultRecognizerRegistry() {
   RecognizerRegistry registry;
+  registry.Register("bow",
+                    "paper B: dense mask-grid SIFT/CyColor bag of words + "
+                    "histogram-intersection SVMs "
+                    "(descriptor=gray|hsv|opponent|lab|cycolor, "
+                    "orientation=fixed|local|radial)",
+                    [](const RecognizerOptionMap& map) {
+                      BowOptions options;
+                      OptionReader reader("bow", map);
+                      ReadBowOptions(reader, options, /*with_descriptor=*/true);
+                      return std::make_unique<BowRecognizer>(options);
+                    });
+  registry.Register("fused",
+                    "paper B: 1/2 (Gray-SIFT + CyColor) bag-of-words SVM "
+                    "scores, standardised "
+                    "per candidate (orientation=radial by default)",
+                    [](const RecognizerOptionMap& map) {
+                      BowOptions options;
+                      OptionReader reader("fused", map);
+                      ReadBowOptions(reader, options,
+                                     /*with_descriptor=*/false);
+                      return std::make_unique<FusedRecognizer>(options);
+                    });
   return registry;
 }
 

@@ -21,16 +21,19 @@ RecognizerSpec ParseRecognizerSpec(const std::string& text) {
   RecognizerSpec spec;
   const size_t colon = text.find(':');
   spec.name = text.substr(0, colon);
-  if (spec.name.empty()) throw Error("recognizer spec '" + text + "' has no name");
+  if (spec.name.empty())
+    throw Error("recognizer spec '" + text + "' has no name");
   if (colon == std::string::npos) return spec;
   std::string rest = text.substr(colon + 1);
   size_t start = 0;
   while (start <= rest.size()) {
     const size_t comma = rest.find(',', start);
-    const std::string item = rest.substr(start, comma == std::string::npos ? comma : comma - start);
+    const std::string item =
+        rest.substr(start, comma == std::string::npos ? comma : comma - start);
     const size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw Error("recognizer spec '" + text + "': expected key=value, got '" + item + "'");
+      throw Error("recognizer spec '" + text + "': expected key=value, got '" +
+                  item + "'");
     spec.options[item.substr(0, eq)] = item.substr(eq + 1);
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -50,26 +53,30 @@ const std::string* OptionReader::Take(const std::string& key) {
 namespace {
 
 template <typename T>
-void ParseNumber(const std::string& recognizer, const std::string& key, const std::string& text,
-                 T& value) {
+void ParseNumber(const std::string& recognizer, const std::string& key,
+                 const std::string& text, T& value) {
   T parsed{};
   const char* end = text.data() + text.size();
   auto [ptr, ec] = std::from_chars(text.data(), end, parsed);
   if (ec != std::errc() || ptr != end)
-    throw Error(recognizer + ": option " + key + " expects a number, got '" + text + "'");
+    throw Error(recognizer + ": option " + key + " expects a number, got '" +
+                text + "'");
   value = parsed;
 }
 
 }  // namespace
 
 void OptionReader::Read(const std::string& key, int& value) {
-  if (const std::string* text = Take(key)) ParseNumber(recognizer_, key, *text, value);
+  if (const std::string* text = Take(key))
+    ParseNumber(recognizer_, key, *text, value);
 }
 void OptionReader::Read(const std::string& key, uint64_t& value) {
-  if (const std::string* text = Take(key)) ParseNumber(recognizer_, key, *text, value);
+  if (const std::string* text = Take(key))
+    ParseNumber(recognizer_, key, *text, value);
 }
 void OptionReader::Read(const std::string& key, double& value) {
-  if (const std::string* text = Take(key)) ParseNumber(recognizer_, key, *text, value);
+  if (const std::string* text = Take(key))
+    ParseNumber(recognizer_, key, *text, value);
 }
 void OptionReader::Read(const std::string& key, bool& value) {
   const std::string* text = Take(key);
@@ -79,7 +86,8 @@ void OptionReader::Read(const std::string& key, bool& value) {
   } else if (*text == "false" || *text == "0" || *text == "off") {
     value = false;
   } else {
-    throw Error(recognizer_ + ": option " + key + " expects true or false, got '" + *text + "'");
+    throw Error(recognizer_ + ": option " + key +
+                " expects true or false, got '" + *text + "'");
   }
 }
 void OptionReader::Read(const std::string& key, std::string& value) {
@@ -91,28 +99,34 @@ void OptionReader::Finish() const {
     if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
     std::string valid;
     for (const auto& k : known_) valid += (valid.empty() ? "" : ", ") + k;
-    throw Error(recognizer_ + ": unknown option '" + key + "' (valid: " +
-                (valid.empty() ? "none" : valid) + ")");
+    throw Error(recognizer_ + ": unknown option '" + key +
+                "' (valid: " + (valid.empty() ? "none" : valid) + ")");
   }
 }
 
-void RecognizerRegistry::Register(const std::string& name, const std::string& description,
+void RecognizerRegistry::Register(const std::string& name,
+                                  const std::string& description,
                                   Factory factory) {
-  if (entries_.count(name)) throw Error("recognizer '" + name + "' is registered twice");
+  if (entries_.count(name))
+    throw Error("recognizer '" + name + "' is registered twice");
   entries_[name] = {description, std::move(factory)};
 }
 
-std::unique_ptr<Recognizer> RecognizerRegistry::Create(const RecognizerSpec& spec) const {
+std::unique_ptr<Recognizer> RecognizerRegistry::Create(
+    const RecognizerSpec& spec) const {
   auto it = entries_.find(spec.name);
   if (it == entries_.end()) {
     std::string known;
-    for (const auto& [name, entry] : entries_) known += (known.empty() ? "" : ", ") + name;
-    throw Error("unknown recognizer '" + spec.name + "' (valid: " + known + ")");
+    for (const auto& [name, entry] : entries_)
+      known += (known.empty() ? "" : ", ") + name;
+    throw Error("unknown recognizer '" + spec.name + "' (valid: " + known +
+                ")");
   }
   return it->second.factory(spec.options);
 }
 
-std::unique_ptr<Recognizer> RecognizerRegistry::Create(const std::string& spec_text) const {
+std::unique_ptr<Recognizer> RecognizerRegistry::Create(
+    const std::string& spec_text) const {
   return Create(ParseRecognizerSpec(spec_text));
 }
 
@@ -122,7 +136,8 @@ std::vector<std::string> RecognizerRegistry::Names() const {
   return names;
 }
 
-const std::string& RecognizerRegistry::Description(const std::string& name) const {
+const std::string& RecognizerRegistry::Description(
+    const std::string& name) const {
   auto it = entries_.find(name);
   if (it == entries_.end()) throw Error("unknown recognizer '" + name + "'");
   return it->second.description;

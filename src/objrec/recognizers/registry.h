@@ -49,10 +49,12 @@ class OptionReader {
 // no global registry); DefaultRecognizerRegistry() has every built-in one.
 class RecognizerRegistry {
  public:
-  using Factory = std::function<std::unique_ptr<Recognizer>(const RecognizerOptionMap&)>;
+  using Factory =
+      std::function<std::unique_ptr<Recognizer>(const RecognizerOptionMap&)>;
 
   // Registers `factory` under `name`; throws objrec::Error for a duplicate.
-  void Register(const std::string& name, const std::string& description, Factory factory);
+  void Register(const std::string& name, const std::string& description,
+                Factory factory);
 
   // A new, untrained recognizer. Throws objrec::Error for an unknown name
   // (listing the known ones) or bad options.

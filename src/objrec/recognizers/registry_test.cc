@@ -35,18 +35,20 @@ class ConstantRecognizer : public Recognizer {
 
 RecognizerRegistry TestRegistry() {
   RecognizerRegistry registry;
-  registry.Register("constant", "scores a constant", [](const RecognizerOptionMap& map) {
-    double value = 1.0;
-    OptionReader reader("constant", map);
-    reader.Read("value", value);
-    reader.Finish();
-    return std::make_unique<ConstantRecognizer>(value);
-  });
+  registry.Register("constant", "scores a constant",
+                    [](const RecognizerOptionMap& map) {
+                      double value = 1.0;
+                      OptionReader reader("constant", map);
+                      reader.Read("value", value);
+                      reader.Finish();
+                      return std::make_unique<ConstantRecognizer>(value);
+                    });
   return registry;
 }
 
 TEST(RecognizerSpecTest, ParsesNameAndOptions) {
-  const RecognizerSpec spec = ParseRecognizerSpec("hs_histogram:h_bins=30,s_bins=32");
+  const RecognizerSpec spec =
+      ParseRecognizerSpec("hs_histogram:h_bins=30,s_bins=32");
   EXPECT_EQ(spec.name, "hs_histogram");
   ASSERT_EQ(spec.options.size(), 2u);
   EXPECT_EQ(spec.options.at("h_bins"), "30");
@@ -71,14 +73,17 @@ TEST(RecognizerRegistryTest, UnknownNameOrKeyListsValidOnes) {
     registry.Create("sift");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("valid: constant"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("valid: constant"), std::string::npos)
+        << e.what();
   }
   try {
     registry.Create("constant:colour=3");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'colour'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("valid: value"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'colour'"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("valid: value"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(registry.Create("constant:value=abc"), Error);
 }

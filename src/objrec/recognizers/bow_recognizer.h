@@ -1,0 +1,125 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "objrec/features/bag_of_words.h"
+#include "objrec/features/dense_keypoints.h"
+#include "objrec/features/local_descriptors.h"
+#include "objrec/recognizers/recognizer.h"
+#include "objrec/recognizers/registry.h"
+
+namespace objrec {
+
+namespace internal {
+class BowModel;  // Vocabulary + SVMs of one descriptor (bow_recognizer.cc).
+}  // namespace internal
+
+// Options of the dense bag-of-words recognizers (paper B, §3.2). The
+// defaults are paper B's reference configuration; rings,
+// augment_rotations and larger vocabularies are our additions.
+struct BowOptions {
+  // Descriptor at the keypoints (default Gray-SIFT). Ignored by "fused",
+  // which always uses Gray-SIFT and CyColor.
+  DescriptorType descriptor = DescriptorType::kGray;
+  // Keypoint orientation (default Radial, paper B).
+  KeypointOrientation orientation = KeypointOrientation::kRadial;
+  DenseGridOptions grid;
+  // Vocabulary: 300 words (paper B), k-means on at most 20000 descriptors.
+  VocabularyOptions vocabulary;
+  // The vocabulary is clustered from the descriptors of at most this many
+  // views per object (default 5, paper B), the first ones given.
+  int vocabulary_views_per_object = 5;
+  // SVM cost C (default 10).
+  double svm_cost = 10.0;
+  // Spatial layout relative to the Radial centre: the mask is cut into
+  // `rings` rings of equal area around the mask centroid (radius relative
+  // to the farthest keypoint) and the word histogram is the concatenation
+  // of one histogram per ring (the whole normalised to sum 1). Rotation
+  // invariant. Default 1 = a plain bag of words (paper B).
+  int rings = 1;
+  // Each training view is also learned from this many in-plane rotated
+  // copies, at 360 / (augment_rotations + 1) degree steps (default 0).
+  int augment_rotations = 0;
+  // Worker threads for feature extraction during Train(), 0 = one per
+  // hardware thread (default). Results do not depend on it.
+  int threads = 0;
+
+  // Throws objrec::Error when a value is out of range.
+  void Check() const;
+};
+
+// Binds the keys descriptor (unless !with_descriptor), orientation, d_step,
+// words, max_descriptors, kmeans_iterations, seed, vocabulary_views, cost,
+// rings, augment_rotations and threads of `reader` to `options`.
+void ReadBowOptions(OptionReader& reader, BowOptions& options,
+                    bool with_descriptor);
+
+// The dense keypoints of a candidate, oriented by options.orientation.
+std::vector<cv::KeyPoint> BowKeypoints(const Candidate& candidate,
+                                       const BowOptions& options);
+
+// "bow": dense SIFT (or CyColor) at the mask grid, a k-means vocabulary,
+// normalised word histograms, one-vs-rest histogram-intersection SVMs
+// (libsvm). Scores are the SVM decision values (similarity, higher =
+// better; > 0 means "this object"). A candidate with an empty mask gets
+// Scores::CannotScore(). Thread safety as Recognizer.
+class BowRecognizer : public Recognizer {
+ public:
+  // Throws objrec::Error for invalid options.
+  explicit BowRecognizer(const BowOptions& options = {});
+  ~BowRecognizer() override;
+
+  std::string Name() const override { return "bow"; }
+  RecognizerInputs Inputs() const override { return {}; }
+  // Throws objrec::Error with fewer than 2 objects or a view with an empty
+  // mask.
+  void Train(const std::vector<View>& views) override;
+  const LabelSet& Labels() const override { return labels_; }
+  Scores Score(const Candidate& candidate) const override;
+  std::vector<uint8_t> Save() const override;
+  void Load(const std::vector<uint8_t>& blob) override;
+
+  const BowOptions& options() const { return options_; }
+
+ private:
+  BowOptions options_;
+  LabelSet labels_;
+  std::unique_ptr<internal::BowModel> model_;
+};
+
+// "fused" (paper B, §3.2.3): Gray-SIFT and CyColor bags of words on the
+// same keypoints, each with its own vocabulary and SVMs; the score of
+// object j is 1/2 (z_CyColor(j) + z_SIFT(j)). The two SVMs' decision values
+// are on different scales, so each is first standardised over the objects
+// of the candidate: z(j) = (f(j) - mean_k f(k)) / std_k f(k) (std 0 gives
+// z = 0). This needs no fitting on training data (which the SVMs separate
+// perfectly, so any calibration fitted there would be degenerate) and keeps
+// each recognizer's ranking. Similarity polarity.
+class FusedRecognizer : public Recognizer {
+ public:
+  // options.descriptor is ignored. Throws objrec::Error for invalid options.
+  explicit FusedRecognizer(const BowOptions& options = {});
+  ~FusedRecognizer() override;
+
+  std::string Name() const override { return "fused"; }
+  RecognizerInputs Inputs() const override { return {}; }
+  void Train(const std::vector<View>& views) override;
+  const LabelSet& Labels() const override { return labels_; }
+  Scores Score(const Candidate& candidate) const override;
+  std::vector<uint8_t> Save() const override;
+  void Load(const std::vector<uint8_t>& blob) override;
+
+ private:
+  BowOptions options_;
+  LabelSet labels_;
+  std::unique_ptr<internal::BowModel> sift_;
+  std::unique_ptr<internal::BowModel> color_;
+};
+
+// Standardises `values` to zero mean and unit standard deviation (all 0
+// when the deviation is 0).
+std::vector<double> StandardizeScores(const std::vector<double>& values);
+
+}  // namespace objrec

@@ -1,0 +1,173 @@
+#include "objrec/recognizers/bow_recognizer.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "objrec/core/error.h"
+#include "objrec/synth/object_model.h"
+#include "objrec/synth/render.h"
+
+namespace objrec {
+namespace {
+
+// An image-only candidate of the object alone on the table, rendered from a
+// random camera pose drawn from `seed`.
+Candidate RenderedCandidate(const std::vector<ObjectModel>& catalog, int model,
+                            uint64_t seed) {
+  RenderOptions render;
+  render.depth_noise = false;
+  const RenderedScene scene =
+      RenderTrainingView(catalog, model, seed, {}, render);
+  const cv::Mat mask = LabelMask(scene.color_labels, kLabelFirstObject);
+  Candidate c;
+  c.bbox = cv::boundingRect(mask);
+  c.crop = scene.frame.color(c.bbox).clone();
+  c.mask = mask(c.bbox).clone();
+  return c;
+}
+
+struct SyntheticSet {
+  std::vector<View> train;
+  std::vector<std::pair<Candidate, std::string>> test;
+};
+
+// 10 textured objects: one training view each, two new poses each to test.
+const SyntheticSet& Synthetic() {
+  static const SyntheticSet set = [] {
+    CatalogOptions options;
+    options.textured_fraction = 1.0;
+    const std::vector<ObjectModel> catalog = MakeCatalog(10, 5, options);
+    SyntheticSet s;
+    for (int m = 0; m < 10; ++m) {
+      View view;
+      view.candidate = RenderedCandidate(catalog, m, 100 + m);
+      view.label = catalog[m].label;
+      view.source = "synthetic";
+      s.train.push_back(view);
+      for (uint64_t k : {1, 2})
+        s.test.emplace_back(RenderedCandidate(catalog, m, 1000 * k + m),
+                            catalog[m].label);
+    }
+    return s;
+  }();
+  return set;
+}
+
+int CountCorrect(const Recognizer& recognizer) {
+  int correct = 0;
+  for (const auto& [candidate, label] : Synthetic().test) {
+    const Scores scores = recognizer.Score(candidate);
+    correct += recognizer.Labels().Label(scores.Ranking().front()) == label;
+  }
+  return correct;
+}
+
+BowOptions SmallOptions() {
+  BowOptions options;
+  options.threads = 2;
+  return options;
+}
+
+TEST(BowRecognizerTest, FusedNamesNewPosesFromOneViewEach) {
+  FusedRecognizer fused(SmallOptions());
+  fused.Train(Synthetic().train);
+  ASSERT_EQ(fused.Labels().size(), 10);
+  const int correct = CountCorrect(fused);
+  std::printf("fused radial: %d / 20 correct\n", correct);
+  // 10 objects, 2 new poses each: at least 9 of 10 per pose on average.
+  EXPECT_GE(correct, 18);
+}
+
+TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
+  for (const std::string kind : {"bow", "fused"}) {
+    BowOptions options = SmallOptions();
+    options.descriptor = DescriptorType::kOpponent;
+    options.rings = 2;
+    std::unique_ptr<Recognizer> a, b;
+    if (kind == "bow") {
+      a = std::make_unique<BowRecognizer>(options);
+      b = std::make_unique<BowRecognizer>();
+    } else {
+      a = std::make_unique<FusedRecognizer>(options);
+      b = std::make_unique<FusedRecognizer>();
+    }
+    a->Train(Synthetic().train);
+    const std::vector<uint8_t> blob = a->Save();
+    b->Load(blob);
+    EXPECT_EQ(b->Labels(), a->Labels());
+    EXPECT_EQ(b->Save(), blob);
+    for (int i = 0; i < 4; ++i) {
+      const Candidate& c = Synthetic().test[i].first;
+      EXPECT_EQ(b->Score(c).values, a->Score(c).values) << kind;
+    }
+    // A truncated blob or another recognizer's blob is refused.
+    std::vector<uint8_t> truncated(blob.begin(),
+                                   blob.begin() + blob.size() / 2);
+    EXPECT_THROW(b->Load(truncated), Error);
+  }
+  BowRecognizer bow;
+  FusedRecognizer fused;
+  fused.Train(Synthetic().train);
+  EXPECT_THROW(bow.Load(fused.Save()), Error);
+  EXPECT_THROW(bow.Score(Synthetic().test[0].first), Error);
+}
+
+TEST(BowRecognizerTest, ScoreIsThreadSafeAndDeterministic) {
+  BowOptions options = SmallOptions();
+  options.orientation = KeypointOrientation::kLocal;
+  BowRecognizer bow(options);
+  bow.Train(Synthetic().train);
+  const auto& test = Synthetic().test;
+  std::vector<std::vector<double>> serial;
+  for (const auto& [c, label] : test) serial.push_back(bow.Score(c).values);
+  std::vector<std::vector<double>> parallel(test.size());
+  auto worker = [&](size_t first) {
+    for (size_t i = first; i < test.size(); i += 2)
+      parallel[i] = bow.Score(test[i].first).values;
+  };
+  std::thread t0(worker, 0), t1(worker, 1);
+  t0.join();
+  t1.join();
+  EXPECT_EQ(parallel, serial);
+  // Retraining with the same options gives the same model.
+  BowRecognizer again(options);
+  again.Train(Synthetic().train);
+  EXPECT_EQ(again.Save(), bow.Save());
+}
+
+TEST(BowRecognizerTest, CannotScoreEmptyMask) {
+  FusedRecognizer fused(SmallOptions());
+  fused.Train(Synthetic().train);
+  Candidate empty;
+  empty.crop = cv::Mat(20, 20, CV_8UC3, cv::Scalar::all(90));
+  empty.mask = cv::Mat(20, 20, CV_8UC1, cv::Scalar(0));
+  EXPECT_FALSE(fused.Score(empty).AnyValid());
+}
+
+TEST(BowRecognizerTest, RegistryParsesOptions) {
+  const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  auto r = registry.Create("bow:descriptor=hsv,orientation=local,words=50");
+  auto* bow = dynamic_cast<BowRecognizer*>(r.get());
+  ASSERT_NE(bow, nullptr);
+  EXPECT_EQ(bow->options().descriptor, DescriptorType::kHsv);
+  EXPECT_EQ(bow->options().orientation, KeypointOrientation::kLocal);
+  EXPECT_EQ(bow->options().vocabulary.num_words, 50);
+  EXPECT_EQ(registry.Create("fused")->Name(), "fused");
+  EXPECT_THROW(registry.Create("bow:descriptor=rgb"), Error);
+  EXPECT_THROW(registry.Create("bow:orientation=up"), Error);
+  EXPECT_THROW(registry.Create("fused:descriptor=gray"), Error);
+  EXPECT_THROW(registry.Create("bow:rings=0"), Error);
+}
+
+TEST(BowRecognizerTest, StandardizeScores) {
+  const std::vector<double> z = StandardizeScores({1, 2, 3});
+  EXPECT_NEAR(z[0], -std::sqrt(1.5), 1e-12);
+  EXPECT_NEAR(z[1], 0.0, 1e-12);
+  EXPECT_NEAR(z[2], std::sqrt(1.5), 1e-12);
+  EXPECT_EQ(StandardizeScores({4, 4}), (std::vector<double>{0, 0}));
+}
+
+}  // namespace
+}  // namespace objrec
