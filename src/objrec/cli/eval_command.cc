@@ -6,8 +6,8 @@
 #include <fstream>
 #include <map>
 #include <mutex>
-
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "objrec/cli/commands.h"
 #include "objrec/cli/options.h"
@@ -15,7 +15,11 @@
 #include "objrec/core/logging.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/eval/segmentation_eval.h"
+#include "objrec/eval/views_eval.h"
+#include "objrec/io/dataset.h"
 #include "objrec/io/frame_io.h"
+#include "objrec/io/image_io.h"
+#include "objrec/recognizers/registry.h"
 #include "objrec/segmentation/segmenter.h"
 
 namespace fs = std::filesystem;
@@ -36,24 +40,29 @@ std::vector<std::string> ListEvalFrames(const std::string& dir, bool& mosd) {
   if (!fs::is_directory(dir)) throw Error(dir + ": not a folder");
   std::vector<std::string> pcds, folders;
   for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() == ".pcd") pcds.push_back(entry.path().string());
+    if (entry.path().extension() == ".pcd")
+      pcds.push_back(entry.path().string());
     if (entry.is_directory() && fs::exists(entry.path() / "camera.json"))
       folders.push_back(entry.path().string());
   }
   // Natural order: test2 before test10.
   auto natural = [](const std::string& a, const std::string& b) {
-    const std::string sa = fs::path(a).stem().string(), sb = fs::path(b).stem().string();
+    const std::string sa = fs::path(a).stem().string(),
+                      sb = fs::path(b).stem().string();
     auto digits = [](const std::string& s) {
       size_t i = s.find_first_of("0123456789");
-      return i == std::string::npos ? std::make_pair(s, -1L)
-                                    : std::make_pair(s.substr(0, i), std::stol(s.substr(i)));
+      return i == std::string::npos
+                 ? std::make_pair(s, -1L)
+                 : std::make_pair(s.substr(0, i), std::stol(s.substr(i)));
     };
     return digits(sa) < digits(sb);
   };
   mosd = !pcds.empty();
   auto& frames = mosd ? pcds : folders;
   if (frames.empty())
-    throw Error(dir + ": no PCD files and no frame folders (with camera.json) to evaluate");
+    throw Error(
+        dir +
+        ": no PCD files and no frame folders (with camera.json) to evaluate");
   std::sort(frames.begin(), frames.end(), natural);
   return frames;
 }
@@ -63,7 +72,8 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
   const Segmenter segmenter(args.options);
   bool mosd = false;
   const std::vector<std::string> frames = ListEvalFrames(args.dataset, mosd);
-  OBJREC_LOG_INFO("evaluating {} on {} frames of {}", args.method, frames.size(), args.dataset);
+  OBJREC_LOG_INFO("evaluating {} on {} frames of {}", args.method,
+                  frames.size(), args.dataset);
 
   // (category, level) -> counts; "all" collects every frame.
   std::map<std::pair<std::string, std::string>, SegmentationCounts> table;
@@ -75,54 +85,75 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
     const Frame frame = ReadFrame(frames[i]);
     const auto start = std::chrono::steady_clock::now();
     const SegmentationResult result = segmenter.Segment(frame);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    const SegmentationTruth truth = mosd ? MosdTruth(frame) : SyntheticTruth(frame);
-    SegmentationCounts parts = CompareSegmentation(result.labels, truth.parts, truth.valid);
-    SegmentationCounts objects = CompareSegmentation(result.labels, truth.objects, truth.valid);
+    const double ms = std::chrono::duration<double, std::milli>(
+                          std::chrono::steady_clock::now() - start)
+                          .count();
+    const SegmentationTruth truth =
+        mosd ? MosdTruth(frame) : SyntheticTruth(frame);
+    SegmentationCounts parts =
+        CompareSegmentation(result.labels, truth.parts, truth.valid);
+    SegmentationCounts objects =
+        CompareSegmentation(result.labels, truth.objects, truth.valid);
     parts.time_ms = objects.time_ms = ms;
     const std::string category = mosd ? MosdCategory(frames[i]) : "synthetic";
     std::lock_guard<std::mutex> lock(mutex);
-    if (std::find(categories.begin(), categories.end(), category) == categories.end())
+    if (std::find(categories.begin(), categories.end(), category) ==
+        categories.end())
       categories.push_back(category);
     for (const std::string& c : {category, std::string("all")}) {
       table[{c, "part"}] += parts;
       table[{c, "object"}] += objects;
     }
     ++done;
-    OBJREC_LOG_DEBUG("{}/{} {}: F1 {:.3f}", done, frames.size(), frames[i], parts.F1());
+    OBJREC_LOG_DEBUG("{}/{} {}: F1 {:.3f}", done, frames.size(), frames[i],
+                     parts.F1());
     if (done % 10 == 0) OBJREC_LOG_INFO("{}/{} frames", done, frames.size());
   });
-  std::sort(categories.begin(), categories.end(), [&](const auto& a, const auto& b) {
-    return MosdCategoryOrder(a) < MosdCategoryOrder(b);
-  });
+  std::sort(categories.begin(), categories.end(),
+            [&](const auto& a, const auto& b) {
+              return MosdCategoryOrder(a) < MosdCategoryOrder(b);
+            });
   categories.push_back("all");
 
   std::printf("method %s on %s (%zu frames, IoU >= 0.5)\n", args.method.c_str(),
               args.dataset.c_str(), frames.size());
-  std::printf("%-10s %-6s %6s %5s %5s %6s %6s %6s %6s %5s %5s %9s\n", "category", "level",
-              "frames", "segs", "cands", "P", "R", "F1", "mIoU", "over", "under", "ms/frame");
+  std::printf("%-10s %-6s %6s %5s %5s %6s %6s %6s %6s %5s %5s %9s\n",
+              "category", "level", "frames", "segs", "cands", "P", "R", "F1",
+              "mIoU", "over", "under", "ms/frame");
   nlohmann::json rows = nlohmann::json::array();
-  std::string csv = "method,category,level,frames,segments,candidates,matched,precision,recall,"
-                    "f1,mean_iou,over_segmented,under_segmented,ms_per_frame\n";
+  std::string csv =
+      "method,category,level,frames,segments,candidates,matched,precision,"
+      "recall,"
+      "f1,mean_iou,over_segmented,under_segmented,ms_per_frame\n";
   for (const std::string& level : {"part", "object"}) {
     for (const std::string& category : categories) {
       const SegmentationCounts& c = table[{category, level}];
       const double ms = c.frames ? c.time_ms / c.frames : 0.0;
-      std::printf("%-10s %-6s %6d %5d %5d %6.3f %6.3f %6.3f %6.3f %5d %5d %9.1f\n",
-                  category.c_str(), level.c_str(), c.frames, c.segments, c.candidates,
-                  c.Precision(), c.Recall(), c.F1(), c.MeanIou(), c.over_segmented,
-                  c.under_segmented, ms);
-      rows.push_back({{"method", args.method}, {"category", category}, {"level", level},
-                      {"frames", c.frames}, {"segments", c.segments},
-                      {"candidates", c.candidates}, {"matched", c.matched},
-                      {"precision", c.Precision()}, {"recall", c.Recall()}, {"f1", c.F1()},
-                      {"mean_iou", c.MeanIou()}, {"over_segmented", c.over_segmented},
-                      {"under_segmented", c.under_segmented}, {"ms_per_frame", ms}});
+      std::printf(
+          "%-10s %-6s %6d %5d %5d %6.3f %6.3f %6.3f %6.3f %5d %5d %9.1f\n",
+          category.c_str(), level.c_str(), c.frames, c.segments, c.candidates,
+          c.Precision(), c.Recall(), c.F1(), c.MeanIou(), c.over_segmented,
+          c.under_segmented, ms);
+      rows.push_back({{"method", args.method},
+                      {"category", category},
+                      {"level", level},
+                      {"frames", c.frames},
+                      {"segments", c.segments},
+                      {"candidates", c.candidates},
+                      {"matched", c.matched},
+                      {"precision", c.Precision()},
+                      {"recall", c.Recall()},
+                      {"f1", c.F1()},
+                      {"mean_iou", c.MeanIou()},
+                      {"over_segmented", c.over_segmented},
+                      {"under_segmented", c.under_segmented},
+                      {"ms_per_frame", ms}});
       char line[512];
-      std::snprintf(line, sizeof line, "%s,%s,%s,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%d,%.2f\n",
-                    args.method.c_str(), category.c_str(), level.c_str(), c.frames, c.segments,
-                    c.candidates, c.matched, c.Precision(), c.Recall(), c.F1(), c.MeanIou(),
+      std::snprintf(line, sizeof line,
+                    "%s,%s,%s,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%d,%.2f\n",
+                    args.method.c_str(), category.c_str(), level.c_str(),
+                    c.frames, c.segments, c.candidates, c.matched,
+                    c.Precision(), c.Recall(), c.F1(), c.MeanIou(),
                     c.over_segmented, c.under_segmented, ms);
       csv += line;
     }
@@ -133,30 +164,169 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
     std::ofstream(base + ".csv") << csv;
     std::ofstream(base + ".json") << nlohmann::json{{"dataset", args.dataset},
                                                     {"method", args.method},
-                                                    {"rows", rows}}.dump(2)
+                                                    {"rows", rows}}
+                                         .dump(2)
                                   << "\n";
     std::printf("wrote %s.csv and %s.json\n", base.c_str(), base.c_str());
+  }
+}
+
+struct EvalViewsArgs {
+  std::string dataset;
+  std::vector<int> train_views = {1, 2, 4, 8};
+  std::vector<std::string> fixed_views;
+  int runs = 5;
+  std::optional<uint64_t> seed;
+  std::vector<std::string> recognizers;
+  bool rotate = false;
+  bool grey = false;
+  std::string out_dir;
+  CropOptions crop;
+};
+
+void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
+  args.crop.Check();
+  ViewsProtocolOptions options;
+  options.train_views = args.train_views;
+  options.fixed_views = args.fixed_views;
+  options.runs = args.runs;
+  options.seed = args.seed.value_or(global.seed);
+  options.rotate = args.rotate;
+  options.Check();
+  const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  // Fail on a bad spec before the data set is read.
+  for (const std::string& spec : args.recognizers) registry.Create(spec);
+
+  const Dataset dataset = ReadDataset(args.dataset);
+  ThreadPool pool(global.threads);
+  std::vector<View> views(dataset.entries.size());
+  pool.ParallelFor(static_cast<int>(views.size()), [&](int i) {
+    const DatasetEntry& entry = dataset.entries[i];
+    views[i].candidate = ReadCrop(entry.path, args.crop);
+    if (args.grey) MakeGrey(views[i].candidate);
+    views[i].label = entry.label;
+    views[i].source = entry.path;
+    views[i].view_name = entry.view_name;
+  });
+  OBJREC_LOG_INFO("{} images of {} objects from {}{}", views.size(),
+                  dataset.Labels().size(), args.dataset,
+                  args.grey ? " (grey)" : "");
+
+  const std::vector<ViewsEvalResult> results =
+      RunViewsEval(views, registry, args.recognizers, options, pool);
+  const std::vector<ViewsEvalSummary> summary = SummarizeViewsEval(results);
+
+  std::printf("%-50s %-8s %5s %4s %15s %15s %15s %8s %8s\n", "recognizer",
+              "cond", "views", "runs", "top1", "F1", "recall", "train_s",
+              "ms/img");
+  for (const ViewsEvalSummary& s : summary) {
+    std::printf(
+        "%-50s %-8s %5d %4d %7.4f+-%.4f %7.4f+-%.4f %7.4f+-%.4f %8.1f %8.1f\n",
+        s.recognizer.c_str(), s.condition.c_str(), s.train_views, s.runs,
+        s.top1_mean, s.top1_std, s.f1_mean, s.f1_std, s.recall_mean,
+        s.recall_std, s.train_s, s.score_ms);
+  }
+  if (!args.out_dir.empty()) {
+    fs::create_directories(args.out_dir);
+    std::ofstream(args.out_dir + "/views.csv") << ViewsEvalCsv(summary);
+    std::string runs =
+        "recognizer,condition,train_views,run,top1,f1,recall,test_images,train_"
+        "s,score_ms\n";
+    for (const ViewsEvalResult& r : results) {
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    ",%s,%d,%d,%.4f,%.4f,%.4f,%d,%.2f,%.2f\n",
+                    r.condition.c_str(), r.train_views, r.run, r.metrics.top1,
+                    r.metrics.mean_f1, r.metrics.mean_recall,
+                    r.metrics.num_test, r.train_s, r.score_ms);
+      runs += "\"" + r.recognizer + "\"" + line;
+    }
+    std::ofstream(args.out_dir + "/views_runs.csv") << runs;
+    const std::string title = fs::path(args.dataset).filename().string() +
+                              (args.grey ? " grey" : "") +
+                              (args.fixed_views.empty() ? "" : " fixed views");
+    for (const std::string metric : {"top1", "f1"})
+      WriteImage(args.out_dir + "/views_" + metric + ".png",
+                 PlotViewsEval(summary, metric, title));
+    std::printf(
+        "wrote %s/views.csv, views_runs.csv, views_top1.png, views_f1.png\n",
+        args.out_dir.c_str());
   }
 }
 
 }  // namespace
 
 void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
-  auto* eval = app.add_subcommand("eval", "evaluation protocols on labelled data");
+  auto* eval =
+      app.add_subcommand("eval", "evaluation protocols on labelled data");
   eval->require_subcommand(1);
 
   auto args = std::make_shared<EvalSegmentArgs>();
   args->method = SegmentationMethodName(args->options.method);
-  auto* segment = eval->add_subcommand(
-      "segment", "score segmentation against per-pixel ground truth (mOSD or synthetic scenes)");
-  segment->add_option("--dataset", args->dataset,
-                      "folder of PCD files (mOSD labels) or of synthetic frame folders")
+  auto* segment =
+      eval->add_subcommand("segment",
+                           "score segmentation against per-pixel ground truth "
+                           "(mOSD or synthetic scenes)");
+  segment
+      ->add_option(
+          "--dataset", args->dataset,
+          "folder of PCD files (mOSD labels) or of synthetic frame folders")
       ->required();
-  segment->add_option("--out", args->out_dir, "write segment_<method>.csv/.json here");
+  segment->add_option("--out", args->out_dir,
+                      "write segment_<method>.csv/.json here");
   AddSegmentationOptions(segment, args->options, args->method);
   segment->callback([args, &global] {
     ApplyGlobalOptions(global);
     RunEvalSegment(*args, global);
+  });
+
+  auto views_args = std::make_shared<EvalViewsArgs>();
+  auto* views = eval->add_subcommand("views",
+                                     "paper B's few-views protocol: train on n "
+                                     "views per object, test on the rest");
+  views
+      ->add_option(
+          "--dataset", views_args->dataset,
+          "folder of object images (COIL naming obj5__90.png or labels.csv)")
+      ->required();
+  auto* train_views =
+      views
+          ->add_option("--train-views", views_args->train_views,
+                       "numbers of random training views per object")
+          ->delimiter(',')
+          ->capture_default_str();
+  auto* fixed_views =
+      views
+          ->add_option(
+              "--fixed-views", views_args->fixed_views,
+              "train on exactly these view names of every object (one run)")
+          ->delimiter(',');
+  train_views->excludes(fixed_views);
+  views
+      ->add_option("--runs", views_args->runs,
+                   "random draws per number of views")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  views->add_option("--seed", views_args->seed,
+                    "seed of the draws (default: the global --seed)");
+  views
+      ->add_option("--recognizer", views_args->recognizers,
+                   "recognizer spec NAME[:key=value,...]; repeat for several")
+      ->required();
+  views->add_flag("--rotate", views_args->rotate,
+                  "also test on in-plane rotated copies (random angles) of the "
+                  "test images");
+  views->add_flag("--grey", views_args->grey, "turn every image grey first");
+  views
+      ->add_option("--mask_threshold", views_args->crop.mask_threshold,
+                   "object = max(B,G,R) above this (images without mask files)")
+      ->capture_default_str();
+  views->add_option(
+      "--out", views_args->out_dir,
+      "write views.csv, views_runs.csv and views_{top1,f1}.png here");
+  views->callback([views_args, &global] {
+    ApplyGlobalOptions(global);
+    RunEvalViews(*views_args, global);
   });
 }
 

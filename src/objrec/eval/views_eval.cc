@@ -1,0 +1,416 @@
+#include "objrec/eval/views_eval.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <set>
+
+#include "objrec/core/error.h"
+#include "objrec/core/logging.h"
+#include "objrec/features/image_rotation.h"
+
+namespace objrec {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+// A seed for one (purpose, a, b) from the protocol seed (splitmix64).
+uint64_t MixSeed(uint64_t seed, uint64_t a, uint64_t b) {
+  uint64_t z =
+      seed + 0x9e3779b97f4a7c15ULL * (a + 1) + 0xbf58476d1ce4e5b9ULL * (b + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// One split of the views into training and test indices.
+struct Split {
+  int train_views = 0;
+  int run = 0;
+  std::vector<int> train, test;
+};
+
+std::vector<Split> MakeSplits(const std::vector<View>& views,
+                              const LabelSet& labels,
+                              const ViewsProtocolOptions& options) {
+  std::vector<std::vector<int>> by_object(labels.size());
+  for (int i = 0; i < static_cast<int>(views.size()); ++i)
+    by_object[labels.Id(views[i].label)].push_back(i);
+  std::vector<Split> splits;
+  if (!options.fixed_views.empty()) {
+    const std::set<std::string> names(options.fixed_views.begin(),
+                                      options.fixed_views.end());
+    Split split;
+    split.train_views = static_cast<int>(names.size());
+    for (int k = 0; k < labels.size(); ++k) {
+      int found = 0;
+      for (int i : by_object[k]) {
+        if (names.count(views[i].view_name)) {
+          split.train.push_back(i);
+          ++found;
+        } else {
+          split.test.push_back(i);
+        }
+      }
+      if (found != split.train_views)
+        throw Error("object " + labels.Label(k) + " has " +
+                    std::to_string(found) + " of the " +
+                    std::to_string(split.train_views) + " fixed views");
+    }
+    splits.push_back(split);
+    return splits;
+  }
+  for (int n : options.train_views) {
+    for (int run = 0; run < options.runs; ++run) {
+      Split split;
+      split.train_views = n;
+      split.run = run;
+      for (int k = 0; k < labels.size(); ++k) {
+        std::vector<int> order = by_object[k];
+        if (static_cast<int>(order.size()) <= n)
+          throw Error("object " + labels.Label(k) + " has " +
+                      std::to_string(order.size()) +
+                      " views: too few to train on " + std::to_string(n) +
+                      " and test");
+        std::mt19937_64 rng(MixSeed(options.seed, n, run * 100003ULL + k));
+        std::shuffle(order.begin(), order.end(), rng);
+        split.train.insert(split.train.end(), order.begin(), order.begin() + n);
+        split.test.insert(split.test.end(), order.begin() + n, order.end());
+      }
+      std::sort(split.train.begin(), split.train.end());
+      std::sort(split.test.begin(), split.test.end());
+      splits.push_back(split);
+    }
+  }
+  return splits;
+}
+
+void MeanStd(const std::vector<double>& v, double& mean, double& sd) {
+  mean = sd = 0;
+  if (v.empty()) return;
+  for (double x : v) mean += x;
+  mean /= v.size();
+  for (double x : v) sd += (x - mean) * (x - mean);
+  sd = std::sqrt(sd / v.size());
+}
+
+}  // namespace
+
+ClassificationMetrics ComputeClassificationMetrics(
+    const std::vector<int>& truth, const std::vector<int>& predicted,
+    int num_objects) {
+  OBJREC_CHECK(truth.size() == predicted.size(),
+               "one prediction per test image");
+  ClassificationMetrics m;
+  m.num_test = static_cast<int>(truth.size());
+  if (truth.empty()) return m;
+  std::vector<int> tp(num_objects, 0), present(num_objects, 0),
+      called(num_objects, 0);
+  int correct = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    OBJREC_CHECK(truth[i] >= 0 && truth[i] < num_objects,
+                 "true id out of range");
+    ++present[truth[i]];
+    if (predicted[i] >= 0) ++called[predicted[i]];
+    if (predicted[i] == truth[i]) {
+      ++tp[truth[i]];
+      ++correct;
+    }
+  }
+  m.top1 = static_cast<double>(correct) / truth.size();
+  int classes = 0;
+  for (int k = 0; k < num_objects; ++k) {
+    if (present[k] == 0) continue;
+    ++classes;
+    const double recall = static_cast<double>(tp[k]) / present[k];
+    const double precision =
+        called[k] ? static_cast<double>(tp[k]) / called[k] : 0.0;
+    m.mean_recall += recall;
+    m.mean_f1 += precision + recall > 0
+                     ? 2 * precision * recall / (precision + recall)
+                     : 0.0;
+  }
+  m.mean_recall /= classes;
+  m.mean_f1 /= classes;
+  return m;
+}
+
+void ViewsProtocolOptions::Check() const {
+  if (fixed_views.empty()) {
+    if (train_views.empty())
+      throw Error("views protocol: no numbers of training views");
+    for (int n : train_views)
+      if (n < 1) throw Error("views protocol: training views must be >= 1");
+    if (runs < 1) throw Error("views protocol: runs must be >= 1");
+  }
+}
+
+std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
+                                          const RecognizerRegistry& registry,
+                                          const std::vector<std::string>& specs,
+                                          const ViewsProtocolOptions& options,
+                                          ThreadPool& pool) {
+  options.Check();
+  if (views.empty()) throw Error("views protocol: no views");
+  if (specs.empty()) throw Error("views protocol: no recognizer");
+  std::vector<std::string> names;
+  for (const View& v : views) names.push_back(v.label);
+  const LabelSet labels(names);
+  const std::vector<Split> splits = MakeSplits(views, labels, options);
+  std::vector<int> truth_of(views.size());
+  for (size_t i = 0; i < views.size(); ++i)
+    truth_of[i] = labels.Id(views[i].label);
+
+  std::vector<Candidate> rotated;
+  if (options.rotate) {
+    rotated.resize(views.size());
+    pool.ParallelFor(static_cast<int>(views.size()), [&](int i) {
+      std::mt19937_64 rng(MixSeed(options.seed, 0xa11e, i));
+      const double angle =
+          std::uniform_real_distribution<double>(0.0, 360.0)(rng);
+      rotated[i] = RotateCandidate(views[i].candidate, angle);
+    });
+  }
+
+  std::vector<ViewsEvalResult> results;
+  for (const std::string& spec : specs) {
+    for (const Split& split : splits) {
+      std::unique_ptr<Recognizer> recognizer = registry.Create(spec);
+      std::vector<View> train;
+      for (int i : split.train) train.push_back(views[i]);
+      const auto start = Clock::now();
+      recognizer->Train(train);
+      const double train_s = Seconds(start);
+      // Recognizer ids follow its own label set; map them back to ours.
+      std::vector<int> to_ours(recognizer->Labels().size());
+      for (int k = 0; k < recognizer->Labels().size(); ++k)
+        to_ours[k] = labels.Id(recognizer->Labels().Label(k));
+      for (int condition = 0; condition < (options.rotate ? 2 : 1);
+           ++condition) {
+        const int n = static_cast<int>(split.test.size());
+        std::vector<int> truth(n), predicted(n, -1);
+        std::vector<double> ms(n);
+        pool.ParallelFor(n, [&](int t) {
+          const int i = split.test[t];
+          const Candidate& c = condition == 0 ? views[i].candidate : rotated[i];
+          const auto begin = Clock::now();
+          const Scores scores = recognizer->Score(c);
+          ms[t] = 1000.0 * Seconds(begin);
+          truth[t] = truth_of[i];
+          if (scores.AnyValid())
+            predicted[t] = to_ours[scores.Ranking().front()];
+        });
+        ViewsEvalResult r;
+        r.recognizer = spec;
+        r.condition = condition == 0 ? "upright" : "rotated";
+        r.train_views = split.train_views;
+        r.run = split.run;
+        r.metrics =
+            ComputeClassificationMetrics(truth, predicted, labels.size());
+        r.train_s = train_s;
+        double sum = 0;
+        for (double x : ms) sum += x;
+        r.score_ms = n ? sum / n : 0.0;
+        OBJREC_LOG_INFO(
+            "{} {} views {} run {}: top-1 {:.4f} F1 {:.4f} recall {:.4f} "
+            "(train {:.1f} s, "
+            "{:.1f} ms/image, {} test images)",
+            spec, r.condition, r.train_views, r.run, r.metrics.top1,
+            r.metrics.mean_f1, r.metrics.mean_recall, train_s, r.score_ms, n);
+        results.push_back(r);
+      }
+    }
+  }
+  return results;
+}
+
+std::vector<ViewsEvalSummary> SummarizeViewsEval(
+    const std::vector<ViewsEvalResult>& results) {
+  std::vector<ViewsEvalSummary> out;
+  std::vector<std::vector<const ViewsEvalResult*>> groups;
+  for (const ViewsEvalResult& r : results) {
+    size_t g = 0;
+    for (; g < out.size(); ++g)
+      if (out[g].recognizer == r.recognizer &&
+          out[g].condition == r.condition &&
+          out[g].train_views == r.train_views)
+        break;
+    if (g == out.size()) {
+      ViewsEvalSummary s;
+      s.recognizer = r.recognizer;
+      s.condition = r.condition;
+      s.train_views = r.train_views;
+      out.push_back(s);
+      groups.emplace_back();
+    }
+    groups[g].push_back(&r);
+  }
+  for (size_t g = 0; g < out.size(); ++g) {
+    std::vector<double> top1, f1, recall, train, score;
+    for (const ViewsEvalResult* r : groups[g]) {
+      top1.push_back(r->metrics.top1);
+      f1.push_back(r->metrics.mean_f1);
+      recall.push_back(r->metrics.mean_recall);
+      train.push_back(r->train_s);
+      score.push_back(r->score_ms);
+    }
+    ViewsEvalSummary& s = out[g];
+    s.runs = static_cast<int>(groups[g].size());
+    double unused;
+    MeanStd(top1, s.top1_mean, s.top1_std);
+    MeanStd(f1, s.f1_mean, s.f1_std);
+    MeanStd(recall, s.recall_mean, s.recall_std);
+    MeanStd(train, s.train_s, unused);
+    MeanStd(score, s.score_ms, unused);
+  }
+  return out;
+}
+
+std::string ViewsEvalCsv(const std::vector<ViewsEvalSummary>& summary) {
+  std::string csv =
+      "recognizer,condition,train_views,runs,top1_mean,top1_std,f1_mean,f1_std,"
+      "recall_mean,"
+      "recall_std,train_s,score_ms\n";
+  for (const ViewsEvalSummary& s : summary) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  ",%s,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.2f,%.2f\n",
+                  s.condition.c_str(), s.train_views, s.runs, s.top1_mean,
+                  s.top1_std, s.f1_mean, s.f1_std, s.recall_mean, s.recall_std,
+                  s.train_s, s.score_ms);
+    // Specs contain commas: quote them.
+    csv += "\"" + s.recognizer + "\"" + line;
+  }
+  return csv;
+}
+
+cv::Mat PlotViewsEval(const std::vector<ViewsEvalSummary>& summary,
+                      const std::string& metric, const std::string& title) {
+  auto value = [&](const ViewsEvalSummary& s, double& mean, double& sd) {
+    if (metric == "top1") {
+      mean = s.top1_mean, sd = s.top1_std;
+    } else if (metric == "f1") {
+      mean = s.f1_mean, sd = s.f1_std;
+    } else if (metric == "recall") {
+      mean = s.recall_mean, sd = s.recall_std;
+    } else {
+      throw Error("unknown metric '" + metric + "' (valid: top1, f1, recall)");
+    }
+  };
+  const int width = 960, height = 600, left = 70, right = 330, top = 50,
+            bottom = 60;
+  cv::Mat plot(height, width, CV_8UC3, cv::Scalar::all(255));
+  std::set<int> xs_set;
+  double lowest = 1.0;
+  for (const auto& s : summary) {
+    xs_set.insert(s.train_views);
+    double m, sd;
+    value(s, m, sd);
+    lowest = std::min(lowest, m - sd);
+  }
+  const std::vector<int> xs(xs_set.begin(), xs_set.end());
+  const double y0 = std::max(0.0, std::floor(lowest * 10.0) / 10.0);
+  const int pw = width - left - right, ph = height - top - bottom;
+  auto px = [&](int views) {
+    const int i =
+        static_cast<int>(std::find(xs.begin(), xs.end(), views) - xs.begin());
+    return xs.size() <= 1 ? left + pw / 2
+                          : left + i * pw / static_cast<int>(xs.size() - 1);
+  };
+  auto py = [&](double v) {
+    return top + static_cast<int>((1.0 - (v - y0) / (1.0 - y0)) * ph);
+  };
+  const cv::Scalar black(0, 0, 0), grid(220, 220, 220);
+  for (int k = 0; k <= 10; ++k) {
+    const double v = y0 + (1.0 - y0) * k / 10.0;
+    cv::line(plot, {left, py(v)}, {left + pw, py(v)}, grid, 1);
+    char text[16];
+    std::snprintf(text, sizeof text, "%.2f", v);
+    cv::putText(plot, text, {left - 50, py(v) + 5}, cv::FONT_HERSHEY_SIMPLEX,
+                0.45, black, 1, cv::LINE_AA);
+  }
+  for (int x : xs) {
+    cv::line(plot, {px(x), top}, {px(x), top + ph}, grid, 1);
+    cv::putText(plot, std::to_string(x), {px(x) - 6, top + ph + 22},
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
+  }
+  cv::rectangle(plot, {left, top}, {left + pw, top + ph}, black, 1);
+  cv::putText(plot, "training views per object",
+              {left + pw / 2 - 110, height - 15}, cv::FONT_HERSHEY_SIMPLEX,
+              0.55, black, 1, cv::LINE_AA);
+  cv::putText(plot, title + " (" + metric + ")", {left, 30},
+              cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
+  const cv::Scalar palette[] = {
+      {180, 119, 31},  {14, 127, 255}, {44, 160, 44},   {40, 39, 214},
+      {189, 103, 148}, {75, 86, 140},  {194, 119, 227}, {127, 127, 127},
+      {34, 189, 188},  {207, 190, 23}};
+  std::vector<std::string> recognizers;
+  for (const auto& s : summary)
+    if (std::find(recognizers.begin(), recognizers.end(), s.recognizer) ==
+        recognizers.end())
+      recognizers.push_back(s.recognizer);
+  int legend_y = top + 10;
+  for (size_t r = 0; r < recognizers.size(); ++r) {
+    const cv::Scalar colour = palette[r % 10];
+    for (const std::string condition : {"upright", "rotated"}) {
+      std::vector<cv::Point> points;
+      for (const auto& s : summary) {
+        if (s.recognizer != recognizers[r] || s.condition != condition)
+          continue;
+        double m, sd;
+        value(s, m, sd);
+        const cv::Point p(px(s.train_views), py(m));
+        points.push_back(p);
+        cv::line(plot, {p.x, py(m - sd)}, {p.x, py(std::min(1.0, m + sd))},
+                 colour, 1);
+        cv::circle(plot, p, 4, colour, cv::FILLED, cv::LINE_AA);
+      }
+      if (points.empty()) continue;
+      std::sort(
+          points.begin(), points.end(),
+          [](const cv::Point& a, const cv::Point& b) { return a.x < b.x; });
+      const bool dashed = condition == "rotated";
+      for (size_t i = 1; i < points.size(); ++i) {
+        if (!dashed) {
+          cv::line(plot, points[i - 1], points[i], colour, 2, cv::LINE_AA);
+          continue;
+        }
+        const cv::Point2d a = points[i - 1], b = points[i];
+        const double length = cv::norm(b - a);
+        for (double t = 0; t < length; t += 14) {
+          const double t1 = std::min(length, t + 8);
+          cv::line(plot, a + (b - a) * (t / length),
+                   a + (b - a) * (t1 / length), colour, 2, cv::LINE_AA);
+        }
+      }
+      const int lx = left + pw + 15;
+      if (dashed) {
+        for (int d = 0; d < 30; d += 12)
+          cv::line(plot, {lx + d, legend_y}, {lx + d + 7, legend_y}, colour, 2);
+      } else {
+        cv::line(plot, {lx, legend_y}, {lx + 30, legend_y}, colour, 2);
+      }
+      std::string label = recognizers[r] + (dashed ? " (rotated)" : "");
+      if (label.size() > 40) label = label.substr(0, 38) + "..";
+      cv::putText(plot, label, {lx + 38, legend_y + 4},
+                  cv::FONT_HERSHEY_SIMPLEX, 0.38, black, 1, cv::LINE_AA);
+      legend_y += 20;
+    }
+  }
+  return plot;
+}
+
+void MakeGrey(Candidate& candidate) {
+  cv::Mat grey;
+  cv::cvtColor(candidate.crop, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, candidate.crop, cv::COLOR_GRAY2BGR);
+}
+
+}  // namespace objrec

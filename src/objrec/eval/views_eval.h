@@ -1,0 +1,109 @@
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "objrec/core/candidate.h"
+#include "objrec/core/thread_pool.h"
+#include "objrec/recognizers/registry.h"
+
+namespace objrec {
+
+// Classification metrics of one test set.
+struct ClassificationMetrics {
+  // Fraction of test images whose best-scored object is the true one.
+  double top1 = 0;
+  // Per-object F1 = 2PR / (P + R), averaged over the objects (an object
+  // never predicted and never present counts as F1 = 0 only if present).
+  double mean_f1 = 0;
+  // Mean per-class recall: the diagonal of the row-normalised confusion
+  // matrix, averaged over the objects that have test images.
+  double mean_recall = 0;
+  int num_test = 0;
+};
+
+// Metrics from true and predicted object ids (both in [0, num_objects);
+// a prediction of -1 = "could not score", always wrong).
+ClassificationMetrics ComputeClassificationMetrics(
+    const std::vector<int>& truth, const std::vector<int>& predicted,
+    int num_objects);
+
+// Paper B's few-views protocol (§4.1, §4.3).
+struct ViewsProtocolOptions {
+  // Numbers of training views per object; for each, `runs` random draws
+  // per object, tested on all other views (default 1, 2, 4, 8). Ignored when
+  // fixed_views is set.
+  std::vector<int> train_views = {1, 2, 4, 8};
+  // When not empty: one run training on exactly the views with these names
+  // (e.g. "0", "90") of every object, testing on all others.
+  std::vector<std::string> fixed_views;
+  // Random draws per number of views (default 5; paper B used 20).
+  int runs = 5;
+  // Seed of the draws and of the rotation angles (default 1). Every
+  // recognizer sees the same draws.
+  uint64_t seed = 1;
+  // Also test on copies of the test images rotated in-plane by a random
+  // angle in [0, 360) (one angle per test image, the same for every run and
+  // recognizer), reported as condition "rotated".
+  bool rotate = false;
+
+  // Throws objrec::Error when the options are out of range.
+  void Check() const;
+};
+
+// One trained recognizer on one test condition.
+struct ViewsEvalResult {
+  std::string recognizer;  // The spec as given.
+  std::string condition;   // "upright" or "rotated".
+  int train_views = 0;     // Per object.
+  int run = 0;
+  ClassificationMetrics metrics;
+  double train_s = 0;   // Wall time of Train().
+  double score_ms = 0;  // Mean wall time of one Score() call.
+};
+
+// Mean and standard deviation over the runs of one (recognizer, condition,
+// train_views).
+struct ViewsEvalSummary {
+  std::string recognizer, condition;
+  int train_views = 0;
+  int runs = 0;
+  double top1_mean = 0, top1_std = 0;
+  double f1_mean = 0, f1_std = 0;
+  double recall_mean = 0, recall_std = 0;
+  double train_s = 0, score_ms = 0;
+};
+
+// Runs the protocol on `views` (every object needs more views than the
+// largest train_views, or the fixed views plus one) for every recognizer
+// spec (created from `registry`). Test images are scored in parallel on
+// `pool`. Logs progress. Throws objrec::Error for bad options, an unknown
+// fixed view, or too few views.
+std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
+                                          const RecognizerRegistry& registry,
+                                          const std::vector<std::string>& specs,
+                                          const ViewsProtocolOptions& options,
+                                          ThreadPool& pool);
+
+// Groups results by (recognizer, condition, train_views), in first-seen
+// order, with mean and (population) standard deviation over runs.
+std::vector<ViewsEvalSummary> SummarizeViewsEval(
+    const std::vector<ViewsEvalResult>& results);
+
+// CSV with a header line: recognizer, condition, train_views, runs, the
+// means and standard deviations of top1, f1 and recall, train_s, score_ms.
+std::string ViewsEvalCsv(const std::vector<ViewsEvalSummary>& summary);
+
+// A plot of `metric` ("top1", "f1" or "recall") against training views per
+// object: one line per recognizer (solid upright, dashed rotated), mean
+// with +-1 std bars, a legend; drawn with OpenCV (CV_8UC3).
+cv::Mat PlotViewsEval(const std::vector<ViewsEvalSummary>& summary,
+                      const std::string& metric, const std::string& title);
+
+// Turns a candidate's crop grey (all three channels equal), for the classic
+// grey COIL-100 protocol.
+void MakeGrey(Candidate& candidate);
+
+}  // namespace objrec

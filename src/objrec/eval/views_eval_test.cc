@@ -1,0 +1,115 @@
+#include "objrec/eval/views_eval.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "objrec/core/error.h"
+
+namespace objrec {
+namespace {
+
+TEST(ViewsEvalTest, MetricsOfAKnownConfusion) {
+  // Object 0: 3 images, 2 right, 1 called 1. Object 1: 1 image, right.
+  // Object 2: 2 images, both called 1.
+  const std::vector<int> truth = {0, 0, 0, 1, 2, 2};
+  const std::vector<int> predicted = {0, 0, 1, 1, 1, -1};
+  const ClassificationMetrics m =
+      ComputeClassificationMetrics(truth, predicted, 3);
+  EXPECT_DOUBLE_EQ(m.top1, 3.0 / 6.0);
+  EXPECT_DOUBLE_EQ(m.mean_recall, (2.0 / 3.0 + 1.0 + 0.0) / 3.0);
+  // F1: object 0 P = 1, R = 2/3 -> 0.8; object 1 P = 1/3, R = 1 -> 0.5; object
+  // 2: 0.
+  EXPECT_DOUBLE_EQ(m.mean_f1, (0.8 + 0.5 + 0.0) / 3.0);
+  EXPECT_EQ(m.num_test, 6);
+}
+
+// Names a candidate by the nearest mean crop colour of its training views.
+class MeanColourRecognizer : public Recognizer {
+ public:
+  std::string Name() const override { return "mean_colour"; }
+  RecognizerInputs Inputs() const override { return {}; }
+  void Train(const std::vector<View>& views) override {
+    std::vector<std::string> names;
+    for (const View& v : views) names.push_back(v.label);
+    labels_ = LabelSet(names);
+    means_.assign(labels_.size(), cv::Scalar());
+    for (const View& v : views)
+      means_[labels_.Id(v.label)] =
+          cv::mean(v.candidate.crop, v.candidate.mask);
+  }
+  const LabelSet& Labels() const override { return labels_; }
+  Scores Score(const Candidate& c) const override {
+    Scores s = Scores::Make(labels_.size(), Polarity::kDistance);
+    for (int k = 0; k < labels_.size(); ++k)
+      s.values[k] = cv::norm(cv::mean(c.crop, c.mask) - means_[k]);
+    return s;
+  }
+  std::vector<uint8_t> Save() const override { return {}; }
+  void Load(const std::vector<uint8_t>&) override {}
+
+ private:
+  LabelSet labels_;
+  std::vector<cv::Scalar> means_;
+};
+
+std::vector<View> ColourViews() {
+  std::vector<View> views;
+  for (int k = 0; k < 3; ++k)
+    for (int a = 0; a < 6; ++a) {
+      View v;
+      v.label = "obj" + std::to_string(k);
+      v.view_name = std::to_string(a * 60);
+      v.candidate.crop =
+          cv::Mat(20, 20, CV_8UC3, cv::Scalar(80 * k, 200 - 50 * k, 3 * a));
+      v.candidate.mask = cv::Mat(20, 20, CV_8UC1, cv::Scalar(255));
+      views.push_back(v);
+    }
+  return views;
+}
+
+TEST(ViewsEvalTest, ProtocolDrawsTrainsAndTestsTheRest) {
+  RecognizerRegistry registry;
+  registry.Register("mean_colour", "", [](const RecognizerOptionMap&) {
+    return std::make_unique<MeanColourRecognizer>();
+  });
+  ThreadPool pool(2);
+  ViewsProtocolOptions options;
+  options.train_views = {1, 2};
+  options.runs = 3;
+  options.rotate = true;
+  const auto results =
+      RunViewsEval(ColourViews(), registry, {"mean_colour"}, options, pool);
+  ASSERT_EQ(results.size(), 2u * 3u * 2u);
+  for (const auto& r : results) {
+    EXPECT_EQ(r.metrics.num_test, 3 * (6 - r.train_views));
+    EXPECT_DOUBLE_EQ(r.metrics.top1, 1.0) << r.condition;
+  }
+  const auto summary = SummarizeViewsEval(results);
+  ASSERT_EQ(summary.size(), 4u);
+  EXPECT_EQ(summary[0].runs, 3);
+  EXPECT_DOUBLE_EQ(summary[0].f1_mean, 1.0);
+  EXPECT_NE(ViewsEvalCsv(summary).find("\"mean_colour\",upright,1,3,1.0000"),
+            std::string::npos);
+  const cv::Mat plot = PlotViewsEval(summary, "top1", "test");
+  EXPECT_EQ(plot.type(), CV_8UC3);
+
+  options.fixed_views = {"0", "180"};
+  const auto fixed =
+      RunViewsEval(ColourViews(), registry, {"mean_colour"}, options, pool);
+  ASSERT_EQ(fixed.size(), 2u);
+  EXPECT_EQ(fixed[0].train_views, 2);
+  EXPECT_EQ(fixed[0].metrics.num_test, 12);
+  options.fixed_views = {"0", "45"};
+  EXPECT_THROW(
+      RunViewsEval(ColourViews(), registry, {"mean_colour"}, options, pool),
+      Error);
+  options.fixed_views.clear();
+  options.train_views = {6};
+  EXPECT_THROW(
+      RunViewsEval(ColourViews(), registry, {"mean_colour"}, options, pool),
+      Error);
+}
+
+}  // namespace
+}  // namespace objrec
