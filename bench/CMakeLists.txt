@@ -3,3 +3,8 @@ add_executable(segmentation_bench segmentation_bench.cc)
 target_link_libraries(segmentation_bench PRIVATE objrec_segmentation objrec_io benchmark::benchmark)
 target_compile_definitions(segmentation_bench PRIVATE
   OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")
+
+add_executable(bow_bench bow_bench.cc)
+target_link_libraries(bow_bench PRIVATE objrec_recognizers objrec_io benchmark::benchmark)
+target_compile_definitions(bow_bench PRIVATE
+  OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")
