@@ -242,8 +242,13 @@ void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
       runs += "\"" + r.recognizer + "\"" + line;
     }
     std::ofstream(args.out_dir + "/views_runs.csv") << runs;
-    const std::string title = fs::path(args.dataset).filename().string() +
-                              (args.grey ? " grey" : "") +
+    // "coil100_15deg/images" says more than "images".
+    fs::path data_path = fs::path(args.dataset).lexically_normal();
+    if (data_path.filename().empty()) data_path = data_path.parent_path();
+    std::string data_name = data_path.filename().string();
+    if (data_name == "images" && data_path.has_parent_path())
+      data_name = data_path.parent_path().filename().string() + "/" + data_name;
+    const std::string title = data_name + (args.grey ? " grey" : "") +
                               (args.fixed_views.empty() ? "" : " fixed views");
     for (const std::string metric : {"top1", "f1"})
       WriteImage(args.out_dir + "/views_" + metric + ".png",

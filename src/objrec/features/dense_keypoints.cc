@@ -15,8 +15,9 @@ constexpr int kOrientationBins = 36;
 float WrapDegrees(double angle) {
   double a = std::fmod(angle, 360.0);
   if (a < 0) a += 360.0;
-  if (a >= 360.0) a = 0.0;
-  return static_cast<float>(a);
+  // Values just below 360 round to 360.0f: keep the float in [0, 360).
+  const float f = static_cast<float>(a);
+  return f >= 360.0f ? 0.0f : f;
 }
 
 // The dominant orientation of one keypoint on a smoothed float image.
@@ -120,6 +121,7 @@ MaskGeometry ComputeMaskGeometry(const cv::Mat& mask) {
   geometry.centre = cv::Point2d(m.m10 / m.m00, m.m01 / m.m00);
   geometry.bbox = cv::boundingRect(mask);
   geometry.diagonal = std::hypot(geometry.bbox.width, geometry.bbox.height);
+  geometry.moment_diagonal = std::sqrt(12.0 * (m.mu20 + m.mu02) / m.m00);
   return geometry;
 }
 
@@ -129,11 +131,15 @@ std::vector<cv::KeyPoint> DenseGridKeypoints(const cv::Mat& mask,
   const MaskGeometry geometry = ComputeMaskGeometry(mask);
   std::vector<cv::KeyPoint> keypoints;
   if (geometry.area == 0) return keypoints;
-  const double step = geometry.diagonal / options.d_step;
+  const double reference = options.size_reference == SizeReference::kMoments
+                               ? geometry.moment_diagonal
+                               : geometry.diagonal;
+  const double step = reference / options.d_step;
   std::vector<float> sizes(options.num_sizes);
   for (int l = 0; l < options.num_sizes; ++l)
-    sizes[l] = static_cast<float>(geometry.diagonal / options.size_divisor *
-                                  std::pow(options.size_factor, l));
+    sizes[l] = std::max(kMinKeypointSize,
+                        static_cast<float>(reference / options.size_divisor *
+                                           std::pow(options.size_factor, l)));
   const cv::Rect& box = geometry.bbox;
   const int i_min =
       static_cast<int>(std::floor((box.x - geometry.centre.x) / step));

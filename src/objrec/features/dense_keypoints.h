@@ -19,8 +19,21 @@ std::string KeypointOrientationName(KeypointOrientation orientation);
 // listing the valid names otherwise.
 KeypointOrientation ParseKeypointOrientation(const std::string& name);
 
+// What the grid step and the keypoint sizes scale with.
+enum class SizeReference {
+  // The mask's bounding-box diagonal (paper B's ΔD). Not rotation
+  // invariant: a square turned by 45 degrees gets a box sqrt(2) larger.
+  kBoundingBox,
+  // sqrt(12 * trace of the covariance of the mask's pixel coordinates):
+  // equal to the box diagonal for an upright rectangle, and unchanged by
+  // in-plane rotation (our addition).
+  kMoments,
+};
+
 // Options of the dense keypoint grid (paper B, §3.2.1).
 struct DenseGridOptions {
+  // Default kBoundingBox (paper B).
+  SizeReference size_reference = SizeReference::kBoundingBox;
   // Grid step = mask diagonal / d_step, pixels (default 14, paper B).
   double d_step = 14.0;
   // Keypoint sizes (OpenCV KeyPoint::size, the diameter in pixels) are
@@ -47,18 +60,27 @@ struct MaskGeometry {
   cv::Point2d centre;
   // Number of nonzero pixels; 0 for an empty mask (then the rest is zero).
   int area = 0;
+  // sqrt(12 * (var x + var y)) of the nonzero pixels (SizeReference::kMoments).
+  double moment_diagonal = 0.0;
 };
 
 // The geometry of `mask` (CV_8UC1, nonzero = object).
 MaskGeometry ComputeMaskGeometry(const cv::Mat& mask);
 
+// Smallest keypoint size the grid produces, pixels: OpenCV 4.6's SIFT
+// descriptor writes out of its buffers for keypoints below 1 px (seen with
+// valgrind on ~0.8 px keypoints of small masks), so smaller sizes are
+// raised to this.
+constexpr float kMinKeypointSize = 1.0f;
+
 // The dense keypoints of `mask` (CV_8UC1, nonzero = object): the grid
-// points centre + (i, j) * step (integers i, j; step = diagonal / d_step)
+// points centre + (i, j) * step (integers i, j; step = D / d_step, D the
+// diagonal or moment_diagonal as options.size_reference says)
 // whose nearest pixel is inside the mask, each at num_sizes sizes
 // (location-major: the sizes of one location are consecutive, smallest
-// first). The grid is anchored at the centroid so that it moves with the
-// object. Angles are 0 (call OrientKeypoints). Empty for an empty mask.
-// Throws objrec::Error for invalid options.
+// first; never below kMinKeypointSize). The grid is anchored at the centroid so
+// that it moves with the object. Angles are 0 (call OrientKeypoints). Empty for
+// an empty mask. Throws objrec::Error for invalid options.
 std::vector<cv::KeyPoint> DenseGridKeypoints(const cv::Mat& mask,
                                              const DenseGridOptions& options);
 

@@ -54,6 +54,31 @@ TEST(DenseKeypointsTest, GridAndSizesFollowPaperFormulas) {
   EXPECT_EQ(kps.size(), 11u * 9u * 4u);
 }
 
+// The moment diagonal equals the box diagonal of an upright rectangle and
+// does not change when the rectangle turns (up to 2% from rasterising the
+// turned polygon, measured 1.05%); the box diagonal does.
+TEST(DenseKeypointsTest, MomentDiagonalIsRotationInvariant) {
+  const MaskGeometry upright =
+      ComputeMaskGeometry(RectMask({300, 300}, {80, 100, 141, 101}));
+  EXPECT_NEAR(upright.moment_diagonal, upright.diagonal,
+              0.01 * upright.diagonal);
+  cv::Mat turned(300, 300, CV_8UC1, cv::Scalar(0));
+  const cv::RotatedRect box({150, 150}, {141, 101}, 45);
+  cv::Point2f corners[4];
+  box.points(corners);
+  std::vector<cv::Point> polygon(corners, corners + 4);
+  cv::fillConvexPoly(turned, polygon, cv::Scalar(255));
+  const MaskGeometry rotated = ComputeMaskGeometry(turned);
+  EXPECT_NEAR(rotated.moment_diagonal, upright.moment_diagonal,
+              0.02 * upright.moment_diagonal);
+  EXPECT_GT(rotated.diagonal, 1.2 * upright.diagonal);
+  DenseGridOptions options;
+  options.size_reference = SizeReference::kMoments;
+  const std::vector<cv::KeyPoint> kps = DenseGridKeypoints(turned, options);
+  ASSERT_FALSE(kps.empty());
+  EXPECT_NEAR(kps[0].size, rotated.moment_diagonal / 80.0, 1e-3);
+}
+
 TEST(DenseKeypointsTest, OptionsAreChecked) {
   DenseGridOptions options;
   options.d_step = 0;

@@ -56,7 +56,7 @@ namespace {
 
 using internal::BowModel;
 
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;
 
 // Features of one (possibly rotated) training view.
 struct Sample {
@@ -174,6 +174,7 @@ void WriteOptions(BlobWriter& w, const BowOptions& o) {
   w.Write(o.svm_cost);
   w.Write<int32_t>(o.rings);
   w.Write<int32_t>(o.augment_rotations);
+  w.Write<int32_t>(static_cast<int32_t>(o.grid.size_reference));
 }
 
 BowOptions ReadOptions(BlobReader& r, int threads) {
@@ -193,6 +194,7 @@ BowOptions ReadOptions(BlobReader& r, int threads) {
   o.svm_cost = r.Read<double>();
   o.rings = r.Read<int32_t>();
   o.augment_rotations = r.Read<int32_t>();
+  o.grid.size_reference = static_cast<SizeReference>(r.Read<int32_t>());
   o.threads = threads;
   o.Check();
   return o;
@@ -225,6 +227,16 @@ void ReadBowOptions(OptionReader& reader, BowOptions& options,
   if (with_descriptor) reader.Read("descriptor", descriptor);
   reader.Read("orientation", orientation);
   reader.Read("d_step", options.grid.d_step);
+  std::string size_reference =
+      options.grid.size_reference == SizeReference::kMoments ? "moments"
+                                                             : "bbox";
+  reader.Read("size_reference", size_reference);
+  if (size_reference != "bbox" && size_reference != "moments")
+    throw Error("bow: size_reference must be bbox or moments, not '" +
+                size_reference + "'");
+  options.grid.size_reference = size_reference == "moments"
+                                    ? SizeReference::kMoments
+                                    : SizeReference::kBoundingBox;
   reader.Read("words", options.vocabulary.num_words);
   reader.Read("max_descriptors", options.vocabulary.max_descriptors);
   reader.Read("kmeans_iterations", options.vocabulary.max_iterations);

@@ -51,6 +51,7 @@ struct BowOptions {
 };
 
 // Binds the keys descriptor (unless !with_descriptor), orientation, d_step,
+// size_reference (bbox | moments),
 // words, max_descriptors, kmeans_iterations, seed, vocabulary_views, cost,
 // rings, augment_rotations and threads of `reader` to `options`.
 void ReadBowOptions(OptionReader& reader, BowOptions& options,

@@ -85,6 +85,7 @@ TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
     BowOptions options = SmallOptions();
     options.descriptor = DescriptorType::kOpponent;
     options.rings = 2;
+    options.grid.size_reference = SizeReference::kMoments;
     std::unique_ptr<Recognizer> a, b;
     if (kind == "bow") {
       a = std::make_unique<BowRecognizer>(options);
