@@ -94,9 +94,14 @@ Sample Extract(const Candidate& candidate, const BowOptions& options,
   const std::vector<cv::KeyPoint> keypoints = BowKeypoints(candidate, options);
   sample.ring = RingIndices(
       keypoints, ComputeMaskGeometry(candidate.mask).centre, options.rings);
+  cv::Mat crop = candidate.crop;
+  if (options.mask_background) {
+    crop = cv::Mat(candidate.crop.size(), candidate.crop.type(),
+                   cv::Scalar::all(0));
+    candidate.crop.copyTo(crop, candidate.mask);
+  }
   for (DescriptorType type : types)
-    sample.descriptors.push_back(
-        ComputeDescriptors(candidate.crop, keypoints, type));
+    sample.descriptors.push_back(ComputeDescriptors(crop, keypoints, type));
   return sample;
 }
 
@@ -175,6 +180,7 @@ void WriteOptions(BlobWriter& w, const BowOptions& o) {
   w.Write<int32_t>(o.rings);
   w.Write<int32_t>(o.augment_rotations);
   w.Write<int32_t>(static_cast<int32_t>(o.grid.size_reference));
+  w.Write<uint8_t>(o.mask_background ? 1 : 0);
 }
 
 BowOptions ReadOptions(BlobReader& r, int threads) {
@@ -195,6 +201,7 @@ BowOptions ReadOptions(BlobReader& r, int threads) {
   o.rings = r.Read<int32_t>();
   o.augment_rotations = r.Read<int32_t>();
   o.grid.size_reference = static_cast<SizeReference>(r.Read<int32_t>());
+  o.mask_background = r.Read<uint8_t>() != 0;
   o.threads = threads;
   o.Check();
   return o;
@@ -245,6 +252,7 @@ void ReadBowOptions(OptionReader& reader, BowOptions& options,
   reader.Read("cost", options.svm_cost);
   reader.Read("rings", options.rings);
   reader.Read("augment_rotations", options.augment_rotations);
+  reader.Read("mask_background", options.mask_background);
   reader.Read("threads", options.threads);
   reader.Finish();
   options.descriptor = ParseDescriptorType(descriptor);

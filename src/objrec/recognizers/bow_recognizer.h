@@ -42,6 +42,11 @@ struct BowOptions {
   // Each training view is also learned from this many in-plane rotated
   // copies, at 360 / (augment_rotations + 1) degree steps (default 0).
   int augment_rotations = 0;
+  // When true, crop pixels outside the mask are set to black before the
+  // descriptors are computed, so that the background (and the canvas
+  // corners of a rotated crop) cannot enter a descriptor. Default false
+  // (paper B describes the crop as is).
+  bool mask_background = false;
   // Worker threads for feature extraction during Train(), 0 = one per
   // hardware thread (default). Results do not depend on it.
   int threads = 0;
@@ -53,7 +58,8 @@ struct BowOptions {
 // Binds the keys descriptor (unless !with_descriptor), orientation, d_step,
 // size_reference (bbox | moments),
 // words, max_descriptors, kmeans_iterations, seed, vocabulary_views, cost,
-// rings, augment_rotations and threads of `reader` to `options`.
+// rings, augment_rotations, mask_background and threads of `reader` to
+// `options`.
 void ReadBowOptions(OptionReader& reader, BowOptions& options,
                     bool with_descriptor);
 

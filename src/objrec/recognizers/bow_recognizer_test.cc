@@ -86,6 +86,7 @@ TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
     options.descriptor = DescriptorType::kOpponent;
     options.rings = 2;
     options.grid.size_reference = SizeReference::kMoments;
+    options.mask_background = true;
     std::unique_ptr<Recognizer> a, b;
     if (kind == "bow") {
       a = std::make_unique<BowRecognizer>(options);
@@ -155,6 +156,14 @@ TEST(BowRecognizerTest, RegistryParsesOptions) {
   EXPECT_EQ(bow->options().descriptor, DescriptorType::kHsv);
   EXPECT_EQ(bow->options().orientation, KeypointOrientation::kLocal);
   EXPECT_EQ(bow->options().vocabulary.num_words, 50);
+  EXPECT_FALSE(bow->options().mask_background);
+  auto masked =
+      registry.Create("bow:mask_background=true,size_reference=moments");
+  EXPECT_TRUE(
+      dynamic_cast<BowRecognizer*>(masked.get())->options().mask_background);
+  EXPECT_EQ(
+      dynamic_cast<BowRecognizer*>(masked.get())->options().grid.size_reference,
+      SizeReference::kMoments);
   EXPECT_EQ(registry.Create("fused")->Name(), "fused");
   EXPECT_THROW(registry.Create("bow:descriptor=rgb"), Error);
   EXPECT_THROW(registry.Create("bow:orientation=up"), Error);
