@@ -10,3 +10,7 @@ add_executable(recognizers_bench recognizers_bench.cc)
 target_link_libraries(recognizers_bench PRIVATE objrec_recognizers objrec_io benchmark::benchmark)
 target_compile_definitions(recognizers_bench PRIVATE
   OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")
+add_executable(bow_bench bow_bench.cc)
+target_link_libraries(bow_bench PRIVATE objrec_recognizers objrec_io benchmark::benchmark)
+target_compile_definitions(bow_bench PRIVATE
+  OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")

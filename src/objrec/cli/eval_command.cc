@@ -7,6 +7,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "objrec/cli/commands.h"
 #include "objrec/cli/options.h"
@@ -14,7 +15,11 @@
 #include "objrec/core/logging.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/eval/segmentation_eval.h"
+#include "objrec/eval/views_eval.h"
+#include "objrec/io/dataset.h"
 #include "objrec/io/frame_io.h"
+#include "objrec/io/image_io.h"
+#include "objrec/recognizers/registry.h"
 #include "objrec/segmentation/segmenter.h"
 
 namespace fs = std::filesystem;
@@ -168,6 +173,94 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
   }
 }
 
+struct EvalViewsArgs {
+  std::string dataset;
+  std::vector<int> train_views = {1, 2, 4, 8};
+  std::vector<std::string> fixed_views;
+  int runs = 5;
+  std::optional<uint64_t> seed;
+  std::vector<std::string> recognizers;
+  bool rotate = false;
+  bool grey = false;
+  std::string out_dir;
+  CropOptions crop;
+};
+
+void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
+  args.crop.Check();
+  ViewsProtocolOptions options;
+  options.train_views = args.train_views;
+  options.fixed_views = args.fixed_views;
+  options.runs = args.runs;
+  options.seed = args.seed.value_or(global.seed);
+  options.rotate = args.rotate;
+  options.Check();
+  const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  // Fail on a bad spec before the data set is read.
+  for (const std::string& spec : args.recognizers) registry.Create(spec);
+
+  const Dataset dataset = ReadDataset(args.dataset);
+  ThreadPool pool(global.threads);
+  std::vector<View> views(dataset.entries.size());
+  pool.ParallelFor(static_cast<int>(views.size()), [&](int i) {
+    const DatasetEntry& entry = dataset.entries[i];
+    views[i].candidate = ReadCrop(entry.path, args.crop);
+    if (args.grey) MakeGrey(views[i].candidate);
+    views[i].label = entry.label;
+    views[i].source = entry.path;
+    views[i].view_name = entry.view_name;
+  });
+  OBJREC_LOG_INFO("{} images of {} objects from {}{}", views.size(),
+                  dataset.Labels().size(), args.dataset,
+                  args.grey ? " (grey)" : "");
+
+  const std::vector<ViewsEvalResult> results =
+      RunViewsEval(views, registry, args.recognizers, options, pool);
+  const std::vector<ViewsEvalSummary> summary = SummarizeViewsEval(results);
+
+  std::printf("%-50s %-8s %5s %4s %15s %15s %15s %8s %8s\n", "recognizer",
+              "cond", "views", "runs", "top1", "F1", "recall", "train_s",
+              "ms/img");
+  for (const ViewsEvalSummary& s : summary) {
+    std::printf(
+        "%-50s %-8s %5d %4d %7.4f+-%.4f %7.4f+-%.4f %7.4f+-%.4f %8.1f %8.1f\n",
+        s.recognizer.c_str(), s.condition.c_str(), s.train_views, s.runs,
+        s.top1_mean, s.top1_std, s.f1_mean, s.f1_std, s.recall_mean,
+        s.recall_std, s.train_s, s.score_ms);
+  }
+  if (!args.out_dir.empty()) {
+    fs::create_directories(args.out_dir);
+    std::ofstream(args.out_dir + "/views.csv") << ViewsEvalCsv(summary);
+    std::string runs =
+        "recognizer,condition,train_views,run,top1,f1,recall,test_images,train_"
+        "s,score_ms\n";
+    for (const ViewsEvalResult& r : results) {
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    ",%s,%d,%d,%.4f,%.4f,%.4f,%d,%.2f,%.2f\n",
+                    r.condition.c_str(), r.train_views, r.run, r.metrics.top1,
+                    r.metrics.mean_f1, r.metrics.mean_recall,
+                    r.metrics.num_test, r.train_s, r.score_ms);
+      runs += "\"" + r.recognizer + "\"" + line;
+    }
+    std::ofstream(args.out_dir + "/views_runs.csv") << runs;
+    // "coil100_15deg/images" says more than "images".
+    fs::path data_path = fs::path(args.dataset).lexically_normal();
+    if (data_path.filename().empty()) data_path = data_path.parent_path();
+    std::string data_name = data_path.filename().string();
+    if (data_name == "images" && data_path.has_parent_path())
+      data_name = data_path.parent_path().filename().string() + "/" + data_name;
+    const std::string title = data_name + (args.grey ? " grey" : "") +
+                              (args.fixed_views.empty() ? "" : " fixed views");
+    for (const std::string metric : {"top1", "f1"})
+      WriteImage(args.out_dir + "/views_" + metric + ".png",
+                 PlotViewsEval(summary, metric, title));
+    std::printf(
+        "wrote %s/views.csv, views_runs.csv, views_top1.png, views_f1.png\n",
+        args.out_dir.c_str());
+  }
+}
+
 }  // namespace
 
 void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
@@ -192,6 +285,55 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
   segment->callback([args, &global] {
     ApplyGlobalOptions(global);
     RunEvalSegment(*args, global);
+  });
+
+  auto views_args = std::make_shared<EvalViewsArgs>();
+  auto* views = eval->add_subcommand("views",
+                                     "paper B's few-views protocol: train on n "
+                                     "views per object, test on the rest");
+  views
+      ->add_option(
+          "--dataset", views_args->dataset,
+          "folder of object images (COIL naming obj5__90.png or labels.csv)")
+      ->required();
+  auto* train_views =
+      views
+          ->add_option("--train-views", views_args->train_views,
+                       "numbers of random training views per object")
+          ->delimiter(',')
+          ->capture_default_str();
+  auto* fixed_views =
+      views
+          ->add_option(
+              "--fixed-views", views_args->fixed_views,
+              "train on exactly these view names of every object (one run)")
+          ->delimiter(',');
+  train_views->excludes(fixed_views);
+  views
+      ->add_option("--runs", views_args->runs,
+                   "random draws per number of views")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  views->add_option("--seed", views_args->seed,
+                    "seed of the draws (default: the global --seed)");
+  views
+      ->add_option("--recognizer", views_args->recognizers,
+                   "recognizer spec NAME[:key=value,...]; repeat for several")
+      ->required();
+  views->add_flag("--rotate", views_args->rotate,
+                  "also test on in-plane rotated copies (random angles) of the "
+                  "test images");
+  views->add_flag("--grey", views_args->grey, "turn every image grey first");
+  views
+      ->add_option("--mask_threshold", views_args->crop.mask_threshold,
+                   "object = max(B,G,R) above this (images without mask files)")
+      ->capture_default_str();
+  views->add_option(
+      "--out", views_args->out_dir,
+      "write views.csv, views_runs.csv and views_{top1,f1}.png here");
+  views->callback([views_args, &global] {
+    ApplyGlobalOptions(global);
+    RunEvalViews(*views_args, global);
   });
 }
 

@@ -1,13 +1,16 @@
 objrec_add_library(recognizers
   SRCS
     blob.cc
+    bow_recognizer.cc
     default_registry.cc
     hs_histogram.cc
+    intersection_svm.cc
     registry.cc
     shape_recognizer.cc
     sift_match.cc
   PUBLIC_LINK objrec_core objrec_features opencv_core
-  PRIVATE_LINK opencv_imgproc opencv_features2d opencv_flann opencv_calib3d)
+  PRIVATE_LINK opencv_imgproc opencv_features2d opencv_flann opencv_calib3d ${LIBSVM_LIBRARY})
+target_include_directories(objrec_recognizers PRIVATE ${LIBSVM_INCLUDE_DIR})
 
 objrec_add_test(registry_test SRCS registry_test.cc LINK objrec_recognizers)
 objrec_add_test(blob_test SRCS blob_test.cc LINK objrec_recognizers)
@@ -18,3 +21,6 @@ objrec_add_test(hs_histogram_test SRCS hs_histogram_test.cc
 objrec_add_test(sift_match_test SRCS sift_match_test.cc
   LINK objrec_recognizers objrec_io objrec_synth objrec_segmentation opencv_imgproc
        opencv_calib3d)
+objrec_add_test(intersection_svm_test SRCS intersection_svm_test.cc LINK objrec_recognizers)
+objrec_add_test(bow_recognizer_test SRCS bow_recognizer_test.cc
+  LINK objrec_recognizers objrec_synth opencv_imgproc)

@@ -1,6 +1,7 @@
 // The built-in recognizers. Adding one: write its .h/.cc (and test), then add
 // one Register line here.
 
+#include "objrec/recognizers/bow_recognizer.h"
 #include "objrec/recognizers/hs_histogram.h"
 #include "objrec/recognizers/registry.h"
 #include "objrec/recognizers/shape_recognizer.h"
@@ -22,6 +23,28 @@ RecognizerRegistry DefaultRecognizerRegistry() {
                     "texture: SIFT matching + RANSAC verification, with pose "
                     "(paper A, MOPED)",
                     SiftMatchRecognizer::Create);
+  registry.Register("bow",
+                    "paper B: dense mask-grid SIFT/CyColor bag of words + "
+                    "histogram-intersection SVMs "
+                    "(descriptor=gray|hsv|opponent|lab|cycolor, "
+                    "orientation=fixed|local|radial)",
+                    [](const RecognizerOptionMap& map) {
+                      BowOptions options;
+                      OptionReader reader("bow", map);
+                      ReadBowOptions(reader, options, /*with_descriptor=*/true);
+                      return std::make_unique<BowRecognizer>(options);
+                    });
+  registry.Register("fused",
+                    "paper B: 1/2 (Gray-SIFT + CyColor) bag-of-words SVM "
+                    "scores, standardised "
+                    "per candidate (orientation=radial by default)",
+                    [](const RecognizerOptionMap& map) {
+                      BowOptions options;
+                      OptionReader reader("fused", map);
+                      ReadBowOptions(reader, options,
+                                     /*with_descriptor=*/false);
+                      return std::make_unique<FusedRecognizer>(options);
+                    });
   return registry;
 }
 
