@@ -131,9 +131,10 @@ void RunDemo(const std::string& out, const GlobalOptions& global) {
       for (size_t r = 0; r < recognizers.size(); ++r) {
         const std::vector<ObjectId> ranking = scores[r][c.id].Ranking();
         const Scores& sc = scores[r][c.id];
-        // A similarity of 0 (sift_match: no verified match) names nothing.
-        const bool no_match = !ranking.empty() && sc.HigherIsBetter() &&
-                              sc.values[ranking[0]] <= 0;
+        // A ranking where every object ties (sift_match without a verified
+        // match scores all 0) names nothing.
+        const bool no_match = !ranking.empty() && sc.values[ranking.front()] ==
+                                                      sc.values[ranking.back()];
         const std::string named =
             ranking.empty() ? "(cannot score)"
             : no_match      ? "(no match)"
