@@ -45,25 +45,13 @@ std::vector<std::string> ListEvalFrames(const std::string& dir, bool& mosd) {
     if (entry.is_directory() && fs::exists(entry.path() / "camera.json"))
       folders.push_back(entry.path().string());
   }
-  // Natural order: test2 before test10.
-  auto natural = [](const std::string& a, const std::string& b) {
-    const std::string sa = fs::path(a).stem().string(),
-                      sb = fs::path(b).stem().string();
-    auto digits = [](const std::string& s) {
-      size_t i = s.find_first_of("0123456789");
-      return i == std::string::npos
-                 ? std::make_pair(s, -1L)
-                 : std::make_pair(s.substr(0, i), std::stol(s.substr(i)));
-    };
-    return digits(sa) < digits(sb);
-  };
   mosd = !pcds.empty();
   auto& frames = mosd ? pcds : folders;
   if (frames.empty())
     throw Error(
         dir +
         ": no PCD files and no frame folders (with camera.json) to evaluate");
-  std::sort(frames.begin(), frames.end(), natural);
+  std::sort(frames.begin(), frames.end(), NaturalLess);  // test2 before test10
   return frames;
 }
 

@@ -2,6 +2,9 @@
 
 #include <filesystem>
 
+#include "objrec/cli/commands.h"
+#include "objrec/core/logging.h"
+
 namespace objrec::cli {
 
 void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o,
@@ -70,13 +73,6 @@ std::string FrameStem(const std::string& path) {
   if (std::filesystem::is_directory(p)) return p.filename().string();
   return p.stem().string();
 }
-
-}  // namespace objrec::cli
-
-#include "objrec/cli/commands.h"
-#include "objrec/core/logging.h"
-
-namespace objrec::cli {
 
 void ApplyGlobalOptions(const GlobalOptions& global) {
   SetLogLevel(global.log_level);

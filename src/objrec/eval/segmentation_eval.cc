@@ -85,11 +85,8 @@ SegmentationCounts CompareSegmentation(const cv::Mat& predicted,
 namespace {
 
 cv::Mat ValidPixels(const Frame& frame) {
-  cv::Mat valid(frame.depth.size(), CV_8UC1);
-  for (int v = 0; v < valid.rows; ++v)
-    for (int u = 0; u < valid.cols; ++u)
-      valid.at<uint8_t>(v, u) = frame.DepthAt(u, v) > 0.f;
-  return valid;
+  cv::Mat valid = frame.DepthMetres() > 0.f;
+  return valid / 255;  // 0/1, like the other masks of this file.
 }
 
 void RequireLabels(const Frame& frame) {

@@ -15,35 +15,6 @@ namespace fs = std::filesystem;
 
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
-// Numeric-aware "a < b": runs of digits compare by their value, so "5" sorts
-// before "10" and "obj9" before "obj10".
-bool NaturalLess(const std::string& a, const std::string& b) {
-  size_t i = 0, j = 0;
-  while (i < a.size() && j < b.size()) {
-    if (IsDigit(a[i]) && IsDigit(b[j])) {
-      size_t i_end = i, j_end = j;
-      while (i_end < a.size() && IsDigit(a[i_end])) ++i_end;
-      while (j_end < b.size() && IsDigit(b[j_end])) ++j_end;
-      size_t i_start = i, j_start = j;
-      while (i_start + 1 < i_end && a[i_start] == '0') ++i_start;
-      while (j_start + 1 < j_end && b[j_start] == '0') ++j_start;
-      const std::string_view x(a.data() + i_start, i_end - i_start);
-      const std::string_view y(b.data() + j_start, j_end - j_start);
-      if (x.size() != y.size()) return x.size() < y.size();
-      if (x != y) return x < y;
-      // Equal values: fewer leading zeros first, for a strict order.
-      if (i_end - i != j_end - j) return i_end - i < j_end - j;
-      i = i_end;
-      j = j_end;
-      continue;
-    }
-    if (a[i] != b[j]) return a[i] < b[j];
-    ++i;
-    ++j;
-  }
-  return a.size() - i < b.size() - j;
-}
-
 std::string Trim(const std::string& text) {
   const size_t begin = text.find_first_not_of(" \t\r");
   if (begin == std::string::npos) return "";
@@ -137,6 +108,33 @@ std::vector<DatasetEntry> ReadCoilNaming(const fs::path& folder) {
 }
 
 }  // namespace
+
+bool NaturalLess(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (IsDigit(a[i]) && IsDigit(b[j])) {
+      size_t i_end = i, j_end = j;
+      while (i_end < a.size() && IsDigit(a[i_end])) ++i_end;
+      while (j_end < b.size() && IsDigit(b[j_end])) ++j_end;
+      size_t i_start = i, j_start = j;
+      while (i_start + 1 < i_end && a[i_start] == '0') ++i_start;
+      while (j_start + 1 < j_end && b[j_start] == '0') ++j_start;
+      const std::string_view x(a.data() + i_start, i_end - i_start);
+      const std::string_view y(b.data() + j_start, j_end - j_start);
+      if (x.size() != y.size()) return x.size() < y.size();
+      if (x != y) return x < y;
+      // Equal values: fewer leading zeros first, for a strict order.
+      if (i_end - i != j_end - j) return i_end - i < j_end - j;
+      i = i_end;
+      j = j_end;
+      continue;
+    }
+    if (a[i] != b[j]) return a[i] < b[j];
+    ++i;
+    ++j;
+  }
+  return a.size() - i < b.size() - j;
+}
 
 LabelSet Dataset::Labels() const {
   std::vector<std::string> labels;

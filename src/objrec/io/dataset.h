@@ -31,6 +31,10 @@ struct Dataset {
   LabelSet Labels() const;
 };
 
+// Numeric-aware "a < b": runs of digits compare by their value, so "5" sorts
+// before "10" and "test9" before "test10"; a strict weak order.
+bool NaturalLess(const std::string& a, const std::string& b);
+
 // Reads the dataset folder `dir`.
 //
 // With a `labels.csv` in `dir`: a header line `path,label` or
