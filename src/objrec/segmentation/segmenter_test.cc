@@ -30,12 +30,9 @@ cv::Mat FullMask(const Candidate& c, const cv::Size& size) {
   return mask;
 }
 
-// Mean of the noise-free points of object i in the colour camera frame.
-Eigen::Vector3d TrueCentroid(const SceneSpec& spec,
-                             const std::vector<ObjectModel>& catalog, int i) {
-  RenderOptions exact;
-  exact.depth_noise = false;
-  const RenderedScene clean = Render(spec, catalog, exact);
+// Mean of the points of object i in a noise-free render, in the colour
+// camera frame.
+Eigen::Vector3d TrueCentroid(const RenderedScene& clean, int i) {
   const cv::Mat points = clean.frame.DepthPoints();
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   int n = 0;
@@ -95,6 +92,9 @@ TEST_P(SeparatedObjectsTest, FindsThreeObjectsWithTightMasksAndCentroids) {
     const SegmentationResult result = Segmenter(options).Segment(scene.frame);
     ASSERT_TRUE(result.plane.has_value());
     ASSERT_EQ(result.candidates.size(), 3u) << "seed " << seed;
+    RenderOptions exact;
+    exact.depth_noise = false;
+    const RenderedScene clean = Render(spec, catalog, exact);
     const auto matches = MatchObjects(result, scene, /*valid_depth_only=*/true);
     for (size_t i = 0; i < matches.size(); ++i) {
       ASSERT_NE(matches[i].candidate, nullptr);
@@ -103,8 +103,7 @@ TEST_P(SeparatedObjectsTest, FindsThreeObjectsWithTightMasksAndCentroids) {
           << scene.objects[i].label << ", " << scene.objects[i].visible_pixels
           << " visible px, candidate " << matches[i].candidate->MaskArea()
           << " px)";
-      const Eigen::Vector3d truth =
-          TrueCentroid(spec, catalog, static_cast<int>(i));
+      const Eigen::Vector3d truth = TrueCentroid(clean, static_cast<int>(i));
       EXPECT_LT((*matches[i].candidate->centroid - truth).norm(), 0.01)
           << "seed " << seed << " object " << i;
       ASSERT_TRUE(matches[i].candidate->centroid_world.has_value());
