@@ -67,6 +67,24 @@ std::vector<int> Vocabulary::Assign(const cv::Mat& descriptors) const {
   return words;
 }
 
+void Vocabulary::Nearest(const cv::Mat& descriptors, int k, cv::Mat& words,
+                         cv::Mat& distances) const {
+  OBJREC_CHECK(!centers_.empty(), "vocabulary is empty");
+  OBJREC_CHECK(k >= 1, "k must be >= 1");
+  k = std::min(k, centers_.rows);
+  if (descriptors.rows == 0) {
+    words = cv::Mat(0, k, CV_32SC1);
+    distances = cv::Mat(0, k, CV_32FC1);
+    return;
+  }
+  OBJREC_CHECK(
+      descriptors.type() == CV_32FC1 && descriptors.cols == centers_.cols,
+      "descriptors have " << descriptors.cols << " columns, vocabulary "
+                          << centers_.cols);
+  cv::batchDistance(descriptors, centers_, distances, CV_32F, words,
+                    cv::NORM_L2SQR, k);
+}
+
 std::vector<float> WordHistogram(const std::vector<int>& words, int num_words) {
   std::vector<float> histogram(num_words, 0.0f);
   if (words.empty()) return histogram;

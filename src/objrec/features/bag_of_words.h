@@ -47,6 +47,12 @@ class Vocabulary {
   // dimension() columns). Thread-safe.
   std::vector<int> Assign(const cv::Mat& descriptors) const;
 
+  // The min(k, size()) nearest words of each row of `descriptors`, nearest
+  // first: `words` (CV_32SC1) and their squared L2 distances `distances`
+  // (CV_32FC1), one row per descriptor. Thread-safe.
+  void Nearest(const cv::Mat& descriptors, int k, cv::Mat& words,
+               cv::Mat& distances) const;
+
  private:
   cv::Mat centers_;
 };

@@ -22,6 +22,33 @@ TEST(BagOfWordsTest, HistogramAndIntersection) {
   EXPECT_DOUBLE_EQ(HistogramIntersection(h, {0, 1, 0, 0}), 0.0);
 }
 
+TEST(BagOfWordsTest, NearestWordsAreSortedAndAgreeWithAssign) {
+  const cv::Mat centers = (cv::Mat_<float>(4, 1) << 0, 10, 3, 7);
+  const Vocabulary vocabulary(centers);
+  const cv::Mat points = (cv::Mat_<float>(3, 1) << 1, 6, 11);
+  cv::Mat words, distances;
+  vocabulary.Nearest(points, 3, words, distances);
+  ASSERT_EQ(words.rows, 3);
+  ASSERT_EQ(words.cols, 3);
+  // 1 -> 0 (1), 3 (4), 7 (36); 6 -> 7 (1), 3 (9), 10 (16);
+  // 11 -> 10 (1), 7 (16), 3 (64).
+  const int expected_words[3][3] = {{0, 2, 3}, {3, 2, 1}, {1, 3, 2}};
+  const float expected_distances[3][3] = {{1, 4, 36}, {1, 9, 16}, {1, 16, 64}};
+  const std::vector<int> assigned = vocabulary.Assign(points);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(words.at<int>(i, 0), assigned[i]);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_EQ(words.at<int>(i, j), expected_words[i][j]) << i << "," << j;
+      EXPECT_FLOAT_EQ(distances.at<float>(i, j), expected_distances[i][j]);
+    }
+  }
+  // k is capped at the vocabulary size.
+  vocabulary.Nearest(points, 10, words, distances);
+  EXPECT_EQ(words.cols, 4);
+  EXPECT_THROW(vocabulary.Nearest(cv::Mat(2, 3, CV_32FC1), 1, words, distances),
+               Error);
+}
+
 TEST(BagOfWordsTest, KMeansFindsClustersDeterministically) {
   // Three tight clusters in 2-D; words must split them exactly.
   cv::Mat points(300, 2, CV_32FC1);

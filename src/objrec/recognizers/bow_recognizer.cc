@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <opencv2/flann.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "objrec/core/error.h"
@@ -14,13 +15,25 @@
 namespace objrec {
 namespace internal {
 
-// The vocabulary and SVMs of one descriptor type.
+// The vocabulary and SVMs (or the NBNN database) of one descriptor type.
 class BowModel {
  public:
   DescriptorType type = DescriptorType::kGray;
+  BowClassifier classifier = BowClassifier::kSvm;
   int rings = 1;
+  // kSvm:
+  int soft_words = 1;
+  double sigma2 = 1.0;  // Soft-assignment kernel width (squared).
   Vocabulary vocabulary;
   IntersectionSvm svm;
+  // kNbnn: every training descriptor, its object, and a k-d tree over them.
+  cv::Mat database;
+  std::vector<int32_t> database_object;
+  int num_objects = 0;
+  int neighbors = 10;
+  int checks = 64;
+  uint64_t seed = 1;
+  std::unique_ptr<cv::flann::Index> index;
 
   // The normalised word histogram (one block of words per ring).
   std::vector<float> Histogram(const cv::Mat& descriptors,
@@ -28,25 +41,118 @@ class BowModel {
     const int words = vocabulary.size();
     std::vector<float> histogram(static_cast<size_t>(words) * rings, 0.0f);
     if (descriptors.rows == 0) return histogram;
-    const std::vector<int> assigned = vocabulary.Assign(descriptors);
-    for (size_t i = 0; i < assigned.size(); ++i)
-      histogram[static_cast<size_t>(ring[i]) * words + assigned[i]] += 1.0f;
-    const float inv = 1.0f / static_cast<float>(assigned.size());
+    if (soft_words <= 1) {
+      const std::vector<int> assigned = vocabulary.Assign(descriptors);
+      for (size_t i = 0; i < assigned.size(); ++i)
+        histogram[static_cast<size_t>(ring[i]) * words + assigned[i]] += 1.0f;
+    } else {
+      cv::Mat nearest, distances;
+      vocabulary.Nearest(descriptors, soft_words, nearest, distances);
+      std::vector<double> weight(nearest.cols);
+      for (int i = 0; i < nearest.rows; ++i) {
+        const float* d = distances.ptr<float>(i);
+        double sum = 0;
+        for (int j = 0; j < nearest.cols; ++j)
+          sum += weight[j] = std::exp(-(d[j] - d[0]) / (2.0 * sigma2));
+        float* block = histogram.data() + static_cast<size_t>(ring[i]) * words;
+        for (int j = 0; j < nearest.cols; ++j)
+          block[nearest.at<int>(i, j)] += static_cast<float>(weight[j] / sum);
+      }
+    }
+    const float inv = 1.0f / static_cast<float>(descriptors.rows);
     for (float& h : histogram) h *= inv;
     return histogram;
   }
 
+  // Object scores of a candidate's descriptors (similarity).
+  std::vector<double> Decision(const cv::Mat& descriptors,
+                               const std::vector<int>& ring) const {
+    if (classifier == BowClassifier::kSvm)
+      return svm.Decision(Histogram(descriptors, ring));
+    std::vector<double> total(num_objects, 0.0);
+    if (descriptors.rows == 0 || !index) return total;
+    const int k = std::min(neighbors + 1, database.rows);
+    cv::Mat indices, distances;
+    index->knnSearch(descriptors, indices, distances, k,
+                     cv::flann::SearchParams(checks));
+    std::vector<char> seen(num_objects);
+    for (int q = 0; q < indices.rows; ++q) {
+      const int* idx = indices.ptr<int>(q);
+      const float* dist = distances.ptr<float>(q);
+      const double background = dist[k - 1];
+      std::fill(seen.begin(), seen.end(), 0);
+      for (int j = 0; j + 1 < k; ++j) {
+        if (idx[j] < 0) break;
+        const int object = database_object[idx[j]];
+        if (seen[object]) continue;
+        seen[object] = 1;
+        total[object] += dist[j] - background;
+      }
+    }
+    for (double& t : total) t = -t / indices.rows;
+    return total;
+  }
+
+  void BuildIndex() {
+    index.reset();
+    if (database.rows < 2) return;
+    // FLANN shuffles with the thread's cv::RNG and picks split dimensions
+    // with the global rand(): seed both for a reproducible index.
+    std::srand(static_cast<unsigned>(seed));
+    cv::theRNG().state = seed ? seed : 0x9e3779b97f4a7c15ULL;
+    index = std::make_unique<cv::flann::Index>(
+        database, cv::flann::KDTreeIndexParams(4), cvflann::FLANN_DIST_L2);
+  }
+
   void Save(BlobWriter& writer) const {
     writer.Write<int32_t>(static_cast<int32_t>(type));
+    writer.Write<int32_t>(static_cast<int32_t>(classifier));
     writer.Write<int32_t>(rings);
-    writer.WriteMat(vocabulary.centers());
-    svm.Save(writer);
+    if (classifier == BowClassifier::kSvm) {
+      writer.Write<int32_t>(soft_words);
+      writer.Write(sigma2);
+      writer.WriteMat(vocabulary.centers());
+      svm.Save(writer);
+    } else {
+      writer.Write<int32_t>(num_objects);
+      writer.Write<int32_t>(neighbors);
+      writer.Write<int32_t>(checks);
+      writer.Write<uint64_t>(seed);
+      writer.WriteMat(database);
+      writer.Write<uint64_t>(database_object.size());
+      for (int32_t o : database_object) writer.Write<int32_t>(o);
+    }
   }
   void Load(BlobReader& reader) {
     type = static_cast<DescriptorType>(reader.Read<int32_t>());
+    classifier = static_cast<BowClassifier>(reader.Read<int32_t>());
     rings = reader.Read<int32_t>();
-    vocabulary = Vocabulary(reader.ReadMat());
-    svm.Load(reader);
+    if (classifier == BowClassifier::kSvm) {
+      soft_words = reader.Read<int32_t>();
+      sigma2 = reader.Read<double>();
+      vocabulary = Vocabulary(reader.ReadMat());
+      svm.Load(reader);
+    } else {
+      num_objects = reader.Read<int32_t>();
+      neighbors = reader.Read<int32_t>();
+      checks = reader.Read<int32_t>();
+      seed = reader.Read<uint64_t>();
+      database = reader.ReadMat();
+      const uint64_t n = reader.Read<uint64_t>();
+      if (n != static_cast<uint64_t>(database.rows))
+        throw Error("bow model: corrupt NBNN database");
+      database_object.resize(n);
+      for (int32_t& o : database_object) {
+        o = reader.Read<int32_t>();
+        if (o < 0 || o >= num_objects)
+          throw Error("bow model: corrupt NBNN object index");
+      }
+      BuildIndex();
+    }
+  }
+
+  int NumClasses() const {
+    return classifier == BowClassifier::kSvm ? svm.num_classes() : num_objects;
   }
 };
 
@@ -56,7 +162,7 @@ namespace {
 
 using internal::BowModel;
 
-constexpr uint32_t kVersion = 2;
+constexpr uint32_t kVersion = 3;
 
 // Features of one (possibly rotated) training view.
 struct Sample {
@@ -87,6 +193,22 @@ std::vector<int> RingIndices(const std::vector<cv::KeyPoint>& keypoints,
   return ring;
 }
 
+// RootSIFT: every 128-value block L1-normalised and square-rooted (scaled
+// by 512, like OpenCV's SIFT values, so that distances stay in a familiar
+// range).
+void RootSift(cv::Mat& descriptors) {
+  for (int i = 0; i < descriptors.rows; ++i) {
+    float* row = descriptors.ptr<float>(i);
+    for (int b = 0; b + 128 <= descriptors.cols; b += 128) {
+      double sum = 0;
+      for (int j = 0; j < 128; ++j) sum += std::abs(row[b + j]);
+      if (sum <= 0) continue;
+      for (int j = 0; j < 128; ++j)
+        row[b + j] = 512.0f * std::sqrt(std::abs(row[b + j]) / sum);
+    }
+  }
+}
+
 // Keypoints, rings and descriptors of `types` for one candidate.
 Sample Extract(const Candidate& candidate, const BowOptions& options,
                const std::vector<DescriptorType>& types) {
@@ -100,8 +222,11 @@ Sample Extract(const Candidate& candidate, const BowOptions& options,
                    cv::Scalar::all(0));
     candidate.crop.copyTo(crop, candidate.mask);
   }
-  for (DescriptorType type : types)
+  for (DescriptorType type : types) {
     sample.descriptors.push_back(ComputeDescriptors(crop, keypoints, type));
+    if (options.root_sift && type != DescriptorType::kCyColor)
+      RootSift(sample.descriptors.back());
+  }
   return sample;
 }
 
@@ -139,11 +264,38 @@ std::vector<Sample> ExtractTrainingSamples(
 void TrainModel(BowModel& model, const std::vector<Sample>& samples, int which,
                 const BowOptions& options, int num_objects) {
   model.rings = options.rings;
+  model.classifier = options.classifier;
+  if (options.classifier == BowClassifier::kNbnn) {
+    std::vector<cv::Mat> parts;
+    model.database_object.clear();
+    for (const Sample& s : samples) {
+      if (!s.descriptors[which].rows) continue;
+      parts.push_back(s.descriptors[which]);
+      model.database_object.insert(model.database_object.end(),
+                                   s.descriptors[which].rows, s.object);
+    }
+    if (parts.empty()) throw Error("bow: no descriptors to learn from");
+    cv::vconcat(parts, model.database);
+    model.num_objects = num_objects;
+    model.neighbors = options.nbnn_neighbors;
+    model.checks = options.nbnn_checks;
+    model.seed = options.vocabulary.seed;
+    model.BuildIndex();
+    return;
+  }
   cv::Mat pool;
   for (const Sample& s : samples)
     if (s.for_vocabulary && s.descriptors[which].rows)
       pool.push_back(s.descriptors[which]);
   model.vocabulary = Vocabulary::Train(pool, options.vocabulary);
+  model.soft_words = options.soft_words;
+  model.sigma2 = 1.0;
+  if (options.soft_words > 1) {
+    cv::Mat nearest, distances;
+    model.vocabulary.Nearest(pool, 1, nearest, distances);
+    const double mean = cv::mean(distances)[0];
+    model.sigma2 = std::max(1e-12, options.soft_sigma * mean);
+  }
   std::vector<std::vector<float>> histograms;
   std::vector<int> classes;
   for (const Sample& s : samples) {
@@ -181,6 +333,12 @@ void WriteOptions(BlobWriter& w, const BowOptions& o) {
   w.Write<int32_t>(o.augment_rotations);
   w.Write<int32_t>(static_cast<int32_t>(o.grid.size_reference));
   w.Write<uint8_t>(o.mask_background ? 1 : 0);
+  w.Write<int32_t>(o.soft_words);
+  w.Write(o.soft_sigma);
+  w.Write<uint8_t>(o.root_sift ? 1 : 0);
+  w.Write<int32_t>(static_cast<int32_t>(o.classifier));
+  w.Write<int32_t>(o.nbnn_neighbors);
+  w.Write<int32_t>(o.nbnn_checks);
 }
 
 BowOptions ReadOptions(BlobReader& r, int threads) {
@@ -202,6 +360,16 @@ BowOptions ReadOptions(BlobReader& r, int threads) {
   o.augment_rotations = r.Read<int32_t>();
   o.grid.size_reference = static_cast<SizeReference>(r.Read<int32_t>());
   o.mask_background = r.Read<uint8_t>() != 0;
+  o.soft_words = r.Read<int32_t>();
+  o.soft_sigma = r.Read<double>();
+  o.root_sift = r.Read<uint8_t>() != 0;
+  const int32_t classifier = r.Read<int32_t>();
+  if (classifier != static_cast<int32_t>(BowClassifier::kSvm) &&
+      classifier != static_cast<int32_t>(BowClassifier::kNbnn))
+    throw Error("bow model: unknown classifier " + std::to_string(classifier));
+  o.classifier = static_cast<BowClassifier>(classifier);
+  o.nbnn_neighbors = r.Read<int32_t>();
+  o.nbnn_checks = r.Read<int32_t>();
   o.threads = threads;
   o.Check();
   return o;
@@ -224,6 +392,12 @@ void BowOptions::Check() const {
   if (rings < 1 || rings > 16) throw Error("bow: rings must be in [1, 16]");
   if (augment_rotations < 0 || augment_rotations > 35)
     throw Error("bow: augment_rotations must be in [0, 35]");
+  if (soft_words < 1 || soft_words > 64)
+    throw Error("bow: soft_words must be in [1, 64]");
+  if (!(soft_sigma > 0)) throw Error("bow: soft_sigma must be > 0");
+  if (nbnn_neighbors < 1 || nbnn_neighbors > 100)
+    throw Error("bow: nbnn_neighbors must be in [1, 100]");
+  if (nbnn_checks < 1) throw Error("bow: nbnn_checks must be >= 1");
   if (threads < 0) throw Error("bow: threads must be >= 0");
 }
 
@@ -252,6 +426,19 @@ void ReadBowOptions(OptionReader& reader, BowOptions& options,
   reader.Read("cost", options.svm_cost);
   reader.Read("rings", options.rings);
   reader.Read("augment_rotations", options.augment_rotations);
+  reader.Read("soft_words", options.soft_words);
+  reader.Read("soft_sigma", options.soft_sigma);
+  reader.Read("root_sift", options.root_sift);
+  std::string classifier =
+      options.classifier == BowClassifier::kNbnn ? "nbnn" : "svm";
+  reader.Read("classifier", classifier);
+  if (classifier != "svm" && classifier != "nbnn")
+    throw Error("bow: classifier must be svm or nbnn, not '" + classifier +
+                "'");
+  options.classifier =
+      classifier == "nbnn" ? BowClassifier::kNbnn : BowClassifier::kSvm;
+  reader.Read("nbnn_neighbors", options.nbnn_neighbors);
+  reader.Read("nbnn_checks", options.nbnn_checks);
   reader.Read("mask_background", options.mask_background);
   reader.Read("threads", options.threads);
   reader.Finish();
@@ -310,8 +497,7 @@ Scores BowRecognizer::Score(const Candidate& candidate) const {
     return Scores::CannotScore(labels_.size(), Polarity::kSimilarity);
   const Sample sample = Extract(candidate, options_, {model_->type});
   Scores scores = Scores::Make(labels_.size(), Polarity::kSimilarity);
-  scores.values = model_->svm.Decision(
-      model_->Histogram(sample.descriptors[0], sample.ring));
+  scores.values = model_->Decision(sample.descriptors[0], sample.ring);
   return scores;
 }
 
@@ -331,7 +517,7 @@ void BowRecognizer::Load(const std::vector<uint8_t>& blob) {
   auto model = std::make_unique<BowModel>();
   model->Load(reader);
   reader.Finish();
-  if (model->svm.num_classes() != labels.size())
+  if (model->NumClasses() != labels.size())
     throw Error("bow model: corrupt label count");
   options_ = options;
   labels_ = std::move(labels);
@@ -369,10 +555,10 @@ Scores FusedRecognizer::Score(const Candidate& candidate) const {
     return Scores::CannotScore(labels_.size(), Polarity::kSimilarity);
   const Sample sample = Extract(
       candidate, options_, {DescriptorType::kGray, DescriptorType::kCyColor});
-  const std::vector<double> a = StandardizeScores(sift_->svm.Decision(
-      sift_->Histogram(sample.descriptors[0], sample.ring)));
-  const std::vector<double> b = StandardizeScores(color_->svm.Decision(
-      color_->Histogram(sample.descriptors[1], sample.ring)));
+  const std::vector<double> a =
+      StandardizeScores(sift_->Decision(sample.descriptors[0], sample.ring));
+  const std::vector<double> b =
+      StandardizeScores(color_->Decision(sample.descriptors[1], sample.ring));
   Scores scores = Scores::Make(labels_.size(), Polarity::kSimilarity);
   for (int j = 0; j < labels_.size(); ++j)
     scores.values[j] = 0.5 * (a[j] + b[j]);
@@ -398,8 +584,8 @@ void FusedRecognizer::Load(const std::vector<uint8_t>& blob) {
   sift->Load(reader);
   color->Load(reader);
   reader.Finish();
-  if (sift->svm.num_classes() != labels.size() ||
-      color->svm.num_classes() != labels.size())
+  if (sift->NumClasses() != labels.size() ||
+      color->NumClasses() != labels.size())
     throw Error("fused model: corrupt label count");
   options_ = options;
   labels_ = std::move(labels);

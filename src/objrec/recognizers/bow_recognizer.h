@@ -16,9 +16,26 @@ namespace internal {
 class BowModel;  // Vocabulary + SVMs of one descriptor (bow_recognizer.cc).
 }  // namespace internal
 
+// How a candidate's descriptors are turned into object scores.
+enum class BowClassifier {
+  // Word histogram + one-vs-rest histogram-intersection SVMs (paper B).
+  kSvm,
+  // No vocabulary: local naive-Bayes nearest neighbour (McCann & Lowe 2012,
+  // after Boiman et al. 2008). Every training descriptor is kept with its
+  // object; for each query descriptor the `nbnn_neighbors` + 1 nearest
+  // training descriptors are found (FLANN k-d trees), the last one's
+  // distance d_B is the background, and each object among the first
+  // `nbnn_neighbors` gets d_object - d_B (its nearest one, squared L2). The
+  // score of an object is minus the mean of those terms over the query
+  // descriptors (0 for objects never among the neighbours; higher =
+  // better).
+  kNbnn,
+};
+
 // Options of the dense bag-of-words recognizers (paper B, §3.2). The
 // defaults are paper B's reference configuration; rings,
-// augment_rotations and larger vocabularies are our additions.
+// augment_rotations, soft assignment, RootSIFT, NBNN and larger
+// vocabularies are our additions.
 struct BowOptions {
   // Descriptor at the keypoints (default Gray-SIFT). Ignored by "fused",
   // which always uses Gray-SIFT and CyColor.
@@ -42,6 +59,23 @@ struct BowOptions {
   // Each training view is also learned from this many in-plane rotated
   // copies, at 360 / (augment_rotations + 1) degree steps (default 0).
   int augment_rotations = 0;
+  // Soft assignment (kernel codebook, van Gemert et al. 2008): each
+  // descriptor votes for its `soft_words` nearest words with weights
+  // exp(-(d_i^2 - d_1^2) / (2 sigma^2)) that sum to 1, where sigma^2 is
+  // soft_sigma times the mean squared distance of the vocabulary's training
+  // descriptors to their nearest word. Default 1 = hard assignment (paper
+  // B).
+  int soft_words = 1;
+  double soft_sigma = 1.0;
+  // RootSIFT (Arandjelovic & Zisserman 2012): each 128-value SIFT block is
+  // L1-normalised and square-rooted, so that L2 between descriptors
+  // becomes the Hellinger distance. No effect on CyColor. Default false.
+  bool root_sift = false;
+  // Classifier (default kSvm, paper B) and, for kNbnn, the neighbours per
+  // query descriptor (default 10) and FLANN's checks (default 64).
+  BowClassifier classifier = BowClassifier::kSvm;
+  int nbnn_neighbors = 10;
+  int nbnn_checks = 64;
   // When true, crop pixels outside the mask are set to black before the
   // descriptors are computed, so that the background (and the canvas
   // corners of a rotated crop) cannot enter a descriptor. Default false
@@ -58,8 +92,9 @@ struct BowOptions {
 // Binds the keys descriptor (unless !with_descriptor), orientation, d_step,
 // size_reference (bbox | moments),
 // words, max_descriptors, kmeans_iterations, seed, vocabulary_views, cost,
-// rings, augment_rotations, mask_background and threads of `reader` to
-// `options`.
+// rings, augment_rotations, soft_words, soft_sigma, root_sift, classifier
+// (svm | nbnn), nbnn_neighbors, nbnn_checks, mask_background and threads of
+// `reader` to `options`.
 void ReadBowOptions(OptionReader& reader, BowOptions& options,
                     bool with_descriptor);
 

@@ -80,6 +80,34 @@ TEST(BowRecognizerTest, FusedNamesNewPosesFromOneViewEach) {
   EXPECT_GE(correct, 18);
 }
 
+TEST(BowRecognizerTest, NbnnAndSoftAssignmentNameNewPoses) {
+  BowOptions nbnn = SmallOptions();
+  nbnn.classifier = BowClassifier::kNbnn;
+  BowRecognizer a(nbnn);
+  a.Train(Synthetic().train);
+  const int nbnn_correct = CountCorrect(a);
+  BowOptions soft = SmallOptions();
+  soft.soft_words = 4;
+  soft.root_sift = true;
+  BowRecognizer b(soft);
+  b.Train(Synthetic().train);
+  const int soft_correct = CountCorrect(b);
+  std::printf("gray radial nbnn: %d / 20, soft + RootSIFT: %d / 20\n",
+              nbnn_correct, soft_correct);
+  // Grey gradients only, on colour-textured objects (chance: 2 of 20).
+  EXPECT_GE(nbnn_correct, 15);
+  EXPECT_GE(soft_correct, 15);
+  // Soft assignment spreads the votes: the model differs from hard
+  // assignment, and NBNN scores are <= 0 only for never-seen objects.
+  BowOptions hard = soft;
+  hard.soft_words = 1;
+  BowRecognizer c(hard);
+  c.Train(Synthetic().train);
+  EXPECT_NE(c.Score(Synthetic().test[0].first).values,
+            b.Score(Synthetic().test[0].first).values);
+  for (double v : a.Score(Synthetic().test[0].first).values) EXPECT_GE(v, 0);
+}
+
 TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
   for (const std::string kind : {"bow", "fused"}) {
     BowOptions options = SmallOptions();
@@ -108,6 +136,28 @@ TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
     std::vector<uint8_t> truncated(blob.begin(),
                                    blob.begin() + blob.size() / 2);
     EXPECT_THROW(b->Load(truncated), Error);
+  }
+  // NBNN and soft-assignment models too.
+  for (const bool use_nbnn : {true, false}) {
+    BowOptions options = SmallOptions();
+    if (use_nbnn) {
+      options.classifier = BowClassifier::kNbnn;
+    } else {
+      options.soft_words = 3;
+      options.soft_sigma = 0.5;
+    }
+    options.root_sift = true;
+    BowRecognizer a(options), b;
+    a.Train(Synthetic().train);
+    const std::vector<uint8_t> blob = a.Save();
+    b.Load(blob);
+    EXPECT_EQ(b.Save(), blob);
+    EXPECT_EQ(b.options().classifier, options.classifier);
+    EXPECT_EQ(b.options().soft_words, options.soft_words);
+    for (int i = 0; i < 4; ++i) {
+      const Candidate& c = Synthetic().test[i].first;
+      EXPECT_EQ(b.Score(c).values, a.Score(c).values) << use_nbnn;
+    }
   }
   BowRecognizer bow;
   FusedRecognizer fused;
@@ -169,6 +219,18 @@ TEST(BowRecognizerTest, RegistryParsesOptions) {
   EXPECT_THROW(registry.Create("bow:orientation=up"), Error);
   EXPECT_THROW(registry.Create("fused:descriptor=gray"), Error);
   EXPECT_THROW(registry.Create("bow:rings=0"), Error);
+  auto nbnn = registry.Create(
+      "bow:classifier=nbnn,nbnn_neighbors=5,soft_words=3,soft_sigma=2,"
+      "root_sift=true");
+  const BowOptions& o = dynamic_cast<BowRecognizer*>(nbnn.get())->options();
+  EXPECT_EQ(o.classifier, BowClassifier::kNbnn);
+  EXPECT_EQ(o.nbnn_neighbors, 5);
+  EXPECT_EQ(o.soft_words, 3);
+  EXPECT_EQ(o.soft_sigma, 2.0);
+  EXPECT_TRUE(o.root_sift);
+  EXPECT_THROW(registry.Create("bow:classifier=knn"), Error);
+  EXPECT_THROW(registry.Create("bow:soft_words=0"), Error);
+  EXPECT_THROW(registry.Create("bow:nbnn_neighbors=0"), Error);
 }
 
 TEST(BowRecognizerTest, StandardizeScores) {

@@ -253,8 +253,10 @@ void SiftMatchRecognizer::BuildIndex() {
   for (int32_t view : db_->feature_view)
     ++object_features_[db_->view_object[view]];
   if (db_->descriptors.rows < 2) return;
-  // FLANN chooses its randomized tree splits with the global rand().
+  // FLANN shuffles with the thread's cv::RNG and picks split dimensions
+  // with the global rand(): seed both for a reproducible index.
   std::srand(static_cast<unsigned>(options_.seed));
+  cv::theRNG().state = options_.seed ? options_.seed : 0x9e3779b97f4a7c15ULL;
   db_->index = std::make_unique<cv::flann::Index>(
       db_->descriptors, cv::flann::KDTreeIndexParams(options_.flann_trees),
       cvflann::FLANN_DIST_L2);
