@@ -1,6 +1,7 @@
 // Paper B's timings (Table 1) on COIL-100: time to train Radial-Fused and
 // Radial-Opponent on 99 objects x 4 views (0/90/180/270) and to score one
-// candidate, in one run.
+// candidate, in one run; also our grey-COIL configuration (Radial-Gray-SIFT
+// with RootSIFT, a denser grid and NBNN instead of words and SVMs).
 
 #include <benchmark/benchmark.h>
 
@@ -51,6 +52,13 @@ std::unique_ptr<objrec::Recognizer> Make(const std::string& kind) {
   objrec::BowOptions options;  // Radial, paper B's defaults.
   if (kind == "fused")
     return std::make_unique<objrec::FusedRecognizer>(options);
+  if (kind == "gray_nbnn") {
+    options.grid.size_reference = objrec::SizeReference::kMoments;
+    options.grid.d_step = 20;
+    options.root_sift = true;
+    options.classifier = objrec::BowClassifier::kNbnn;
+    return std::make_unique<objrec::BowRecognizer>(options);
+  }
   options.descriptor = objrec::DescriptorType::kOpponent;
   return std::make_unique<objrec::BowRecognizer>(options);
 }
@@ -91,10 +99,16 @@ BENCHMARK_CAPTURE(BM_Train, radial_fused, std::string("fused"))
 BENCHMARK_CAPTURE(BM_Train, radial_opponent, std::string("opponent"))
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
+BENCHMARK_CAPTURE(BM_Train, radial_gray_nbnn, std::string("gray_nbnn"))
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_Score, radial_fused, std::string("fused"))
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Score, radial_opponent, std::string("opponent"))
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Score, radial_gray_nbnn, std::string("gray_nbnn"))
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 

@@ -168,4 +168,21 @@ cv::Mat ComputeDescriptors(const cv::Mat& bgr,
   return out;
 }
 
+void ApplyRootSift(cv::Mat& descriptors) {
+  OBJREC_CHECK(descriptors.empty() || (descriptors.type() == CV_32FC1 &&
+                                       descriptors.cols % 128 == 0),
+               "RootSIFT needs CV_32FC1 rows of 128-value blocks");
+  for (int i = 0; i < descriptors.rows; ++i) {
+    float* row = descriptors.ptr<float>(i);
+    for (int b = 0; b < descriptors.cols; b += 128) {
+      double sum = 0;
+      for (int j = 0; j < 128; ++j) sum += std::abs(row[b + j]);
+      if (sum <= 0) continue;
+      for (int j = 0; j < 128; ++j)
+        row[b + j] =
+            static_cast<float>(512.0 * std::sqrt(std::abs(row[b + j]) / sum));
+    }
+  }
+}
+
 }  // namespace objrec

@@ -52,4 +52,11 @@ cv::Mat ComputeDescriptors(const cv::Mat& bgr,
                            const std::vector<cv::KeyPoint>& keypoints,
                            DescriptorType type);
 
+// RootSIFT (Arandjelovic & Zisserman 2012), in place: every 128-value block
+// of each row of `descriptors` (CV_32FC1, a multiple of 128 columns) is
+// L1-normalised and square-rooted, then scaled by 512 (the magnitude of
+// OpenCV's SIFT values), so each block has L2 norm 512 and L2 between
+// descriptors becomes the Hellinger distance. All-zero blocks stay zero.
+void ApplyRootSift(cv::Mat& descriptors);
+
 }  // namespace objrec

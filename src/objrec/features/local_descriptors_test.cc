@@ -51,6 +51,33 @@ TEST(LocalDescriptorsTest, LengthsAndNames) {
   EXPECT_THROW(ParseDescriptorType("rgb"), Error);
 }
 
+TEST(LocalDescriptorsTest, RootSiftBlocksHaveNorm512AndHellingerDistance) {
+  cv::Mat d(2, 256, CV_32FC1, cv::Scalar(0));
+  cv::RNG rng(3);
+  rng.fill(d.row(0), cv::RNG::UNIFORM, 0, 200);
+  rng.fill(d.row(1).colRange(0, 128), cv::RNG::UNIFORM, 0, 200);
+  const cv::Mat original = d.clone();
+  ApplyRootSift(d);
+  for (int b = 0; b < 256; b += 128)
+    EXPECT_NEAR(cv::norm(d.row(0).colRange(b, b + 128)), 512.0, 1e-3);
+  // An all-zero block stays zero.
+  EXPECT_EQ(cv::norm(d.row(1).colRange(128, 256)), 0.0);
+  // Squared L2 between RootSIFT blocks = 2 * 512^2 * (1 - sum sqrt(p q)),
+  // the Hellinger form, with p, q the L1-normalised originals.
+  const cv::Mat p = original.row(0).colRange(0, 128) /
+                    cv::sum(original.row(0).colRange(0, 128))[0];
+  const cv::Mat q = original.row(1).colRange(0, 128) /
+                    cv::sum(original.row(1).colRange(0, 128))[0];
+  cv::Mat pq;
+  cv::sqrt(p.mul(q), pq);
+  const double expected = 2.0 * 512.0 * 512.0 * (1.0 - cv::sum(pq)[0]);
+  const double distance = cv::norm(d.row(0).colRange(0, 128),
+                                   d.row(1).colRange(0, 128), cv::NORM_L2SQR);
+  EXPECT_NEAR(distance, expected, 1e-3 * expected);
+  cv::Mat wrong(1, 100, CV_32FC1);
+  EXPECT_THROW(ApplyRootSift(wrong), Error);
+}
+
 TEST(LocalDescriptorsTest, OpponentChannelsFollowVanDeSande) {
   // B = 20, G = 100, R = 200.
   const cv::Mat pixel(1, 1, CV_8UC3, cv::Scalar(20, 100, 200));

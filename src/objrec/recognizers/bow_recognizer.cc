@@ -193,22 +193,6 @@ std::vector<int> RingIndices(const std::vector<cv::KeyPoint>& keypoints,
   return ring;
 }
 
-// RootSIFT: every 128-value block L1-normalised and square-rooted (scaled
-// by 512, like OpenCV's SIFT values, so that distances stay in a familiar
-// range).
-void RootSift(cv::Mat& descriptors) {
-  for (int i = 0; i < descriptors.rows; ++i) {
-    float* row = descriptors.ptr<float>(i);
-    for (int b = 0; b + 128 <= descriptors.cols; b += 128) {
-      double sum = 0;
-      for (int j = 0; j < 128; ++j) sum += std::abs(row[b + j]);
-      if (sum <= 0) continue;
-      for (int j = 0; j < 128; ++j)
-        row[b + j] = 512.0f * std::sqrt(std::abs(row[b + j]) / sum);
-    }
-  }
-}
-
 // Keypoints, rings and descriptors of `types` for one candidate.
 Sample Extract(const Candidate& candidate, const BowOptions& options,
                const std::vector<DescriptorType>& types) {
@@ -225,7 +209,7 @@ Sample Extract(const Candidate& candidate, const BowOptions& options,
   for (DescriptorType type : types) {
     sample.descriptors.push_back(ComputeDescriptors(crop, keypoints, type));
     if (options.root_sift && type != DescriptorType::kCyColor)
-      RootSift(sample.descriptors.back());
+      ApplyRootSift(sample.descriptors.back());
   }
   return sample;
 }
