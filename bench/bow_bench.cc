@@ -68,12 +68,17 @@ void BM_Train(benchmark::State& state, const std::string& kind) {
     state.SkipWithError("../shared/data/coil100_15deg is absent");
     return;
   }
+  size_t model_bytes = 0;
   for (auto _ : state) {
     auto recognizer = Make(kind);
     recognizer->Train(Coil().train);
     benchmark::DoNotOptimize(recognizer);
+    state.PauseTiming();
+    model_bytes = recognizer->Save().size();
+    state.ResumeTiming();
   }
   state.counters["views"] = static_cast<double>(Coil().train.size());
+  state.counters["model_MB"] = static_cast<double>(model_bytes) / 1e6;
 }
 
 void BM_Score(benchmark::State& state, const std::string& kind) {

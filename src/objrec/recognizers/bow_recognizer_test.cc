@@ -167,26 +167,30 @@ TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
 }
 
 TEST(BowRecognizerTest, ScoreIsThreadSafeAndDeterministic) {
-  BowOptions options = SmallOptions();
-  options.orientation = KeypointOrientation::kLocal;
-  BowRecognizer bow(options);
-  bow.Train(Synthetic().train);
-  const auto& test = Synthetic().test;
-  std::vector<std::vector<double>> serial;
-  for (const auto& [c, label] : test) serial.push_back(bow.Score(c).values);
-  std::vector<std::vector<double>> parallel(test.size());
-  auto worker = [&](size_t first) {
-    for (size_t i = first; i < test.size(); i += 2)
-      parallel[i] = bow.Score(test[i].first).values;
-  };
-  std::thread t0(worker, 0), t1(worker, 1);
-  t0.join();
-  t1.join();
-  EXPECT_EQ(parallel, serial);
-  // Retraining with the same options gives the same model.
-  BowRecognizer again(options);
-  again.Train(Synthetic().train);
-  EXPECT_EQ(again.Save(), bow.Save());
+  for (const BowClassifier classifier :
+       {BowClassifier::kSvm, BowClassifier::kNbnn}) {
+    BowOptions options = SmallOptions();
+    options.orientation = KeypointOrientation::kLocal;
+    options.classifier = classifier;
+    BowRecognizer bow(options);
+    bow.Train(Synthetic().train);
+    const auto& test = Synthetic().test;
+    std::vector<std::vector<double>> serial;
+    for (const auto& [c, label] : test) serial.push_back(bow.Score(c).values);
+    std::vector<std::vector<double>> parallel(test.size());
+    auto worker = [&](size_t first) {
+      for (size_t i = first; i < test.size(); i += 2)
+        parallel[i] = bow.Score(test[i].first).values;
+    };
+    std::thread t0(worker, 0), t1(worker, 1);
+    t0.join();
+    t1.join();
+    EXPECT_EQ(parallel, serial);
+    // Retraining with the same options gives the same model.
+    BowRecognizer again(options);
+    again.Train(Synthetic().train);
+    EXPECT_EQ(again.Save(), bow.Save());
+  }
 }
 
 TEST(BowRecognizerTest, CannotScoreEmptyMask) {
