@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
-#include <thread>
 
 #include "objrec/core/error.h"
+#include "objrec/recognizers/recognizer_test_util.h"
 #include "objrec/synth/object_model.h"
 #include "objrec/synth/render.h"
 
@@ -108,6 +108,13 @@ TEST(BowRecognizerTest, NbnnAndSoftAssignmentNameNewPoses) {
   for (double v : a.Score(Synthetic().test[0].first).values) EXPECT_GE(v, 0);
 }
 
+std::vector<Candidate> TestCandidates(size_t n) {
+  std::vector<Candidate> candidates;
+  for (size_t i = 0; i < n && i < Synthetic().test.size(); ++i)
+    candidates.push_back(Synthetic().test[i].first);
+  return candidates;
+}
+
 TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
   for (const std::string kind : {"bow", "fused"}) {
     BowOptions options = SmallOptions();
@@ -124,20 +131,10 @@ TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
       b = std::make_unique<FusedRecognizer>();
     }
     a->Train(Synthetic().train);
-    const std::vector<uint8_t> blob = a->Save();
-    b->Load(blob);
-    EXPECT_EQ(b->Labels(), a->Labels());
-    EXPECT_EQ(b->Save(), blob);
-    for (int i = 0; i < 4; ++i) {
-      const Candidate& c = Synthetic().test[i].first;
-      EXPECT_EQ(b->Score(c).values, a->Score(c).values) << kind;
-    }
-    // A truncated blob or another recognizer's blob is refused.
-    std::vector<uint8_t> truncated(blob.begin(),
-                                   blob.begin() + blob.size() / 2);
-    EXPECT_THROW(b->Load(truncated), Error);
+    SCOPED_TRACE(kind);
+    test::ExpectSaveLoadRoundTrip(*a, *b, TestCandidates(4));
   }
-  // NBNN and soft-assignment models too.
+  // NBNN and soft-assignment models too; Load() restores their options.
   for (const bool use_nbnn : {true, false}) {
     BowOptions options = SmallOptions();
     if (use_nbnn) {
@@ -149,15 +146,12 @@ TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
     options.root_sift = true;
     BowRecognizer a(options), b;
     a.Train(Synthetic().train);
-    const std::vector<uint8_t> blob = a.Save();
-    b.Load(blob);
-    EXPECT_EQ(b.Save(), blob);
+    SCOPED_TRACE(use_nbnn ? "nbnn" : "soft");
+    test::ExpectSaveLoadRoundTrip(a, b, TestCandidates(4));
+    b.Load(a.Save());
     EXPECT_EQ(b.options().classifier, options.classifier);
     EXPECT_EQ(b.options().soft_words, options.soft_words);
-    for (int i = 0; i < 4; ++i) {
-      const Candidate& c = Synthetic().test[i].first;
-      EXPECT_EQ(b.Score(c).values, a.Score(c).values) << use_nbnn;
-    }
+    EXPECT_TRUE(b.options().root_sift);
   }
   BowRecognizer bow;
   FusedRecognizer fused;
@@ -174,18 +168,7 @@ TEST(BowRecognizerTest, ScoreIsThreadSafeAndDeterministic) {
     options.classifier = classifier;
     BowRecognizer bow(options);
     bow.Train(Synthetic().train);
-    const auto& test = Synthetic().test;
-    std::vector<std::vector<double>> serial;
-    for (const auto& [c, label] : test) serial.push_back(bow.Score(c).values);
-    std::vector<std::vector<double>> parallel(test.size());
-    auto worker = [&](size_t first) {
-      for (size_t i = first; i < test.size(); i += 2)
-        parallel[i] = bow.Score(test[i].first).values;
-    };
-    std::thread t0(worker, 0), t1(worker, 1);
-    t0.join();
-    t1.join();
-    EXPECT_EQ(parallel, serial);
+    test::ExpectThreadSafeScores(bow, TestCandidates(20));
     // Retraining with the same options gives the same model.
     BowRecognizer again(options);
     again.Train(Synthetic().train);

@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <set>
-#include <thread>
 
 #include "objrec/core/error.h"
 #include "objrec/io/dataset.h"
 #include "objrec/io/image_io.h"
+#include "objrec/recognizers/recognizer_test_util.h"
 #include "objrec/recognizers/registry.h"
 
 namespace objrec {
@@ -134,38 +134,11 @@ TEST(HsHistogramRecognizerTest, SaveLoadAndThreadsGiveIdenticalScores) {
   for (int i = 0; i < 16; ++i)
     queries.push_back(
         SolidCandidate({40.0 + 10 * i, 200.0 - 9 * i, 30.0 + 5 * i}));
-  std::vector<Scores> serial;
-  for (const Candidate& q : queries) serial.push_back(recognizer.Score(q));
-
   HsHistogramRecognizer loaded;  // Default options: Load() restores 12 bins.
+  test::ExpectSaveLoadRoundTrip(recognizer, loaded, queries);
   loaded.Load(recognizer.Save());
   EXPECT_EQ(loaded.options().h_bins, 12);
-  EXPECT_EQ(loaded.Labels(), recognizer.Labels());
-  for (size_t i = 0; i < queries.size(); ++i) {
-    const Scores s = loaded.Score(queries[i]);
-    EXPECT_EQ(s.values, serial[i].values);
-    EXPECT_EQ(s.valid, serial[i].valid);
-  }
-
-  std::vector<Scores> a(queries.size()), b(queries.size());
-  std::thread ta([&] {
-    for (size_t i = 0; i < queries.size(); ++i)
-      a[i] = recognizer.Score(queries[i]);
-  });
-  std::thread tb([&] {
-    for (size_t i = 0; i < queries.size(); ++i)
-      b[i] = recognizer.Score(queries[i]);
-  });
-  ta.join();
-  tb.join();
-  for (size_t i = 0; i < queries.size(); ++i) {
-    EXPECT_EQ(a[i].values, serial[i].values);
-    EXPECT_EQ(b[i].values, serial[i].values);
-  }
-
-  std::vector<uint8_t> blob = recognizer.Save();
-  blob.resize(blob.size() - 7);
-  EXPECT_THROW(loaded.Load(blob), Error);
+  test::ExpectThreadSafeScores(recognizer, queries);
 }
 
 // COIL-100 4-view protocol: train on 0/90/180/270 degrees, test the others.

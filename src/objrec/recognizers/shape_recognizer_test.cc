@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <thread>
 
 #include "objrec/core/error.h"
 #include "objrec/io/frame_io.h"
 #include "objrec/recognizers/blob.h"
+#include "objrec/recognizers/recognizer_test_util.h"
 #include "objrec/recognizers/registry.h"
 #include "objrec/segmentation/segmenter.h"
 #include "objrec/synth/object_model.h"
@@ -228,25 +228,19 @@ TEST(ShapeRecognizerTest, SaveLoadGivesIdenticalScores) {
     options.metric = DescriptorMetric::kChiSquared;
     ShapeRecognizer trained(options);
     trained.Train(Synthetic().train);
-    const std::vector<uint8_t> blob = trained.Save();
 
     // Loading restores the model and the options it was trained with.
+    std::vector<Candidate> candidates;
+    for (const View& view : Synthetic().test)
+      candidates.push_back(view.candidate);
     ShapeRecognizer loaded;
-    loaded.Load(blob);
-    EXPECT_EQ(loaded.Labels(), trained.Labels());
+    SCOPED_TRACE(GlobalDescriptorTypeName(type));
+    test::ExpectSaveLoadRoundTrip(trained, loaded, candidates);
+    loaded.Load(trained.Save());
     EXPECT_EQ(loaded.NumDescriptors(), trained.NumDescriptors());
     EXPECT_EQ(loaded.options().descriptor.type, type);
     EXPECT_EQ(loaded.options().descriptor.voxel_size_m, 0.006);
     EXPECT_EQ(loaded.options().metric, DescriptorMetric::kChiSquared);
-    for (const View& view : Synthetic().test) {
-      const Scores a = trained.Score(view.candidate);
-      const Scores b = loaded.Score(view.candidate);
-      EXPECT_EQ(a.values, b.values)
-          << GlobalDescriptorTypeName(type) << " " << view.source
-          << " candidate " << view.view_name;
-      EXPECT_EQ(a.valid, b.valid);
-    }
-    EXPECT_EQ(loaded.Save(), blob);
   }
 }
 
@@ -270,26 +264,10 @@ TEST(ShapeRecognizerTest, LoadRejectsForeignTruncatedAndCorruptBlobs) {
 }
 
 TEST(ShapeRecognizerTest, ConcurrentScoresEqualSerialOnes) {
-  const ShapeRecognizer& recognizer = Trained();
-  const std::vector<View>& test = Synthetic().test;
-  std::vector<Scores> serial;
-  for (const View& view : test)
-    serial.push_back(recognizer.Score(view.candidate));
-  std::vector<Scores> first(test.size()), second(test.size());
-  std::thread a([&] {
-    for (size_t i = 0; i < test.size(); ++i)
-      first[i] = recognizer.Score(test[i].candidate);
-  });
-  std::thread b([&] {
-    for (size_t i = test.size(); i-- > 0;)
-      second[i] = recognizer.Score(test[i].candidate);
-  });
-  a.join();
-  b.join();
-  for (size_t i = 0; i < test.size(); ++i) {
-    EXPECT_EQ(first[i].values, serial[i].values) << i;
-    EXPECT_EQ(second[i].values, serial[i].values) << i;
-  }
+  std::vector<Candidate> candidates;
+  for (const View& view : Synthetic().test)
+    candidates.push_back(view.candidate);
+  test::ExpectThreadSafeScores(Trained(), candidates);
 }
 
 TEST(ShapeRecognizerTest, RegistryCreatesWithOptions) {

@@ -7,10 +7,10 @@
 #include <fstream>
 #include <opencv2/core/persistence.hpp>
 #include <sstream>
-#include <thread>
 
 #include "objrec/core/error.h"
 #include "objrec/io/image_io.h"
+#include "objrec/recognizers/recognizer_test_util.h"
 #include "objrec/recognizers/registry.h"
 #include "objrec/segmentation/segmenter.h"
 #include "objrec/synth/object_model.h"
@@ -313,30 +313,15 @@ TEST(SiftMatchTest, SaveLoadAndThreadsGiveIdenticalScores) {
     }
   };
   SiftMatchRecognizer loaded;
+  test::ExpectSaveLoadRoundTrip(recognizer, loaded, queries);
   loaded.Load(recognizer.Save());
-  EXPECT_EQ(loaded.Labels(), recognizer.Labels());
   EXPECT_EQ(loaded.NumModelFeatures(0), recognizer.NumModelFeatures(0));
   for (size_t i = 0; i < queries.size(); ++i)
     same(loaded.Score(queries[i]), serial[i]);
-
-  std::vector<Scores> a(queries.size()), b(queries.size());
-  std::thread ta([&] {
-    for (size_t i = 0; i < queries.size(); ++i)
-      a[i] = recognizer.Score(queries[i]);
-  });
-  std::thread tb([&] {
-    for (size_t i = 0; i < queries.size(); ++i)
-      b[i] = recognizer.Score(queries[i]);
-  });
-  ta.join();
-  tb.join();
-  for (size_t i = 0; i < queries.size(); ++i) {
-    same(a[i], serial[i]);
-    same(b[i], serial[i]);
-  }
-  std::vector<uint8_t> blob = recognizer.Save();
-  blob.resize(blob.size() / 2);
-  EXPECT_THROW(loaded.Load(blob), Error);
+  // Poses too, from two threads at once.
+  for (const std::vector<Scores>& parallel :
+       test::ScoreFromTwoThreads(recognizer, queries))
+    for (size_t i = 0; i < queries.size(); ++i) same(parallel[i], serial[i]);
 }
 
 }  // namespace
