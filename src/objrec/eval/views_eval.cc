@@ -397,8 +397,14 @@ cv::Mat PlotViewsEval(const std::vector<ViewsEvalSummary>& summary,
       } else {
         cv::line(plot, {lx, legend_y}, {lx + 30, legend_y}, colour, 2);
       }
-      std::string label = recognizers[r] + (dashed ? " (rotated)" : "");
-      if (label.size() > 40) label = label.substr(0, 38) + "..";
+      // The spec without its key names ("bow:gray,radial"), cut in the
+      // middle of the spec when long, so "(rotated)" always shows.
+      std::string name = recognizers[r];
+      for (const std::string key : {"descriptor=", "orientation="})
+        for (size_t at; (at = name.find(key)) != std::string::npos;)
+          name.erase(at, key.size());
+      if (name.size() > 30) name = name.substr(0, 28) + "..";
+      const std::string label = name + (dashed ? " (rotated)" : "");
       cv::putText(plot, label, {lx + 38, legend_y + 4},
                   cv::FONT_HERSHEY_SIMPLEX, 0.38, black, 1, cv::LINE_AA);
       legend_y += 20;
