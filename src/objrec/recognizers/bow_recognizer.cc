@@ -119,8 +119,7 @@ class BowModel {
       writer.Write<int32_t>(checks);
       writer.Write<uint64_t>(seed);
       writer.WriteMat(database);
-      writer.Write<uint64_t>(database_object.size());
-      for (int32_t o : database_object) writer.Write<int32_t>(o);
+      writer.WriteVector(database_object);
     }
   }
   void Load(BlobReader& reader) {
@@ -138,15 +137,12 @@ class BowModel {
       checks = reader.Read<int32_t>();
       seed = reader.Read<uint64_t>();
       database = reader.ReadMat();
-      const uint64_t n = reader.Read<uint64_t>();
-      if (n != static_cast<uint64_t>(database.rows))
+      database_object = reader.ReadVector<int32_t>();
+      if (database_object.size() != static_cast<size_t>(database.rows))
         throw Error("bow model: corrupt NBNN database");
-      database_object.resize(n);
-      for (int32_t& o : database_object) {
-        o = reader.Read<int32_t>();
+      for (int32_t o : database_object)
         if (o < 0 || o >= num_objects)
           throw Error("bow model: corrupt NBNN object index");
-      }
       BuildIndex();
     }
   }

@@ -328,7 +328,9 @@ TEST(ShapeRecognizerTest, RealSceneCandidatesScoreThemselvesBest) {
       EXPECT_EQ(scores.values[own], 0.0)
           << GlobalDescriptorTypeName(type) << " " << view.label;
       for (ObjectId other = 0; other < scores.size(); ++other) {
-        if (other != own) EXPECT_GT(scores.values[other], 0.0);
+        if (other != own) {
+          EXPECT_GT(scores.values[other], 0.0);
+        }
       }
       EXPECT_EQ(scores.Ranking()[0], own);
     }
