@@ -124,7 +124,11 @@ class BowModel {
   }
   void Load(BlobReader& reader) {
     type = static_cast<DescriptorType>(reader.Read<int32_t>());
-    classifier = static_cast<BowClassifier>(reader.Read<int32_t>());
+    const int32_t kind = reader.Read<int32_t>();
+    if (kind != static_cast<int32_t>(BowClassifier::kSvm) &&
+        kind != static_cast<int32_t>(BowClassifier::kNbnn))
+      throw Error("bow model: unknown classifier " + std::to_string(kind));
+    classifier = static_cast<BowClassifier>(kind);
     rings = reader.Read<int32_t>();
     if (classifier == BowClassifier::kSvm) {
       soft_words = reader.Read<int32_t>();
@@ -135,6 +139,8 @@ class BowModel {
       num_objects = reader.Read<int32_t>();
       neighbors = reader.Read<int32_t>();
       checks = reader.Read<int32_t>();
+      if (num_objects < 1 || neighbors < 1 || checks < 1)
+        throw Error("bow model: corrupt NBNN parameters");
       seed = reader.Read<uint64_t>();
       database = reader.ReadMat();
       database_object = reader.ReadVector<int32_t>();
