@@ -5,6 +5,7 @@ objrec_add_library(recognizers
     default_registry.cc
     hs_histogram.cc
     intersection_svm.cc
+    kd_tree_internal.cc
     registry.cc
     shape_recognizer.cc
     sift_match.cc

@@ -11,6 +11,7 @@
 #include "objrec/features/image_rotation.h"
 #include "objrec/recognizers/blob.h"
 #include "objrec/recognizers/intersection_svm.h"
+#include "objrec/recognizers/kd_tree_internal.h"
 
 namespace objrec {
 namespace internal {
@@ -96,12 +97,7 @@ class BowModel {
   void BuildIndex() {
     index.reset();
     if (database.rows < 2) return;
-    // FLANN shuffles with the thread's cv::RNG and picks split dimensions
-    // with the global rand(): seed both for a reproducible index.
-    std::srand(static_cast<unsigned>(seed));
-    cv::theRNG().state = seed ? seed : 0x9e3779b97f4a7c15ULL;
-    index = std::make_unique<cv::flann::Index>(
-        database, cv::flann::KDTreeIndexParams(4), cvflann::FLANN_DIST_L2);
+    index = BuildKdTrees(database, 4, seed);
   }
 
   void Save(BlobWriter& writer) const {

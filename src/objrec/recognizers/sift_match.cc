@@ -15,6 +15,7 @@
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
 #include "objrec/recognizers/blob.h"
+#include "objrec/recognizers/kd_tree_internal.h"
 
 namespace objrec {
 namespace {
@@ -253,13 +254,8 @@ void SiftMatchRecognizer::BuildIndex() {
   for (int32_t view : db_->feature_view)
     ++object_features_[db_->view_object[view]];
   if (db_->descriptors.rows < 2) return;
-  // FLANN shuffles with the thread's cv::RNG and picks split dimensions
-  // with the global rand(): seed both for a reproducible index.
-  std::srand(static_cast<unsigned>(options_.seed));
-  cv::theRNG().state = options_.seed ? options_.seed : 0x9e3779b97f4a7c15ULL;
-  db_->index = std::make_unique<cv::flann::Index>(
-      db_->descriptors, cv::flann::KDTreeIndexParams(options_.flann_trees),
-      cvflann::FLANN_DIST_L2);
+  db_->index = internal::BuildKdTrees(db_->descriptors, options_.flann_trees,
+                                      options_.seed);
 }
 
 int SiftMatchRecognizer::NumModelFeatures(ObjectId id) const {

@@ -65,8 +65,8 @@ struct SiftMatchOptions {
   // Poses are returned for at most this many objects, best first (default 5).
   int max_poses = 5;
 
-  // Seed of std::srand right before each FLANN index is built (FLANN picks
-  // its tree splits with the global rand()). Default 1.
+  // Seed of the FLANN index's randomised trees (std::rand and cv::theRNG()
+  // are seeded right before each index is built). Default 1.
   uint64_t seed = 1;
 
   // Throws objrec::Error naming the first field out of range.
