@@ -34,7 +34,7 @@ PY
 # Crops as inputs: one entry each, no "candidate" key; a plain object cannot
 # be scored by sift_match.
 views=("$tmp"/synth/views/*__1.png)
-expect_ok "recognize crops" "box_orange_02__1.png: cannot score" "$objrec" --log-level warn \
+expect_ok "recognize crops" "box_orange_02__1.png: cannot_score" "$objrec" --log-level warn \
   recognize --recognizer sift_match:ratio=0.8 --train "$tmp/synth/views" --json "$tmp/crops.json" \
   --top 2 "${views[@]}"
 python3 - "$tmp/crops.json" <<'PY' && echo "ok: crop JSON" || { echo "FAIL: crop JSON"; failures=$((failures + 1)); }

@@ -72,11 +72,12 @@ void RunDemo(const std::string& out, const GlobalOptions& global) {
   const std::vector<View> views =
       LoadViews(ReadDataset(data.view_frames_dir), view_options);
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  ThreadPool pool(global.threads);
   std::vector<std::unique_ptr<Recognizer>> recognizers;
   for (const std::string& name : registry.Names()) {
     auto recognizer = registry.Create(name);
     const auto start = std::chrono::steady_clock::now();
-    recognizer->Train(views);
+    recognizer->Train(views, {&pool, global.seed});
     const double ms = std::chrono::duration<double, std::milli>(
                           std::chrono::steady_clock::now() - start)
                           .count();
@@ -90,7 +91,6 @@ void RunDemo(const std::string& out, const GlobalOptions& global) {
       "into\n"
       "   the 1280x960 colour camera) and naming each candidate\n");
   const Segmenter segmenter;
-  ThreadPool pool(global.threads);
   SegmentationCounts total;
   std::vector<int> correct(recognizers.size(), 0),
       scored(recognizers.size(), 0);
@@ -129,20 +129,14 @@ void RunDemo(const std::string& out, const GlobalOptions& global) {
       std::string line = "       named";
       std::string caption;
       for (size_t r = 0; r < recognizers.size(); ++r) {
-        const std::vector<ObjectId> ranking = scores[r][c.id].Ranking();
         const Scores& sc = scores[r][c.id];
-        // A ranking where every object ties (sift_match without a verified
-        // match scores all 0) names nothing.
-        const bool no_match = !ranking.empty() && sc.values[ranking.front()] ==
-                                                      sc.values[ranking.back()];
-        const std::string named =
-            ranking.empty() ? "(cannot score)"
-            : no_match      ? "(no match)"
-                            : recognizers[r]->Labels().Label(ranking[0]);
+        const ObjectId id = sc.Named();
+        const std::string named = id >= 0 ? recognizers[r]->Labels().Label(id)
+                                          : "(" + sc.StatusName() + ")";
         line += " " + recognizers[r]->Name() + ": " + named +
                 (named == truth_label ? " ok" : "") +
                 (r + 1 < recognizers.size() ? "," : "");
-        if (index >= 0 && !ranking.empty() && !no_match) {
+        if (index >= 0 && id >= 0) {
           scored[r]++;
           correct[r] += named == truth_label;
         }

@@ -206,29 +206,30 @@ void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
       RunViewsEval(views, registry, args.recognizers, options, pool);
   const std::vector<ViewsEvalSummary> summary = SummarizeViewsEval(results);
 
-  std::printf("%-50s %-8s %5s %4s %15s %15s %15s %8s %8s\n", "recognizer",
-              "cond", "views", "runs", "top1", "F1", "recall", "train_s",
-              "ms/img");
+  std::printf("%-50s %-8s %5s %4s %15s %15s %15s %8s %8s %8s\n", "recognizer",
+              "cond", "views", "runs", "top1", "F1", "recall", "coverage",
+              "train_s", "ms/img");
   for (const ViewsEvalSummary& s : summary) {
     std::printf(
-        "%-50s %-8s %5d %4d %7.4f+-%.4f %7.4f+-%.4f %7.4f+-%.4f %8.1f %8.1f\n",
+        "%-50s %-8s %5d %4d %7.4f+-%.4f %7.4f+-%.4f %7.4f+-%.4f %8.4f %8.1f "
+        "%8.1f\n",
         s.recognizer.c_str(), s.condition.c_str(), s.train_views, s.runs,
         s.top1_mean, s.top1_std, s.f1_mean, s.f1_std, s.recall_mean,
-        s.recall_std, s.train_s, s.score_ms);
+        s.recall_std, s.coverage_mean, s.train_s, s.score_ms);
   }
   if (!args.out_dir.empty()) {
     fs::create_directories(args.out_dir);
     std::ofstream(args.out_dir + "/views.csv") << ViewsEvalCsv(summary);
     std::string runs =
-        "recognizer,condition,train_views,run,top1,f1,recall,test_images,train_"
-        "s,score_ms\n";
+        "recognizer,condition,train_views,run,top1,f1,recall,coverage,test_"
+        "images,train_s,score_ms\n";
     for (const ViewsEvalResult& r : results) {
       char line[256];
-      std::snprintf(line, sizeof line,
-                    ",%s,%d,%d,%.4f,%.4f,%.4f,%d,%.2f,%.2f\n",
-                    r.condition.c_str(), r.train_views, r.run, r.metrics.top1,
-                    r.metrics.mean_f1, r.metrics.mean_recall,
-                    r.metrics.num_test, r.train_s, r.score_ms);
+      std::snprintf(
+          line, sizeof line, ",%s,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.2f,%.2f\n",
+          r.condition.c_str(), r.train_views, r.run, r.metrics.top1,
+          r.metrics.mean_f1, r.metrics.mean_recall, r.metrics.coverage,
+          r.metrics.num_test, r.train_s, r.score_ms);
       runs += "\"" + r.recognizer + "\"" + line;
     }
     std::ofstream(args.out_dir + "/views_runs.csv") << runs;

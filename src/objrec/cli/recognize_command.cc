@@ -51,7 +51,10 @@ nlohmann::ordered_json Entry(const std::string& input,
                              const LabelSet& labels, int top) {
   nlohmann::ordered_json entry = {{"input", input}};
   if (in.is_scene) entry["candidate"] = candidate.id;
-  entry["status"] = scores.AnyValid() ? "ok" : "cannot_score";
+  entry["status"] = scores.StatusName();
+  const ObjectId named = scores.Named();
+  entry["named"] = named >= 0 ? nlohmann::ordered_json(labels.Label(named))
+                              : nlohmann::ordered_json(nullptr);
   entry["higher_is_better"] = scores.HigherIsBetter();
   nlohmann::ordered_json ranking = nlohmann::ordered_json::array();
   const std::vector<ObjectId> order = scores.Ranking();
@@ -87,12 +90,12 @@ void Run(RecognizeArgs& args, const GlobalOptions& global) {
   OBJREC_LOG_INFO("loaded {} views of {} objects in {:.2f} s", views.size(),
                   dataset.Labels().size(), SecondsSince(start));
   start = std::chrono::steady_clock::now();
-  recognizer->Train(views);
+  ThreadPool pool(global.threads);
+  recognizer->Train(views, {&pool, global.seed});
   std::printf("trained %s on %zu views of %d objects in %.2f s\n",
               recognizer->Name().c_str(), views.size(),
               recognizer->Labels().size(), SecondsSince(start));
 
-  ThreadPool pool(global.threads);
   const LabelSet& labels = recognizer->Labels();
   nlohmann::ordered_json entries = nlohmann::ordered_json::array();
   size_t scored = 0;
@@ -113,10 +116,11 @@ void Run(RecognizeArgs& args, const GlobalOptions& global) {
         line += " [candidate " + std::to_string(in.candidates[i].id) + "]";
       line += ":";
       if (!scores.AnyValid()) {
-        line += " cannot score";
+        line += " " + scores.StatusName();
       } else {
         const std::vector<ObjectId> order = scores.Ranking();
-        for (size_t k = 0; k < order.size() && k < 5; ++k) {
+        const size_t shown = args.top == 0 ? order.size() : args.top;
+        for (size_t k = 0; k < order.size() && k < shown; ++k) {
           char text[64];
           std::snprintf(text, sizeof text, " %.4g", scores.values[order[k]]);
           line += " " + labels.Label(order[k]) + text;
@@ -168,7 +172,7 @@ void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global) {
       "write one entry per input candidate as JSON to this file");
   command
       ->add_option("--top", args->top,
-                   "objects per ranking in the JSON (0 = all)")
+                   "objects per ranking, printed and in the JSON (0 = all)")
       ->capture_default_str();
   const std::string group = "Views";
   command

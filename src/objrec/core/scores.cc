@@ -49,6 +49,14 @@ Scores Scores::Make(int num_objects, Polarity polarity) {
 Scores Scores::CannotScore(int num_objects, Polarity polarity) {
   Scores scores = Make(num_objects, polarity);
   scores.valid.assign(num_objects, false);
+  scores.abstention = Abstention::kCannotScore;
+  return scores;
+}
+
+Scores Scores::NoEvidence(int num_objects, Polarity polarity) {
+  Scores scores = Make(num_objects, polarity);
+  scores.valid.assign(num_objects, false);
+  scores.abstention = Abstention::kNoEvidence;
   return scores;
 }
 
@@ -65,6 +73,30 @@ std::vector<ObjectId> Scores::Ranking() const {
     return Better(values[a], values[b]);
   });
   return order;
+}
+
+}  // namespace objrec
+
+namespace objrec {
+
+ObjectId Scores::Named() const {
+  ObjectId best = -1, second = -1;
+  for (int i = 0; i < size(); ++i) {
+    if (!valid[i]) continue;
+    if (best < 0 || Better(values[i], values[best])) {
+      second = best;
+      best = i;
+    } else if (second < 0 || Better(values[i], values[second])) {
+      second = i;
+    }
+  }
+  if (best >= 0 && second >= 0 && values[best] == values[second]) return -1;
+  return best;
+}
+
+std::string Scores::StatusName() const {
+  if (AnyValid()) return "ok";
+  return abstention == Abstention::kNoEvidence ? "no_evidence" : "cannot_score";
 }
 
 }  // namespace objrec

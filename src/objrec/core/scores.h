@@ -54,6 +54,15 @@ struct ObjectPose {
   int inliers = 0;  // Geometrically verified matches.
 };
 
+// Why a recognizer gave no valid score at all.
+enum class Abstention {
+  kNone,         // At least one object was scored.
+  kCannotScore,  // The candidate lacks what the recognizer needs (no
+                 // texture, no 3-D points, an empty mask).
+  kNoEvidence,   // The recognizer looked and found nothing that points to
+                 // any object (sift_match: no verified match).
+};
+
 // One recognizer's scores of one candidate against every known object.
 struct Scores {
   // One value per ObjectId.
@@ -64,11 +73,15 @@ struct Scores {
   Polarity polarity = Polarity::kSimilarity;
   // Poses of the best objects, for recognizers that estimate them.
   std::vector<ObjectPose> poses;
+  // kNone unless no object is valid; then why.
+  Abstention abstention = Abstention::kNone;
 
   // Scores for `num_objects` objects, all valid and 0.
   static Scores Make(int num_objects, Polarity polarity);
   // The explicit "cannot score" answer: no object valid.
   static Scores CannotScore(int num_objects, Polarity polarity);
+  // The explicit "no evidence" answer: no object valid.
+  static Scores NoEvidence(int num_objects, Polarity polarity);
 
   int size() const { return static_cast<int>(values.size()); }
   bool HigherIsBetter() const { return polarity == Polarity::kSimilarity; }
@@ -80,6 +93,13 @@ struct Scores {
   }
   // Valid objects from best to worst; ties keep the lower id first.
   std::vector<ObjectId> Ranking() const;
+  // The object this recognizer names: the best valid object, or -1 when
+  // it abstains (no valid object) or cannot decide (the best two valid
+  // scores are equal). The one decision rule for a single recognizer;
+  // every report of "what the recognizer named" uses it.
+  ObjectId Named() const;
+  // "ok", "cannot_score" or "no_evidence" (for reports and JSON).
+  std::string StatusName() const;
 };
 
 // A recognition answer for one candidate.

@@ -43,6 +43,33 @@ TEST(ScoresTest, CannotScoreHasNoValidObject) {
   const Scores scores = Scores::CannotScore(3, Polarity::kSimilarity);
   EXPECT_FALSE(scores.AnyValid());
   EXPECT_TRUE(scores.Ranking().empty());
+  EXPECT_EQ(scores.Named(), -1);
+  EXPECT_EQ(scores.StatusName(), "cannot_score");
+  const Scores none = Scores::NoEvidence(3, Polarity::kSimilarity);
+  EXPECT_FALSE(none.AnyValid());
+  EXPECT_EQ(none.Named(), -1);
+  EXPECT_EQ(none.StatusName(), "no_evidence");
+  EXPECT_EQ(Scores::Make(3, Polarity::kDistance).abstention, Abstention::kNone);
+}
+
+TEST(ScoresTest, NamedIsTheUniqueBestValidObject) {
+  Scores distance = Scores::Make(4, Polarity::kDistance);
+  distance.values = {0.5, 0.1, 0.9, 0.05};
+  distance.valid[3] = false;  // Best value, but not valid.
+  EXPECT_EQ(distance.Named(), 1);
+  EXPECT_EQ(distance.StatusName(), "ok");
+  Scores similarity = distance;
+  similarity.polarity = Polarity::kSimilarity;
+  EXPECT_EQ(similarity.Named(), 2);
+  // A tie at the top names nothing; a tie below it does not matter.
+  similarity.values = {3, 7, 7, 9};
+  EXPECT_EQ(similarity.Named(), -1);
+  similarity.values = {7, 7, 9, 0};
+  EXPECT_EQ(similarity.Named(), 2);
+  // One valid object is named.
+  Scores one = Scores::CannotScore(3, Polarity::kSimilarity);
+  one.valid[1] = true;
+  EXPECT_EQ(one.Named(), 1);
 }
 
 }  // namespace

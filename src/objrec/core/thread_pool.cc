@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <exception>
+#include <memory>
 
 namespace objrec {
 
@@ -40,23 +41,43 @@ void ThreadPool::ParallelFor(int n, const std::function<void(int)>& body) {
     for (int i = 0; i < n; ++i) body(i);
     return;
   }
-  std::atomic<int> next{0};
-  const int num_tasks = std::min(n, NumThreads());
-  std::vector<std::future<void>> futures;
-  for (int t = 0; t < num_tasks; ++t) {
-    futures.push_back(Submit([&] {
-      for (int i = next++; i < n; i = next++) body(i);
-    }));
-  }
-  std::exception_ptr first_error;
-  for (auto& future : futures) {
-    try {
-      future.get();
-    } catch (...) {
-      if (!first_error) first_error = std::current_exception();
+  // Helpers may start after the caller has returned (when every worker was
+  // busy); they then find no index left and touch neither `body` nor the
+  // caller's stack, only this shared state. A thread registers as active
+  // before it claims an index, so once every index is claimed the caller
+  // only waits for bodies that are already running.
+  struct State {
+    std::atomic<int> next{0};
+    std::mutex mutex;
+    std::condition_variable done;
+    int active = 0;
+    std::exception_ptr error;
+  };
+  auto state = std::make_shared<State>();
+  const std::function<void(int)>* body_ptr = &body;
+  auto work = [state, body_ptr, n] {
+    {
+      std::lock_guard<std::mutex> lock(state->mutex);
+      ++state->active;
     }
-  }
-  if (first_error) std::rethrow_exception(first_error);
+    for (int i = state->next++; i < n; i = state->next++) {
+      try {
+        (*body_ptr)(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(state->mutex);
+        if (!state->error) state->error = std::current_exception();
+        state->next = n;
+      }
+    }
+    std::lock_guard<std::mutex> lock(state->mutex);
+    if (--state->active == 0) state->done.notify_all();
+  };
+  const int helpers = std::min(n, NumThreads()) - 1;
+  for (int t = 0; t < helpers; ++t) Submit(work);
+  work();
+  std::unique_lock<std::mutex> lock(state->mutex);
+  state->done.wait(lock, [&] { return state->active == 0; });
+  if (state->error) std::rethrow_exception(state->error);
 }
 
 void ThreadPool::WorkerLoop() {

@@ -26,9 +26,13 @@ class ThreadPool {
   // Queues `task`; the future rethrows what the task threw.
   std::future<void> Submit(std::function<void()> task);
 
-  // Calls body(i) for i in [0, n), spread over the workers, and waits for all
-  // of them. Rethrows the first exception a call threw. Must not be called
-  // from inside a task of the same pool.
+  // Calls body(i) for i in [0, n), spread over the calling thread and the
+  // workers, and waits for all of them. Rethrows the first exception a call
+  // threw (indices not yet started are then skipped). May be nested: a body
+  // may call ParallelFor on the same pool (the caller works through its own
+  // indices instead of blocking, so nesting cannot deadlock). From outside
+  // the pool at most NumThreads() threads run bodies at once (the caller and
+  // NumThreads() - 1 workers).
   void ParallelFor(int n, const std::function<void(int)>& body);
 
  private:

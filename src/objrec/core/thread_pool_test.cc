@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 
 namespace objrec {
 namespace {
@@ -26,6 +28,34 @@ TEST(ThreadPoolTest, ParallelForRethrows) {
   std::atomic<int> sum{0};
   pool.ParallelFor(5, [&](int i) { sum += i; });
   EXPECT_EQ(sum.load(), 10);
+}
+
+TEST(ThreadPoolTest, NestedParallelForCompletes) {
+  // Every worker is inside an outer body when the inner loops start: the
+  // callers must work through their own indices instead of waiting.
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    std::vector<std::atomic<int>> visits(8 * 50);
+    pool.ParallelFor(8, [&](int i) {
+      pool.ParallelFor(50, [&](int j) { visits[i * 50 + j]++; });
+    });
+    for (const auto& v : visits) EXPECT_EQ(v.load(), 1) << threads;
+  }
+}
+
+TEST(ThreadPoolTest, AtMostNumThreadsRunAtOnce) {
+  ThreadPool pool(2);
+  std::atomic<int> running{0}, most{0};
+  pool.ParallelFor(64, [&](int) {
+    const int now = ++running;
+    int seen = most.load();
+    while (now > seen && !most.compare_exchange_weak(seen, now)) {
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    --running;
+  });
+  EXPECT_LE(most.load(), 2);
+  EXPECT_GE(most.load(), 1);
 }
 
 TEST(ThreadPoolTest, SubmitReturnsFuture) {

@@ -10,6 +10,7 @@
 
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
+#include "objrec/core/random.h"
 #include "objrec/features/image_rotation.h"
 
 namespace objrec {
@@ -19,15 +20,6 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-// A seed for one (purpose, a, b) from the protocol seed (splitmix64).
-uint64_t MixSeed(uint64_t seed, uint64_t a, uint64_t b) {
-  uint64_t z =
-      seed + 0x9e3779b97f4a7c15ULL * (a + 1) + 0xbf58476d1ce4e5b9ULL * (b + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
 }
 
 // One split of the views into training and test indices.
@@ -113,18 +105,22 @@ ClassificationMetrics ComputeClassificationMetrics(
   if (truth.empty()) return m;
   std::vector<int> tp(num_objects, 0), present(num_objects, 0),
       called(num_objects, 0);
-  int correct = 0;
+  int correct = 0, answered = 0;
   for (size_t i = 0; i < truth.size(); ++i) {
     OBJREC_CHECK(truth[i] >= 0 && truth[i] < num_objects,
                  "true id out of range");
     ++present[truth[i]];
-    if (predicted[i] >= 0) ++called[predicted[i]];
+    if (predicted[i] >= 0) {
+      ++called[predicted[i]];
+      ++answered;
+    }
     if (predicted[i] == truth[i]) {
       ++tp[truth[i]];
       ++correct;
     }
   }
   m.top1 = static_cast<double>(correct) / truth.size();
+  m.coverage = static_cast<double>(answered) / truth.size();
   int classes = 0;
   for (int k = 0; k < num_objects; ++k) {
     if (present[k] == 0) continue;
@@ -186,7 +182,7 @@ std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
       std::vector<View> train;
       for (int i : split.train) train.push_back(views[i]);
       const auto start = Clock::now();
-      recognizer->Train(train);
+      recognizer->Train(train, {&pool, options.seed});
       const double train_s = Seconds(start);
       // Recognizer ids follow its own label set; map them back to ours.
       std::vector<int> to_ours(recognizer->Labels().size());
@@ -204,8 +200,8 @@ std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
           const Scores scores = recognizer->Score(c);
           ms[t] = 1000.0 * Seconds(begin);
           truth[t] = truth_of[i];
-          if (scores.AnyValid())
-            predicted[t] = to_ours[scores.Ranking().front()];
+          const ObjectId named = scores.Named();
+          if (named >= 0) predicted[t] = to_ours[named];
         });
         ViewsEvalResult r;
         r.recognizer = spec;
@@ -220,10 +216,11 @@ std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
         r.score_ms = n ? sum / n : 0.0;
         OBJREC_LOG_INFO(
             "{} {} views {} run {}: top-1 {:.4f} F1 {:.4f} recall {:.4f} "
-            "(train {:.1f} s, "
-            "{:.1f} ms/image, {} test images)",
+            "coverage {:.4f} (train {:.1f} s, {:.1f} ms/image, {} test "
+            "images)",
             spec, r.condition, r.train_views, r.run, r.metrics.top1,
-            r.metrics.mean_f1, r.metrics.mean_recall, train_s, r.score_ms, n);
+            r.metrics.mean_f1, r.metrics.mean_recall, r.metrics.coverage,
+            train_s, r.score_ms, n);
         results.push_back(r);
       }
     }
@@ -253,11 +250,12 @@ std::vector<ViewsEvalSummary> SummarizeViewsEval(
     groups[g].push_back(&r);
   }
   for (size_t g = 0; g < out.size(); ++g) {
-    std::vector<double> top1, f1, recall, train, score;
+    std::vector<double> top1, f1, recall, coverage, train, score;
     for (const ViewsEvalResult* r : groups[g]) {
       top1.push_back(r->metrics.top1);
       f1.push_back(r->metrics.mean_f1);
       recall.push_back(r->metrics.mean_recall);
+      coverage.push_back(r->metrics.coverage);
       train.push_back(r->train_s);
       score.push_back(r->score_ms);
     }
@@ -267,6 +265,7 @@ std::vector<ViewsEvalSummary> SummarizeViewsEval(
     MeanStd(top1, s.top1_mean, s.top1_std);
     MeanStd(f1, s.f1_mean, s.f1_std);
     MeanStd(recall, s.recall_mean, s.recall_std);
+    MeanStd(coverage, s.coverage_mean, unused);
     MeanStd(train, s.train_s, unused);
     MeanStd(score, s.score_ms, unused);
   }
@@ -277,14 +276,14 @@ std::string ViewsEvalCsv(const std::vector<ViewsEvalSummary>& summary) {
   std::string csv =
       "recognizer,condition,train_views,runs,top1_mean,top1_std,f1_mean,f1_std,"
       "recall_mean,"
-      "recall_std,train_s,score_ms\n";
+      "recall_std,coverage,train_s,score_ms\n";
   for (const ViewsEvalSummary& s : summary) {
     char line[256];
     std::snprintf(line, sizeof line,
-                  ",%s,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.2f,%.2f\n",
+                  ",%s,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.2f,%.2f\n",
                   s.condition.c_str(), s.train_views, s.runs, s.top1_mean,
                   s.top1_std, s.f1_mean, s.f1_std, s.recall_mean, s.recall_std,
-                  s.train_s, s.score_ms);
+                  s.coverage_mean, s.train_s, s.score_ms);
     // Specs contain commas: quote them.
     csv += "\"" + s.recognizer + "\"" + line;
   }

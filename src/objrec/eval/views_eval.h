@@ -21,11 +21,15 @@ struct ClassificationMetrics {
   // Mean per-class recall: the diagonal of the row-normalised confusion
   // matrix, averaged over the objects that have test images.
   double mean_recall = 0;
+  // Fraction of test images that got an answer at all (prediction >= 0);
+  // an abstention counts as wrong in top1.
+  double coverage = 0;
   int num_test = 0;
 };
 
 // Metrics from true and predicted object ids (both in [0, num_objects);
-// a prediction of -1 = "could not score", always wrong).
+// a prediction of -1 = no answer (the recognizer abstained or the fusion
+// rejected), always wrong).
 ClassificationMetrics ComputeClassificationMetrics(
     const std::vector<int>& truth, const std::vector<int>& predicted,
     int num_objects);
@@ -73,6 +77,7 @@ struct ViewsEvalSummary {
   double top1_mean = 0, top1_std = 0;
   double f1_mean = 0, f1_std = 0;
   double recall_mean = 0, recall_std = 0;
+  double coverage_mean = 0;
   double train_s = 0, score_ms = 0;
 };
 
@@ -93,7 +98,8 @@ std::vector<ViewsEvalSummary> SummarizeViewsEval(
     const std::vector<ViewsEvalResult>& results);
 
 // CSV with a header line: recognizer, condition, train_views, runs, the
-// means and standard deviations of top1, f1 and recall, train_s, score_ms.
+// means and standard deviations of top1, f1 and recall, the mean coverage,
+// train_s, score_ms.
 std::string ViewsEvalCsv(const std::vector<ViewsEvalSummary>& summary);
 
 // A plot of `metric` ("top1", "f1" or "recall") against training views per

@@ -29,14 +29,8 @@ class MeanColourRecognizer : public Recognizer {
  public:
   std::string Name() const override { return "mean_colour"; }
   RecognizerInputs Inputs() const override { return {}; }
-  void Train(const std::vector<View>& views) override {
-    std::vector<std::string> names;
-    for (const View& v : views) names.push_back(v.label);
-    labels_ = LabelSet(names);
-    means_.assign(labels_.size(), cv::Scalar());
-    for (const View& v : views)
-      means_[labels_.Id(v.label)] =
-          cv::mean(v.candidate.crop, v.candidate.mask);
+  std::unique_ptr<Recognizer> NewUntrained() const override {
+    return std::make_unique<MeanColourRecognizer>();
   }
   const LabelSet& Labels() const override { return labels_; }
   Scores Score(const Candidate& c) const override {
@@ -47,6 +41,18 @@ class MeanColourRecognizer : public Recognizer {
   }
   std::vector<uint8_t> Save() const override { return {}; }
   void Load(const std::vector<uint8_t>&) override {}
+
+ protected:
+  void DoTrain(const std::vector<View>& views,
+               const TrainingContext&) override {
+    std::vector<std::string> names;
+    for (const View& v : views) names.push_back(v.label);
+    labels_ = LabelSet(names);
+    means_.assign(labels_.size(), cv::Scalar());
+    for (const View& v : views)
+      means_[labels_.Id(v.label)] =
+          cv::mean(v.candidate.crop, v.candidate.mask);
+  }
 
  private:
   LabelSet labels_;

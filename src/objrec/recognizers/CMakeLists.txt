@@ -1,11 +1,11 @@
 objrec_add_library(recognizers
   SRCS
-    blob.cc
     bow_recognizer.cc
     default_registry.cc
     hs_histogram.cc
     intersection_svm.cc
     kd_tree_internal.cc
+    recognizer.cc
     registry.cc
     shape_recognizer.cc
     sift_match.cc
@@ -14,7 +14,6 @@ objrec_add_library(recognizers
 target_include_directories(objrec_recognizers PRIVATE ${LIBSVM_INCLUDE_DIR})
 
 objrec_add_test(registry_test SRCS registry_test.cc LINK objrec_recognizers)
-objrec_add_test(blob_test SRCS blob_test.cc LINK objrec_recognizers)
 objrec_add_test(shape_recognizer_test SRCS shape_recognizer_test.cc
   LINK objrec_recognizers objrec_segmentation objrec_synth objrec_io)
 objrec_add_test(hs_histogram_test SRCS hs_histogram_test.cc

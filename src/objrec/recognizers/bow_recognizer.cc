@@ -5,11 +5,11 @@
 #include <opencv2/flann.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "objrec/core/blob.h"
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/features/image_rotation.h"
-#include "objrec/recognizers/blob.h"
 #include "objrec/recognizers/intersection_svm.h"
 #include "objrec/recognizers/kd_tree_internal.h"
 
@@ -27,6 +27,10 @@ class BowModel {
   double sigma2 = 1.0;  // Soft-assignment kernel width (squared).
   Vocabulary vocabulary;
   IntersectionSvm svm;
+  // The word histogram and object of every training sample (for Add()).
+  std::vector<std::vector<float>> train_histograms;
+  std::vector<int32_t> train_objects;
+  double svm_cost = 10.0;
   // kNbnn: every training descriptor, its object, and a k-d tree over them.
   cv::Mat database;
   std::vector<int32_t> database_object;
@@ -107,8 +111,12 @@ class BowModel {
     if (classifier == BowClassifier::kSvm) {
       writer.Write<int32_t>(soft_words);
       writer.Write(sigma2);
+      writer.Write(svm_cost);
       writer.WriteMat(vocabulary.centers());
       svm.Save(writer);
+      writer.Write<uint64_t>(train_histograms.size());
+      for (const auto& h : train_histograms) writer.WriteVector(h);
+      writer.WriteVector(train_objects);
     } else {
       writer.Write<int32_t>(num_objects);
       writer.Write<int32_t>(neighbors);
@@ -129,8 +137,23 @@ class BowModel {
     if (classifier == BowClassifier::kSvm) {
       soft_words = reader.Read<int32_t>();
       sigma2 = reader.Read<double>();
+      svm_cost = reader.Read<double>();
       vocabulary = Vocabulary(reader.ReadMat());
       svm.Load(reader);
+      const uint64_t n = reader.Read<uint64_t>();
+      train_histograms.clear();
+      for (uint64_t i = 0; i < n; ++i) {
+        train_histograms.push_back(reader.ReadVector<float>());
+        if (train_histograms.back().size() !=
+            static_cast<size_t>(vocabulary.size()) * rings)
+          throw Error("bow model: corrupt training histogram");
+      }
+      train_objects = reader.ReadVector<int32_t>();
+      if (train_objects.size() != train_histograms.size())
+        throw Error("bow model: corrupt training objects");
+      for (int32_t o : train_objects)
+        if (o < 0 || o >= svm.num_classes())
+          throw Error("bow model: corrupt training object index");
     } else {
       num_objects = reader.Read<int32_t>();
       neighbors = reader.Read<int32_t>();
@@ -160,14 +183,12 @@ namespace {
 
 using internal::BowModel;
 
-constexpr uint32_t kVersion = 3;
+constexpr uint32_t kVersion = 4;
 
-// Features of one (possibly rotated) training view.
+// Features of one (possibly rotated) view.
 struct Sample {
-  int object = 0;
-  bool for_vocabulary = false;
   std::vector<int> ring;
-  std::vector<cv::Mat> descriptors;  // One per requested type.
+  std::vector<cv::Mat> descriptors;  // One per descriptor type.
 };
 
 // Ring of each keypoint: equal-area rings around the mask centroid, the
@@ -191,6 +212,12 @@ std::vector<int> RingIndices(const std::vector<cv::KeyPoint>& keypoints,
   return ring;
 }
 
+bool Scorable(const Candidate& candidate) {
+  return candidate.crop.type() == CV_8UC3 && candidate.mask.type() == CV_8UC1 &&
+         candidate.crop.size() == candidate.mask.size() &&
+         cv::countNonZero(candidate.mask) > 0;
+}
+
 // Keypoints, rings and descriptors of `types` for one candidate.
 Sample Extract(const Candidate& candidate, const BowOptions& options,
                const std::vector<DescriptorType>& types) {
@@ -212,89 +239,168 @@ Sample Extract(const Candidate& candidate, const BowOptions& options,
   return sample;
 }
 
-std::vector<Sample> ExtractTrainingSamples(
-    const std::vector<View>& views, const LabelSet& labels,
-    const BowOptions& options, const std::vector<DescriptorType>& types) {
-  for (const View& view : views) {
-    if (view.candidate.crop.type() != CV_8UC3 ||
-        view.candidate.mask.type() != CV_8UC1 ||
-        cv::countNonZero(view.candidate.mask) == 0)
-      throw Error("view " + view.source + " of " + view.label +
-                  ": needs a BGR crop and a non-empty mask");
-  }
-  const int copies = options.augment_rotations + 1;
-  std::vector<Sample> samples(views.size() * copies);
-  std::map<std::string, int> vocabulary_views;
-  std::vector<bool> for_vocabulary(views.size());
+void CheckTrainingView(const View& view) {
+  if (!Scorable(view.candidate))
+    throw Error("view " + view.source + " of " + view.label +
+                ": needs a BGR crop and a non-empty mask");
+}
+
+// The samples of every view: for a training view (train[i]) the view itself
+// and its augment_rotations rotated copies at 360 / (augment_rotations + 1)
+// degree steps; for any other view only itself (none when it cannot be
+// scored). Extracted in parallel on the context's pool.
+std::vector<std::vector<Sample>> ExtractSamples(
+    const std::vector<View>& views, const std::vector<bool>& train,
+    const BowOptions& options, const std::vector<DescriptorType>& types,
+    const TrainingContext& context) {
   for (size_t v = 0; v < views.size(); ++v)
-    for_vocabulary[v] = vocabulary_views[views[v].label]++ <
-                        options.vocabulary_views_per_object;
-  ThreadPool pool(options.threads);
-  pool.ParallelFor(static_cast<int>(samples.size()), [&](int i) {
-    const View& view = views[i / copies];
-    const int copy = i % copies;
-    const Candidate rotated =
-        copy == 0 ? view.candidate
-                  : RotateCandidate(view.candidate, 360.0 * copy / copies);
-    samples[i] = Extract(rotated, options, types);
-    samples[i].object = labels.Id(view.label);
-    samples[i].for_vocabulary = for_vocabulary[i / copies];
+    if (train[v]) CheckTrainingView(views[v]);
+  const int copies = options.augment_rotations + 1;
+  std::vector<std::pair<int, int>> jobs;  // (view, copy)
+  for (int v = 0; v < static_cast<int>(views.size()); ++v) {
+    if (!train[v] && !Scorable(views[v].candidate)) continue;
+    for (int c = 0; c < (train[v] ? copies : 1); ++c) jobs.emplace_back(v, c);
+  }
+  std::vector<std::vector<Sample>> samples(views.size());
+  for (const auto& [v, c] : jobs) samples[v].resize(c + 1);
+  context.ParallelFor(static_cast<int>(jobs.size()), [&](int j) {
+    const auto [v, c] = jobs[j];
+    const Candidate& view = views[v].candidate;
+    samples[v][c] =
+        Extract(c == 0 ? view : RotateCandidate(view, 360.0 * c / copies),
+                options, types);
   });
   return samples;
 }
 
-void TrainModel(BowModel& model, const std::vector<Sample>& samples, int which,
-                const BowOptions& options, int num_objects) {
-  model.rings = options.rings;
-  model.classifier = options.classifier;
-  if (options.classifier == BowClassifier::kNbnn) {
-    std::vector<cv::Mat> parts;
-    model.database_object.clear();
-    for (const Sample& s : samples) {
-      if (!s.descriptors[which].rows) continue;
-      parts.push_back(s.descriptors[which]);
-      model.database_object.insert(model.database_object.end(),
-                                   s.descriptors[which].rows, s.object);
-    }
-    if (parts.empty()) throw Error("bow: no descriptors to learn from");
-    cv::vconcat(parts, model.database);
-    model.num_objects = num_objects;
-    model.neighbors = options.nbnn_neighbors;
-    model.checks = options.nbnn_checks;
-    model.seed = options.vocabulary.seed;
-    model.BuildIndex();
-    return;
-  }
-  cv::Mat pool;
-  for (const Sample& s : samples)
-    if (s.for_vocabulary && s.descriptors[which].rows)
-      pool.push_back(s.descriptors[which]);
-  model.vocabulary = Vocabulary::Train(pool, options.vocabulary);
-  model.soft_words = options.soft_words;
-  model.sigma2 = 1.0;
-  if (options.soft_words > 1) {
-    cv::Mat nearest, distances;
-    model.vocabulary.Nearest(pool, 1, nearest, distances);
-    const double mean = cv::mean(distances)[0];
-    model.sigma2 = std::max(1e-12, options.soft_sigma * mean);
-  }
-  std::vector<std::vector<float>> histograms;
-  std::vector<int> classes;
-  for (const Sample& s : samples) {
-    histograms.push_back(model.Histogram(s.descriptors[which], s.ring));
-    classes.push_back(s.object);
-  }
-  model.svm.Train(histograms, classes, num_objects, options.svm_cost);
-}
-
-LabelSet LabelsOf(const std::vector<View>& views) {
-  if (views.empty()) throw Error("no views to train on");
+LabelSet LabelsOf(const std::vector<View>& views,
+                  const std::vector<int>& indices) {
   std::vector<std::string> labels;
-  for (const View& v : views) labels.push_back(v.label);
+  for (int i : indices) labels.push_back(views[i].label);
   LabelSet set(labels);
   if (set.size() < 2)
     throw Error("bag-of-words recognizers need at least 2 objects");
   return set;
+}
+
+std::vector<int> AllIndices(size_t n) {
+  std::vector<int> all(n);
+  for (size_t i = 0; i < n; ++i) all[i] = static_cast<int>(i);
+  return all;
+}
+
+// The word histograms of `samples` (descriptor type `which`) under `model`.
+std::vector<std::vector<float>> Histograms(
+    const BowModel& model, const std::vector<const Sample*>& samples, int which,
+    const TrainingContext& context) {
+  std::vector<std::vector<float>> histograms(samples.size());
+  context.ParallelFor(static_cast<int>(samples.size()), [&](int i) {
+    histograms[i] =
+        model.Histogram(samples[i]->descriptors[which], samples[i]->ring);
+  });
+  return histograms;
+}
+
+// Trains the model of descriptor type `which` on the samples of the views
+// `train` (all their copies; objects from `labels`).
+std::unique_ptr<BowModel> TrainModel(
+    const std::vector<View>& views,
+    const std::vector<std::vector<Sample>>& samples,
+    const std::vector<int>& train, const LabelSet& labels, int which,
+    DescriptorType type, const BowOptions& options,
+    const TrainingContext& context) {
+  auto model = std::make_unique<BowModel>();
+  model->type = type;
+  model->rings = options.rings;
+  model->classifier = options.classifier;
+  model->svm_cost = options.svm_cost;
+  std::vector<const Sample*> chosen;
+  std::vector<int32_t> objects;
+  for (int v : train) {
+    for (const Sample& s : samples[v]) {
+      chosen.push_back(&s);
+      objects.push_back(labels.Id(views[v].label));
+    }
+  }
+  if (options.classifier == BowClassifier::kNbnn) {
+    std::vector<cv::Mat> parts;
+    for (size_t i = 0; i < chosen.size(); ++i) {
+      const cv::Mat& d = chosen[i]->descriptors[which];
+      if (!d.rows) continue;
+      parts.push_back(d);
+      model->database_object.insert(model->database_object.end(), d.rows,
+                                    objects[i]);
+    }
+    if (parts.empty()) throw Error("bow: no descriptors to learn from");
+    cv::vconcat(parts, model->database);
+    model->num_objects = labels.size();
+    model->neighbors = options.nbnn_neighbors;
+    model->checks = options.nbnn_checks;
+    model->seed = context.seed;
+    model->BuildIndex();
+    return model;
+  }
+  // The vocabulary comes from the first vocabulary_views_per_object views
+  // of each object (all their copies).
+  std::map<std::string, int> vocabulary_views;
+  cv::Mat pool;
+  for (int v : train) {
+    if (vocabulary_views[views[v].label]++ >=
+        options.vocabulary_views_per_object)
+      continue;
+    for (const Sample& s : samples[v])
+      if (s.descriptors[which].rows) pool.push_back(s.descriptors[which]);
+  }
+  VocabularyOptions vocabulary = options.vocabulary;
+  vocabulary.seed = context.seed;
+  model->vocabulary = Vocabulary::Train(pool, vocabulary);
+  model->soft_words = options.soft_words;
+  model->sigma2 = 1.0;
+  if (options.soft_words > 1) {
+    cv::Mat nearest, distances;
+    model->vocabulary.Nearest(pool, 1, nearest, distances);
+    const double mean = cv::mean(distances)[0];
+    model->sigma2 = std::max(1e-12, options.soft_sigma * mean);
+  }
+  model->train_histograms = Histograms(*model, chosen, which, context);
+  model->train_objects = objects;
+  model->svm.Train(model->train_histograms,
+                   std::vector<int>(objects.begin(), objects.end()),
+                   labels.size(), options.svm_cost);
+  return model;
+}
+
+// One model per type, trained in parallel.
+std::vector<std::unique_ptr<BowModel>> TrainModels(
+    const std::vector<View>& views,
+    const std::vector<std::vector<Sample>>& samples,
+    const std::vector<int>& train, const LabelSet& labels,
+    const std::vector<DescriptorType>& types, const BowOptions& options,
+    const TrainingContext& context) {
+  std::vector<std::unique_ptr<BowModel>> models(types.size());
+  context.ParallelFor(static_cast<int>(types.size()), [&](int t) {
+    models[t] = TrainModel(views, samples, train, labels, t, types[t], options,
+                           context);
+  });
+  return models;
+}
+
+// The scores of one sample: the model's decision values, or with several
+// models (bow_fused) the mean of their per-candidate standardised values.
+Scores ScoreSample(const std::vector<std::unique_ptr<BowModel>>& models,
+                   const Sample& sample, int num_objects) {
+  Scores scores = Scores::Make(num_objects, Polarity::kSimilarity);
+  if (models.size() == 1) {
+    scores.values = models[0]->Decision(sample.descriptors[0], sample.ring);
+    return scores;
+  }
+  for (size_t t = 0; t < models.size(); ++t) {
+    const std::vector<double> z = StandardizeScores(
+        models[t]->Decision(sample.descriptors[t], sample.ring));
+    for (int j = 0; j < num_objects; ++j)
+      scores.values[j] += z[j] / static_cast<double>(models.size());
+  }
+  return scores;
 }
 
 void WriteOptions(BlobWriter& w, const BowOptions& o) {
@@ -308,7 +414,6 @@ void WriteOptions(BlobWriter& w, const BowOptions& o) {
   w.Write<int32_t>(o.vocabulary.max_descriptors);
   w.Write<int32_t>(o.vocabulary.max_iterations);
   w.Write<int32_t>(o.vocabulary.attempts);
-  w.Write<uint64_t>(o.vocabulary.seed);
   w.Write<int32_t>(o.vocabulary_views_per_object);
   w.Write(o.svm_cost);
   w.Write<int32_t>(o.rings);
@@ -323,7 +428,7 @@ void WriteOptions(BlobWriter& w, const BowOptions& o) {
   w.Write<int32_t>(o.nbnn_checks);
 }
 
-BowOptions ReadOptions(BlobReader& r, int threads) {
+BowOptions ReadOptions(BlobReader& r) {
   BowOptions o;
   o.descriptor = static_cast<DescriptorType>(r.Read<int32_t>());
   o.orientation = static_cast<KeypointOrientation>(r.Read<int32_t>());
@@ -335,7 +440,6 @@ BowOptions ReadOptions(BlobReader& r, int threads) {
   o.vocabulary.max_descriptors = r.Read<int32_t>();
   o.vocabulary.max_iterations = r.Read<int32_t>();
   o.vocabulary.attempts = r.Read<int32_t>();
-  o.vocabulary.seed = r.Read<uint64_t>();
   o.vocabulary_views_per_object = r.Read<int32_t>();
   o.svm_cost = r.Read<double>();
   o.rings = r.Read<int32_t>();
@@ -352,15 +456,8 @@ BowOptions ReadOptions(BlobReader& r, int threads) {
   o.classifier = static_cast<BowClassifier>(classifier);
   o.nbnn_neighbors = r.Read<int32_t>();
   o.nbnn_checks = r.Read<int32_t>();
-  o.threads = threads;
   o.Check();
   return o;
-}
-
-bool Scorable(const Candidate& candidate) {
-  return candidate.crop.type() == CV_8UC3 && candidate.mask.type() == CV_8UC1 &&
-         candidate.crop.size() == candidate.mask.size() &&
-         cv::countNonZero(candidate.mask) > 0;
 }
 
 }  // namespace
@@ -380,7 +477,6 @@ void BowOptions::Check() const {
   if (nbnn_neighbors < 1 || nbnn_neighbors > 100)
     throw Error("bow: nbnn_neighbors must be in [1, 100]");
   if (nbnn_checks < 1) throw Error("bow: nbnn_checks must be >= 1");
-  if (threads < 0) throw Error("bow: threads must be >= 0");
 }
 
 void ReadBowOptions(OptionReader& reader, BowOptions& options,
@@ -403,7 +499,6 @@ void ReadBowOptions(OptionReader& reader, BowOptions& options,
   reader.Read("words", options.vocabulary.num_words);
   reader.Read("max_descriptors", options.vocabulary.max_descriptors);
   reader.Read("kmeans_iterations", options.vocabulary.max_iterations);
-  reader.Read("seed", options.vocabulary.seed);
   reader.Read("vocabulary_views", options.vocabulary_views_per_object);
   reader.Read("cost", options.svm_cost);
   reader.Read("rings", options.rings);
@@ -422,7 +517,6 @@ void ReadBowOptions(OptionReader& reader, BowOptions& options,
   reader.Read("nbnn_neighbors", options.nbnn_neighbors);
   reader.Read("nbnn_checks", options.nbnn_checks);
   reader.Read("mask_background", options.mask_background);
-  reader.Read("threads", options.threads);
   reader.Finish();
   options.descriptor = ParseDescriptorType(descriptor);
   options.orientation = ParseKeypointOrientation(orientation);
@@ -457,122 +551,197 @@ std::vector<double> StandardizeScores(const std::vector<double>& values) {
 
 // ---------------------------------------------------------------- bow
 
-BowRecognizer::BowRecognizer(const BowOptions& options) : options_(options) {
+BowRecognizer::BowRecognizer(const BowOptions& options)
+    : BowRecognizer(options, "bow", {options.descriptor}) {}
+
+BowRecognizer::BowRecognizer(const BowOptions& options, std::string name,
+                             std::vector<DescriptorType> types)
+    : name_(std::move(name)), types_(std::move(types)), options_(options) {
   options_.Check();
 }
+
 BowRecognizer::~BowRecognizer() = default;
 
-void BowRecognizer::Train(const std::vector<View>& views) {
-  LabelSet labels = LabelsOf(views);
-  const std::vector<Sample> samples =
-      ExtractTrainingSamples(views, labels, options_, {options_.descriptor});
-  auto model = std::make_unique<BowModel>();
-  model->type = options_.descriptor;
-  TrainModel(*model, samples, 0, options_, labels.size());
-  labels_ = std::move(labels);
-  model_ = std::move(model);
+std::unique_ptr<Recognizer> BowRecognizer::NewUntrained() const {
+  return std::make_unique<BowRecognizer>(options_);
 }
 
-Scores BowRecognizer::Score(const Candidate& candidate) const {
-  if (!model_) throw Error("bow recognizer is not trained");
-  if (!Scorable(candidate))
-    return Scores::CannotScore(labels_.size(), Polarity::kSimilarity);
-  const Sample sample = Extract(candidate, options_, {model_->type});
-  Scores scores = Scores::Make(labels_.size(), Polarity::kSimilarity);
-  scores.values = model_->Decision(sample.descriptors[0], sample.ring);
+void BowRecognizer::DoTrain(const std::vector<View>& views,
+                            const TrainingContext& context) {
+  const std::vector<int> all = AllIndices(views.size());
+  LabelSet labels = LabelsOf(views, all);
+  const std::vector<std::vector<Sample>> samples = ExtractSamples(
+      views, std::vector<bool>(views.size(), true), options_, types_, context);
+  models_ = TrainModels(views, samples, all, labels, types_, options_, context);
+  labels_ = std::move(labels);
+}
+
+bool BowRecognizer::DoAdd(const std::vector<View>& views,
+                          const TrainingContext& context) {
+  const std::vector<std::vector<Sample>> samples = ExtractSamples(
+      views, std::vector<bool>(views.size(), true), options_, types_, context);
+  std::vector<std::string> names = labels_.labels();
+  for (const View& view : views) names.push_back(view.label);
+  const LabelSet labels(names);
+  std::vector<const Sample*> added;
+  std::vector<int32_t> added_objects;
+  for (size_t v = 0; v < views.size(); ++v) {
+    for (const Sample& s : samples[v]) {
+      added.push_back(&s);
+      added_objects.push_back(labels.Id(views[v].label));
+    }
+  }
+  std::vector<std::unique_ptr<BowModel>> models(models_.size());
+  for (size_t t = 0; t < models_.size(); ++t) {
+    const BowModel& old = *models_[t];
+    auto model = std::make_unique<BowModel>();
+    model->type = old.type;
+    model->classifier = old.classifier;
+    model->rings = old.rings;
+    model->svm_cost = old.svm_cost;
+    if (old.classifier == BowClassifier::kNbnn) {
+      model->database = old.database.clone();
+      for (int32_t o : old.database_object)
+        model->database_object.push_back(labels.Id(labels_.Label(o)));
+      for (size_t i = 0; i < added.size(); ++i) {
+        const cv::Mat& d = added[i]->descriptors[t];
+        if (!d.rows) continue;
+        model->database.push_back(d);
+        model->database_object.insert(model->database_object.end(), d.rows,
+                                      added_objects[i]);
+      }
+      model->num_objects = labels.size();
+      model->neighbors = old.neighbors;
+      model->checks = old.checks;
+      model->seed = old.seed;
+      model->BuildIndex();
+    } else {
+      model->soft_words = old.soft_words;
+      model->sigma2 = old.sigma2;
+      model->vocabulary = old.vocabulary;
+      model->train_histograms = old.train_histograms;
+      for (int32_t o : old.train_objects)
+        model->train_objects.push_back(labels.Id(labels_.Label(o)));
+      for (auto& h : Histograms(*model, added, static_cast<int>(t), context))
+        model->train_histograms.push_back(std::move(h));
+      model->train_objects.insert(model->train_objects.end(),
+                                  added_objects.begin(), added_objects.end());
+      model->svm.Train(model->train_histograms,
+                       std::vector<int>(model->train_objects.begin(),
+                                        model->train_objects.end()),
+                       labels.size(), model->svm_cost);
+    }
+    models[t] = std::move(model);
+  }
+  models_ = std::move(models);
+  labels_ = labels;
+  return true;
+}
+
+std::vector<Scores> BowRecognizer::DoTrainOutOfFold(
+    const std::vector<View>& views, const FoldPlan& plan,
+    const TrainingContext& context) {
+  const int n = static_cast<int>(views.size());
+  std::vector<int> final_views;
+  for (int i = 0; i < n; ++i)
+    if (plan.train[i]) final_views.push_back(i);
+  LabelSet labels = LabelsOf(views, final_views);
+  const std::vector<std::vector<Sample>> samples =
+      ExtractSamples(views, plan.train, options_, types_, context);
+  std::vector<Scores> scores(n);
+  std::vector<std::vector<std::unique_ptr<BowModel>>> models(plan.num_folds +
+                                                             1);
+  context.ParallelFor(plan.num_folds + 1, [&](int f) {
+    if (f == plan.num_folds) {
+      models[f] = TrainModels(views, samples, final_views, labels, types_,
+                              options_, context);
+      return;
+    }
+    std::vector<int> train, test;
+    for (int i = 0; i < n; ++i) {
+      if (plan.train[i] && plan.fold[i] != f) train.push_back(i);
+      if (plan.fold[i] == f) test.push_back(i);
+    }
+    const LabelSet fold_labels = LabelsOf(views, train);
+    models[f] = TrainModels(views, samples, train, fold_labels, types_,
+                            options_, context.Derive(kFoldSeed, f));
+    context.ParallelFor(static_cast<int>(test.size()), [&](int t) {
+      const int i = test[t];
+      scores[i] =
+          samples[i].empty()
+              ? Scores::CannotScore(labels.size(), Polarity::kSimilarity)
+              : MapScores(
+                    ScoreSample(models[f], samples[i][0], fold_labels.size()),
+                    fold_labels, labels);
+    });
+    models[f].clear();
+  });
+  for (int i = 0; i < n; ++i)
+    if (plan.fold[i] < 0)
+      scores[i] = Scores::CannotScore(labels.size(), Polarity::kSimilarity);
+  models_ = std::move(models.back());
+  labels_ = std::move(labels);
   return scores;
 }
 
+Scores BowRecognizer::Score(const Candidate& candidate) const {
+  if (models_.empty()) throw Error(name_ + " recognizer is not trained");
+  if (!Scorable(candidate))
+    return Scores::CannotScore(labels_.size(), Polarity::kSimilarity);
+  return ScoreSample(models_, Extract(candidate, options_, types_),
+                     labels_.size());
+}
+
 std::vector<uint8_t> BowRecognizer::Save() const {
-  if (!model_) throw Error("bow recognizer is not trained: nothing to save");
-  BlobWriter writer("bow", kVersion);
+  if (models_.empty())
+    throw Error(name_ + " recognizer is not trained: nothing to save");
+  BlobWriter writer(name_, kVersion);
   WriteOptions(writer, options_);
   writer.WriteStrings(labels_.labels());
-  model_->Save(writer);
+  for (const auto& model : models_) model->Save(writer);
   return writer.Finish();
 }
 
 void BowRecognizer::Load(const std::vector<uint8_t>& blob) {
-  BlobReader reader(blob, "bow", kVersion);
-  BowOptions options = ReadOptions(reader, options_.threads);
+  BlobReader reader(blob, name_, kVersion);
+  BowOptions options = ReadOptions(reader);
   LabelSet labels(reader.ReadStrings());
-  auto model = std::make_unique<BowModel>();
-  model->Load(reader);
+  std::vector<std::unique_ptr<BowModel>> models;
+  std::vector<DescriptorType> types = types_;
+  if (types.size() == 1) types = {options.descriptor};
+  for (DescriptorType type : types) {
+    auto model = std::make_unique<BowModel>();
+    model->Load(reader);
+    if (model->NumClasses() != labels.size())
+      throw Error(name_ + " model: corrupt label count");
+    if (model->type != type)
+      throw Error(name_ + " model: corrupt descriptor type");
+    models.push_back(std::move(model));
+  }
   reader.Finish();
-  if (model->NumClasses() != labels.size())
-    throw Error("bow model: corrupt label count");
+  types_ = std::move(types);
   options_ = options;
   labels_ = std::move(labels);
-  model_ = std::move(model);
+  models_ = std::move(models);
 }
 
 // ---------------------------------------------------------------- fused
 
+namespace {
+
+BowOptions WithGraySift(BowOptions options) {
+  options.descriptor = DescriptorType::kGray;
+  return options;
+}
+
+}  // namespace
+
 FusedRecognizer::FusedRecognizer(const BowOptions& options)
-    : options_(options) {
-  options_.descriptor = DescriptorType::kGray;
-  options_.Check();
-}
-FusedRecognizer::~FusedRecognizer() = default;
+    : BowRecognizer(WithGraySift(options), "bow_fused",
+                    {DescriptorType::kGray, DescriptorType::kCyColor}) {}
 
-void FusedRecognizer::Train(const std::vector<View>& views) {
-  LabelSet labels = LabelsOf(views);
-  const std::vector<Sample> samples =
-      ExtractTrainingSamples(views, labels, options_,
-                             {DescriptorType::kGray, DescriptorType::kCyColor});
-  auto sift = std::make_unique<BowModel>();
-  auto color = std::make_unique<BowModel>();
-  sift->type = DescriptorType::kGray;
-  color->type = DescriptorType::kCyColor;
-  TrainModel(*sift, samples, 0, options_, labels.size());
-  TrainModel(*color, samples, 1, options_, labels.size());
-  labels_ = std::move(labels);
-  sift_ = std::move(sift);
-  color_ = std::move(color);
-}
-
-Scores FusedRecognizer::Score(const Candidate& candidate) const {
-  if (!sift_) throw Error("fused recognizer is not trained");
-  if (!Scorable(candidate))
-    return Scores::CannotScore(labels_.size(), Polarity::kSimilarity);
-  const Sample sample = Extract(
-      candidate, options_, {DescriptorType::kGray, DescriptorType::kCyColor});
-  const std::vector<double> a =
-      StandardizeScores(sift_->Decision(sample.descriptors[0], sample.ring));
-  const std::vector<double> b =
-      StandardizeScores(color_->Decision(sample.descriptors[1], sample.ring));
-  Scores scores = Scores::Make(labels_.size(), Polarity::kSimilarity);
-  for (int j = 0; j < labels_.size(); ++j)
-    scores.values[j] = 0.5 * (a[j] + b[j]);
-  return scores;
-}
-
-std::vector<uint8_t> FusedRecognizer::Save() const {
-  if (!sift_) throw Error("fused recognizer is not trained: nothing to save");
-  BlobWriter writer("fused", kVersion);
-  WriteOptions(writer, options_);
-  writer.WriteStrings(labels_.labels());
-  sift_->Save(writer);
-  color_->Save(writer);
-  return writer.Finish();
-}
-
-void FusedRecognizer::Load(const std::vector<uint8_t>& blob) {
-  BlobReader reader(blob, "fused", kVersion);
-  BowOptions options = ReadOptions(reader, options_.threads);
-  LabelSet labels(reader.ReadStrings());
-  auto sift = std::make_unique<BowModel>();
-  auto color = std::make_unique<BowModel>();
-  sift->Load(reader);
-  color->Load(reader);
-  reader.Finish();
-  if (sift->NumClasses() != labels.size() ||
-      color->NumClasses() != labels.size())
-    throw Error("fused model: corrupt label count");
-  options_ = options;
-  labels_ = std::move(labels);
-  sift_ = std::move(sift);
-  color_ = std::move(color);
+std::unique_ptr<Recognizer> FusedRecognizer::NewUntrained() const {
+  return std::make_unique<FusedRecognizer>(options());
 }
 
 }  // namespace objrec

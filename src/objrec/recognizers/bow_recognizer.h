@@ -37,7 +37,7 @@ enum class BowClassifier {
 // augment_rotations, soft assignment, RootSIFT, NBNN and larger
 // vocabularies are our additions.
 struct BowOptions {
-  // Descriptor at the keypoints (default Gray-SIFT). Ignored by "fused",
+  // Descriptor at the keypoints (default Gray-SIFT). Ignored by "bow_fused",
   // which always uses Gray-SIFT and CyColor.
   DescriptorType descriptor = DescriptorType::kGray;
   // Keypoint orientation (default Radial, paper B).
@@ -81,20 +81,17 @@ struct BowOptions {
   // corners of a rotated crop) cannot enter a descriptor. Default false
   // (paper B describes the crop as is).
   bool mask_background = false;
-  // Worker threads for feature extraction during Train(), 0 = one per
-  // hardware thread (default). Results do not depend on it.
-  int threads = 0;
 
   // Throws objrec::Error when a value is out of range.
   void Check() const;
 };
 
 // Binds the keys descriptor (unless !with_descriptor), orientation, d_step,
-// size_reference (bbox | moments),
-// words, max_descriptors, kmeans_iterations, seed, vocabulary_views, cost,
-// rings, augment_rotations, soft_words, soft_sigma, root_sift, classifier
-// (svm | nbnn), nbnn_neighbors, nbnn_checks, mask_background and threads of
-// `reader` to `options`.
+// size_reference (bbox | moments), words, max_descriptors,
+// kmeans_iterations, vocabulary_views, cost, rings, augment_rotations,
+// soft_words, soft_sigma, root_sift, classifier (svm | nbnn),
+// nbnn_neighbors, nbnn_checks and mask_background of `reader` to `options`.
+// (The seed of k-means and of the NBNN trees is the training context's.)
 void ReadBowOptions(OptionReader& reader, BowOptions& options,
                     bool with_descriptor);
 
@@ -106,58 +103,74 @@ std::vector<cv::KeyPoint> BowKeypoints(const Candidate& candidate,
 // normalised word histograms, one-vs-rest histogram-intersection SVMs
 // (libsvm). Scores are the SVM decision values (similarity, higher =
 // better; > 0 means "this object"). A candidate with an empty mask gets
-// Scores::CannotScore(). Thread safety as Recognizer.
+// Scores::CannotScore(). Thread safety as Recognizer. Training extracts the
+// views' features in parallel on context.pool; k-means and the NBNN trees
+// are seeded with context.seed.
 class BowRecognizer : public Recognizer {
  public:
   // Throws objrec::Error for invalid options.
   explicit BowRecognizer(const BowOptions& options = {});
   ~BowRecognizer() override;
 
-  std::string Name() const override { return "bow"; }
+  std::string Name() const override { return name_; }
   RecognizerInputs Inputs() const override { return {}; }
-  // Throws objrec::Error with fewer than 2 objects or a view with an empty
-  // mask.
-  void Train(const std::vector<View>& views) override;
+  std::unique_ptr<Recognizer> NewUntrained() const override;
   const LabelSet& Labels() const override { return labels_; }
   Scores Score(const Candidate& candidate) const override;
   std::vector<uint8_t> Save() const override;
+  // Throws objrec::Error for a blob of another kind ("bow" / "bow_fused")
+  // or version, or a corrupt one; the recognizer is then unchanged.
   void Load(const std::vector<uint8_t>& blob) override;
 
   const BowOptions& options() const { return options_; }
 
+ protected:
+  // A recognizer of several descriptor types on the same keypoints (see
+  // FusedRecognizer); `name` is its registry name and blob kind.
+  BowRecognizer(const BowOptions& options, std::string name,
+                std::vector<DescriptorType> types);
+
+  // Throws objrec::Error with fewer than 2 objects or a view with an empty
+  // mask.
+  void DoTrain(const std::vector<View>& views,
+               const TrainingContext& context) override;
+  // Keeps the vocabulary (the words of the views first trained on; a full
+  // Train() re-clusters them with the new views' descriptors), adds the new
+  // views' word histograms and retrains the SVMs on all histograms; NBNN
+  // adds the new descriptors to its database. Otherwise the same model as
+  // Train() on all views.
+  bool DoAdd(const std::vector<View>& views,
+             const TrainingContext& context) override;
+  // Extracts every view's features once and trains the fold models and the
+  // final model from them: the same models as training each from scratch.
+  std::vector<Scores> DoTrainOutOfFold(const std::vector<View>& views,
+                                       const FoldPlan& plan,
+                                       const TrainingContext& context) override;
+
  private:
+  std::string name_;
+  std::vector<DescriptorType> types_;
   BowOptions options_;
   LabelSet labels_;
-  std::unique_ptr<internal::BowModel> model_;
+  // One model per descriptor type of types_.
+  std::vector<std::unique_ptr<internal::BowModel>> models_;
 };
 
-// "fused" (paper B, §3.2.3): Gray-SIFT and CyColor bags of words on the
-// same keypoints, each with its own vocabulary and SVMs; the score of
-// object j is 1/2 (z_CyColor(j) + z_SIFT(j)). The two SVMs' decision values
-// are on different scales, so each is first standardised over the objects
-// of the candidate: z(j) = (f(j) - mean_k f(k)) / std_k f(k) (std 0 gives
-// z = 0). This needs no fitting on training data (which the SVMs separate
-// perfectly, so any calibration fitted there would be degenerate) and keeps
-// each recognizer's ranking. Similarity polarity.
-class FusedRecognizer : public Recognizer {
+// "bow_fused" (paper B, §3.2.3, called "Fused" there): Gray-SIFT and CyColor
+// bags of words on the same keypoints, each with its own vocabulary and
+// SVMs; the score of object j is 1/2 (z_CyColor(j) + z_SIFT(j)). The two
+// SVMs' decision values are on different scales, so each is first
+// standardised over the objects of the candidate: z(j) = (f(j) - mean_k
+// f(k)) / std_k f(k) (std 0 gives z = 0). This needs no fitting on training
+// data (which the SVMs separate perfectly, so any calibration fitted there
+// would be degenerate) and keeps each recognizer's ranking. Similarity
+// polarity. Not to be confused with objrec's learned fusion of several
+// recognizers (fusion module).
+class FusedRecognizer : public BowRecognizer {
  public:
   // options.descriptor is ignored. Throws objrec::Error for invalid options.
   explicit FusedRecognizer(const BowOptions& options = {});
-  ~FusedRecognizer() override;
-
-  std::string Name() const override { return "fused"; }
-  RecognizerInputs Inputs() const override { return {}; }
-  void Train(const std::vector<View>& views) override;
-  const LabelSet& Labels() const override { return labels_; }
-  Scores Score(const Candidate& candidate) const override;
-  std::vector<uint8_t> Save() const override;
-  void Load(const std::vector<uint8_t>& blob) override;
-
- private:
-  BowOptions options_;
-  LabelSet labels_;
-  std::unique_ptr<internal::BowModel> sift_;
-  std::unique_ptr<internal::BowModel> color_;
+  std::unique_ptr<Recognizer> NewUntrained() const override;
 };
 
 // Standardises `values` to zero mean and unit standard deviation (all 0

@@ -64,15 +64,17 @@ int CountCorrect(const Recognizer& recognizer) {
   return correct;
 }
 
-BowOptions SmallOptions() {
-  BowOptions options;
-  options.threads = 2;
-  return options;
+BowOptions SmallOptions() { return BowOptions(); }
+
+// Training runs on two threads.
+TrainingContext TwoThreads() {
+  static ThreadPool pool(2);
+  return {&pool, 1};
 }
 
 TEST(BowRecognizerTest, FusedNamesNewPosesFromOneViewEach) {
   FusedRecognizer fused(SmallOptions());
-  fused.Train(Synthetic().train);
+  fused.Train(Synthetic().train, TwoThreads());
   ASSERT_EQ(fused.Labels().size(), 10);
   const int correct = CountCorrect(fused);
   std::printf("fused radial: %d / 20 correct\n", correct);
@@ -84,13 +86,13 @@ TEST(BowRecognizerTest, NbnnAndSoftAssignmentNameNewPoses) {
   BowOptions nbnn = SmallOptions();
   nbnn.classifier = BowClassifier::kNbnn;
   BowRecognizer a(nbnn);
-  a.Train(Synthetic().train);
+  a.Train(Synthetic().train, TwoThreads());
   const int nbnn_correct = CountCorrect(a);
   BowOptions soft = SmallOptions();
   soft.soft_words = 4;
   soft.root_sift = true;
   BowRecognizer b(soft);
-  b.Train(Synthetic().train);
+  b.Train(Synthetic().train, TwoThreads());
   const int soft_correct = CountCorrect(b);
   std::printf("gray radial nbnn: %d / 20, soft + RootSIFT: %d / 20\n",
               nbnn_correct, soft_correct);
@@ -102,7 +104,7 @@ TEST(BowRecognizerTest, NbnnAndSoftAssignmentNameNewPoses) {
   BowOptions hard = soft;
   hard.soft_words = 1;
   BowRecognizer c(hard);
-  c.Train(Synthetic().train);
+  c.Train(Synthetic().train, TwoThreads());
   EXPECT_NE(c.Score(Synthetic().test[0].first).values,
             b.Score(Synthetic().test[0].first).values);
   for (double v : a.Score(Synthetic().test[0].first).values) EXPECT_GE(v, 0);
@@ -116,7 +118,7 @@ std::vector<Candidate> TestCandidates(size_t n) {
 }
 
 TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
-  for (const std::string kind : {"bow", "fused"}) {
+  for (const std::string kind : {"bow", "bow_fused"}) {
     BowOptions options = SmallOptions();
     options.descriptor = DescriptorType::kOpponent;
     options.rings = 2;
@@ -145,7 +147,7 @@ TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
     }
     options.root_sift = true;
     BowRecognizer a(options), b;
-    a.Train(Synthetic().train);
+    a.Train(Synthetic().train, TwoThreads());
     SCOPED_TRACE(use_nbnn ? "nbnn" : "soft");
     test::ExpectSaveLoadRoundTrip(a, b, TestCandidates(4));
     b.Load(a.Save());
@@ -155,7 +157,7 @@ TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
   }
   BowRecognizer bow;
   FusedRecognizer fused;
-  fused.Train(Synthetic().train);
+  fused.Train(Synthetic().train, TwoThreads());
   EXPECT_THROW(bow.Load(fused.Save()), Error);
   EXPECT_THROW(bow.Score(Synthetic().test[0].first), Error);
 }
@@ -167,18 +169,22 @@ TEST(BowRecognizerTest, ScoreIsThreadSafeAndDeterministic) {
     options.orientation = KeypointOrientation::kLocal;
     options.classifier = classifier;
     BowRecognizer bow(options);
-    bow.Train(Synthetic().train);
+    bow.Train(Synthetic().train, TwoThreads());
     test::ExpectThreadSafeScores(bow, TestCandidates(20));
-    // Retraining with the same options gives the same model.
+    // Retraining with the same options and seed on one thread gives the
+    // same model as on two; another seed another one.
     BowRecognizer again(options);
     again.Train(Synthetic().train);
     EXPECT_EQ(again.Save(), bow.Save());
+    BowRecognizer reseeded(options);
+    reseeded.Train(Synthetic().train, {nullptr, 2});
+    EXPECT_NE(reseeded.Save(), bow.Save());
   }
 }
 
 TEST(BowRecognizerTest, CannotScoreEmptyMask) {
   FusedRecognizer fused(SmallOptions());
-  fused.Train(Synthetic().train);
+  fused.Train(Synthetic().train, TwoThreads());
   Candidate empty;
   empty.crop = cv::Mat(20, 20, CV_8UC3, cv::Scalar::all(90));
   empty.mask = cv::Mat(20, 20, CV_8UC1, cv::Scalar(0));
@@ -201,10 +207,12 @@ TEST(BowRecognizerTest, RegistryParsesOptions) {
   EXPECT_EQ(
       dynamic_cast<BowRecognizer*>(masked.get())->options().grid.size_reference,
       SizeReference::kMoments);
-  EXPECT_EQ(registry.Create("fused")->Name(), "fused");
+  EXPECT_EQ(registry.Create("bow_fused")->Name(), "bow_fused");
+  EXPECT_THROW(registry.Create("fused"), Error);
   EXPECT_THROW(registry.Create("bow:descriptor=rgb"), Error);
   EXPECT_THROW(registry.Create("bow:orientation=up"), Error);
-  EXPECT_THROW(registry.Create("fused:descriptor=gray"), Error);
+  EXPECT_THROW(registry.Create("bow_fused:descriptor=gray"), Error);
+  EXPECT_THROW(registry.Create("bow:seed=3"), Error);  // The context seeds.
   EXPECT_THROW(registry.Create("bow:rings=0"), Error);
   auto nbnn = registry.Create(
       "bow:classifier=nbnn,nbnn_neighbors=5,soft_words=3,soft_sigma=2,"

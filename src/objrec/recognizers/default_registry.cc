@@ -34,13 +34,13 @@ RecognizerRegistry DefaultRecognizerRegistry() {
                       ReadBowOptions(reader, options, /*with_descriptor=*/true);
                       return std::make_unique<BowRecognizer>(options);
                     });
-  registry.Register("fused",
-                    "paper B: 1/2 (Gray-SIFT + CyColor) bag-of-words SVM "
-                    "scores, standardised "
-                    "per candidate (orientation=radial by default)",
+  registry.Register("bow_fused",
+                    "paper B's Fused: 1/2 (Gray-SIFT + CyColor) bag-of-words "
+                    "SVM scores, standardised per candidate "
+                    "(orientation=radial by default)",
                     [](const RecognizerOptionMap& map) {
                       BowOptions options;
-                      OptionReader reader("fused", map);
+                      OptionReader reader("bow_fused", map);
                       ReadBowOptions(reader, options,
                                      /*with_descriptor=*/false);
                       return std::make_unique<FusedRecognizer>(options);

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
+#include "objrec/core/blob.h"
 #include "objrec/core/error.h"
-#include "objrec/recognizers/blob.h"
 
 namespace objrec {
 namespace {
@@ -55,22 +55,45 @@ std::unique_ptr<Recognizer> HsHistogramRecognizer::Create(
   return std::make_unique<HsHistogramRecognizer>(options);
 }
 
-void HsHistogramRecognizer::Train(const std::vector<View>& views) {
-  if (views.empty()) throw Error("hs_histogram: no training views");
-  std::vector<std::string> names;
-  for (const View& view : views) names.push_back(view.label);
-  LabelSet labels(names);
-  std::vector<cv::Mat> histograms;
-  std::vector<ObjectId> view_objects;
+void HsHistogramRecognizer::DoTrain(const std::vector<View>& views,
+                                    const TrainingContext& context) {
+  Learn(views, context, /*from_scratch=*/true);
+}
+
+bool HsHistogramRecognizer::DoAdd(const std::vector<View>& views,
+                                  const TrainingContext& context) {
+  Learn(views, context, /*from_scratch=*/false);
+  return true;
+}
+
+void HsHistogramRecognizer::Learn(const std::vector<View>& views,
+                                  const TrainingContext& context,
+                                  bool from_scratch) {
   for (const View& view : views) {
     const Candidate& c = view.candidate;
     if (c.crop.empty() || c.MaskArea() == 0)
       throw Error("hs_histogram: training view '" + view.source +
                   "' has no object pixels");
-    histograms.push_back(HueSaturationHistogram(c.crop, c.mask, options_.h_bins,
-                                                options_.s_bins));
-    view_objects.push_back(labels.Id(view.label));
   }
+  std::vector<std::string> names;
+  if (!from_scratch) names = labels_.labels();
+  for (const View& view : views) names.push_back(view.label);
+  LabelSet labels(names);
+  std::vector<cv::Mat> histograms;
+  std::vector<ObjectId> view_objects;
+  if (!from_scratch) {
+    histograms = histograms_;
+    for (ObjectId old : view_objects_)
+      view_objects.push_back(labels.Id(labels_.Label(old)));
+  }
+  const size_t first = histograms.size();
+  histograms.resize(first + views.size());
+  context.ParallelFor(static_cast<int>(views.size()), [&](int i) {
+    const Candidate& c = views[i].candidate;
+    histograms[first + i] = HueSaturationHistogram(
+        c.crop, c.mask, options_.h_bins, options_.s_bins);
+  });
+  for (const View& view : views) view_objects.push_back(labels.Id(view.label));
   labels_ = std::move(labels);
   histograms_ = std::move(histograms);
   view_objects_ = std::move(view_objects);

@@ -57,9 +57,9 @@ class HsHistogramRecognizer : public Recognizer {
 
   std::string Name() const override { return "hs_histogram"; }
   RecognizerInputs Inputs() const override { return {}; }
-  // Throws objrec::Error when `views` is empty or a view has no crop or no
-  // mask pixels (naming the view's source).
-  void Train(const std::vector<View>& views) override;
+  std::unique_ptr<Recognizer> NewUntrained() const override {
+    return std::make_unique<HsHistogramRecognizer>(options_);
+  }
   const LabelSet& Labels() const override { return labels_; }
   Scores Score(const Candidate& candidate) const override;
   // The blob holds the options too: Load() replaces this recognizer's
@@ -67,7 +67,21 @@ class HsHistogramRecognizer : public Recognizer {
   std::vector<uint8_t> Save() const override;
   void Load(const std::vector<uint8_t>& blob) override;
 
+ protected:
+  // Throws objrec::Error when a view has no crop or no mask pixels (naming
+  // the view's source).
+  void DoTrain(const std::vector<View>& views,
+               const TrainingContext& context) override;
+  // Exact: the same model as Train() on the old and the new views.
+  bool DoAdd(const std::vector<View>& views,
+             const TrainingContext& context) override;
+
  private:
+  // Adds the histograms of `views` to those of `labels_` / `histograms_`
+  // (cleared first when `from_scratch`).
+  void Learn(const std::vector<View>& views, const TrainingContext& context,
+             bool from_scratch);
+
   HsHistogramOptions options_;
   LabelSet labels_;
   // One histogram per training view and the object it shows.

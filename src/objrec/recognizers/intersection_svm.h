@@ -2,7 +2,7 @@
 
 #include <vector>
 
-#include "objrec/recognizers/blob.h"
+#include "objrec/core/blob.h"
 
 namespace objrec {
 

@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "objrec/core/blob.h"
 #include "objrec/core/error.h"
-#include "objrec/recognizers/blob.h"
 
 namespace objrec {
 namespace {

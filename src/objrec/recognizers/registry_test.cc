@@ -13,10 +13,8 @@ class ConstantRecognizer : public Recognizer {
   explicit ConstantRecognizer(double value) : value_(value) {}
   std::string Name() const override { return "constant"; }
   RecognizerInputs Inputs() const override { return {}; }
-  void Train(const std::vector<View>& views) override {
-    std::vector<std::string> labels;
-    for (const View& v : views) labels.push_back(v.label);
-    labels_ = LabelSet(labels);
+  std::unique_ptr<Recognizer> NewUntrained() const override {
+    return std::make_unique<ConstantRecognizer>(value_);
   }
   const LabelSet& Labels() const override { return labels_; }
   Scores Score(const Candidate&) const override {
@@ -27,6 +25,14 @@ class ConstantRecognizer : public Recognizer {
   std::vector<uint8_t> Save() const override { return {}; }
   void Load(const std::vector<uint8_t>&) override {}
   double value() const { return value_; }
+
+ protected:
+  void DoTrain(const std::vector<View>& views,
+               const TrainingContext&) override {
+    std::vector<std::string> labels;
+    for (const View& v : views) labels.push_back(v.label);
+    labels_ = LabelSet(labels);
+  }
 
  private:
   double value_;

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "objrec/core/blob.h"
 #include "objrec/core/error.h"
-#include "objrec/recognizers/blob.h"
 
 namespace objrec {
 namespace {
@@ -70,22 +70,33 @@ RecognizerInputs ShapeRecognizer::Inputs() const {
   return inputs;
 }
 
-void ShapeRecognizer::Train(const std::vector<View>& views) {
-  if (views.empty()) throw Error("shape: no training views");
+void ShapeRecognizer::DoTrain(const std::vector<View>& views,
+                              const TrainingContext& context) {
+  Learn(views, context, /*from_scratch=*/true);
+}
+
+bool ShapeRecognizer::DoAdd(const std::vector<View>& views,
+                            const TrainingContext& context) {
+  Learn(views, context, /*from_scratch=*/false);
+  return true;
+}
+
+void ShapeRecognizer::Learn(const std::vector<View>& views,
+                            const TrainingContext& context, bool from_scratch) {
   std::vector<std::string> names;
-  names.reserve(views.size());
+  if (!from_scratch) names = labels_.labels();
   for (const View& view : views) names.push_back(view.label);
   LabelSet labels(std::move(names));
 
-  std::vector<GlobalDescriptor> descriptors;
-  std::vector<ObjectId> objects;
-  for (const View& view : views) {
+  std::vector<std::vector<GlobalDescriptor>> per_view(views.size());
+  context.ParallelFor(static_cast<int>(views.size()), [&](int i) {
+    const View& view = views[i];
     if (!view.candidate.HasPoints())
       throw Error("shape: training view " + DescribeView(view) +
                   " has no 3-D points; the shape recognizer needs depth");
-    const std::vector<GlobalDescriptor> view_descriptors =
+    per_view[i] =
         ComputeGlobalDescriptors(view.candidate.points, options_.descriptor);
-    if (view_descriptors.empty())
+    if (per_view[i].empty())
       throw Error("shape: training view " + DescribeView(view) + " has " +
                   std::to_string(view.candidate.points.size()) +
                   " points, too few for a descriptor (at least " +
@@ -93,8 +104,17 @@ void ShapeRecognizer::Train(const std::vector<View>& views) {
                   " needed after downsampling to " +
                   std::to_string(options_.descriptor.voxel_size_m) +
                   " m voxels)");
-    const ObjectId object = labels.Id(view.label);
-    for (const GlobalDescriptor& d : view_descriptors) {
+  });
+  std::vector<GlobalDescriptor> descriptors;
+  std::vector<ObjectId> objects;
+  if (!from_scratch) {
+    descriptors = descriptors_;
+    for (ObjectId old : descriptor_objects_)
+      objects.push_back(labels.Id(labels_.Label(old)));
+  }
+  for (size_t i = 0; i < views.size(); ++i) {
+    const ObjectId object = labels.Id(views[i].label);
+    for (const GlobalDescriptor& d : per_view[i]) {
       descriptors.push_back(d);
       objects.push_back(object);
     }

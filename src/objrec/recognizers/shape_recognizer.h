@@ -59,12 +59,9 @@ class ShapeRecognizer : public Recognizer {
   std::string Name() const override { return kName; }
   // Needs only the candidate's 3-D points.
   RecognizerInputs Inputs() const override;
-
-  // Computes the descriptors of every view's points. Throws objrec::Error
-  // when `views` is empty, or naming the view (label, source, view name)
-  // when it has no points or too few for a descriptor. Replaces the previous
-  // model only when it succeeds.
-  void Train(const std::vector<View>& views) override;
+  std::unique_ptr<Recognizer> NewUntrained() const override {
+    return std::make_unique<ShapeRecognizer>(options_);
+  }
 
   const LabelSet& Labels() const override { return labels_; }
 
@@ -88,7 +85,21 @@ class ShapeRecognizer : public Recognizer {
   // CVFH and OUR-CVFH).
   int NumDescriptors() const { return static_cast<int>(descriptors_.size()); }
 
+ protected:
+  // Computes the descriptors of every view's points. Throws objrec::Error
+  // naming the view (label, source, view name) when it has no points or too
+  // few for a descriptor. Replaces the previous model only when it
+  // succeeds.
+  void DoTrain(const std::vector<View>& views,
+               const TrainingContext& context) override;
+  // Exact: the same model as Train() on the old and the new views.
+  bool DoAdd(const std::vector<View>& views,
+             const TrainingContext& context) override;
+
  private:
+  void Learn(const std::vector<View>& views, const TrainingContext& context,
+             bool from_scratch);
+
   ShapeRecognizerOptions options_;
   LabelSet labels_;
   // Training descriptors and the object each belongs to.

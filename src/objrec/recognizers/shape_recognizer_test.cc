@@ -6,9 +6,9 @@
 #include <iostream>
 #include <map>
 
+#include "objrec/core/blob.h"
 #include "objrec/core/error.h"
 #include "objrec/io/frame_io.h"
-#include "objrec/recognizers/blob.h"
 #include "objrec/recognizers/recognizer_test_util.h"
 #include "objrec/recognizers/registry.h"
 #include "objrec/segmentation/segmenter.h"

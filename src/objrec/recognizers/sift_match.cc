@@ -1,6 +1,7 @@
 #include "objrec/recognizers/sift_match.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -12,15 +13,15 @@
 #include <opencv2/imgproc.hpp>
 #include <tuple>
 
+#include "objrec/core/blob.h"
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
-#include "objrec/recognizers/blob.h"
 #include "objrec/recognizers/kd_tree_internal.h"
 
 namespace objrec {
 namespace {
 
-constexpr uint32_t kFormatVersion = 1;
+constexpr uint32_t kFormatVersion = 2;
 constexpr int kLogEveryViews = 100;
 // PnP and homographies need at least 4 correspondences.
 constexpr int kMinimalSample = 4;
@@ -103,7 +104,6 @@ void WriteOptions(const SiftMatchOptions& o, BlobWriter& w) {
   w.Write(o.ransac_confidence);
   w.Write<int32_t>(o.min_inliers);
   w.Write<int32_t>(o.max_poses);
-  w.Write<uint64_t>(o.seed);
 }
 
 SiftMatchOptions ReadOptions(BlobReader& r) {
@@ -122,15 +122,8 @@ SiftMatchOptions ReadOptions(BlobReader& r) {
   o.ransac_confidence = r.Read<double>();
   o.min_inliers = r.Read<int32_t>();
   o.max_poses = r.Read<int32_t>();
-  o.seed = r.Read<uint64_t>();
   return o;
 }
-
-// One object's geometric verification against one model view.
-struct Verification {
-  int inliers = 0;
-  ObjectPose pose;
-};
 
 }  // namespace
 
@@ -143,6 +136,18 @@ struct SiftMatchRecognizer::Database {
   std::vector<int32_t> view_object;       // Object of each view.
   std::vector<uint8_t> view_has_3d;       // Per view: depth and a camera.
   std::unique_ptr<cv::flann::Index> index;
+
+  // A copy of the features without the index.
+  std::unique_ptr<Database> CopyFeatures() const {
+    auto copy = std::make_unique<Database>();
+    copy->descriptors = descriptors.clone();
+    copy->image_points = image_points;
+    copy->points = points;
+    copy->feature_view = feature_view;
+    copy->view_object = view_object;
+    copy->view_has_3d = view_has_3d;
+    return copy;
+  }
 };
 
 void SiftMatchOptions::Check() const {
@@ -191,31 +196,68 @@ std::unique_ptr<Recognizer> SiftMatchRecognizer::Create(
   reader.Read("ransac_confidence", o.ransac_confidence);
   reader.Read("min_inliers", o.min_inliers);
   reader.Read("max_poses", o.max_poses);
-  reader.Read("seed", o.seed);
   reader.Finish();
   return std::make_unique<SiftMatchRecognizer>(o);
 }
 
-void SiftMatchRecognizer::Train(const std::vector<View>& views) {
-  if (views.empty()) throw Error("sift_match: no training views");
-  std::vector<std::string> names;
-  for (const View& view : views) names.push_back(view.label);
-  LabelSet labels(names);
+void SiftMatchRecognizer::DoTrain(const std::vector<View>& views,
+                                  const TrainingContext& context) {
   auto db = std::make_unique<Database>();
-  std::vector<cv::Mat> descriptors;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (size_t v = 0; v < views.size(); ++v) {
-    const View& view = views[v];
+  db->descriptors = cv::Mat(0, 128, CV_32F);
+  LabelSet labels;
+  AddToDatabase(views, context, *db, labels);
+  labels_ = std::move(labels);
+  db_ = std::move(db);
+  seed_ = context.seed;
+  BuildIndex();
+}
+
+bool SiftMatchRecognizer::DoAdd(const std::vector<View>& views,
+                                const TrainingContext& context) {
+  std::unique_ptr<Database> db = db_->CopyFeatures();
+  LabelSet labels = labels_;
+  AddToDatabase(views, context, *db, labels);
+  labels_ = std::move(labels);
+  db_ = std::move(db);
+  BuildIndex();
+  return true;
+}
+
+void SiftMatchRecognizer::AddToDatabase(const std::vector<View>& views,
+                                        const TrainingContext& context,
+                                        Database& db, LabelSet& labels) const {
+  for (const View& view : views) {
     const Candidate& c = view.candidate;
     if (c.crop.empty() || (!c.mask.empty() && c.MaskArea() == 0))
       throw Error("sift_match: training view '" + view.source +
                   "' has no object pixels");
-    const Features features = Extract(c, options_);
+  }
+  std::vector<std::string> names = labels.labels();
+  for (const View& view : views) names.push_back(view.label);
+  LabelSet merged(names);
+  for (int32_t& object : db.view_object)
+    object = merged.Id(labels.Label(object));
+  labels = std::move(merged);
+
+  std::vector<Features> features(views.size());
+  std::atomic<int> done{0};
+  context.ParallelFor(static_cast<int>(views.size()), [&](int v) {
+    features[v] = Extract(views[v].candidate, options_);
+    const int n = ++done;
+    if (n % kLogEveryViews == 0 || n == static_cast<int>(views.size()))
+      OBJREC_LOG_INFO("sift_match: features of {}/{} training views", n,
+                      views.size());
+  });
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<cv::Mat> descriptors = {db.descriptors};
+  for (size_t v = 0; v < views.size(); ++v) {
+    const Candidate& c = views[v].candidate;
     const bool has_3d = c.HasDepth() && c.camera.IsValid();
-    db->view_object.push_back(labels.Id(view.label));
-    db->view_has_3d.push_back(has_3d ? 1 : 0);
-    for (const cv::KeyPoint& kp : features.keypoints) {
-      db->image_points.emplace_back(kp.pt.x + c.bbox.x, kp.pt.y + c.bbox.y);
+    const int32_t view_index = static_cast<int32_t>(db.view_object.size());
+    db.view_object.push_back(labels.Id(views[v].label));
+    db.view_has_3d.push_back(has_3d ? 1 : 0);
+    for (const cv::KeyPoint& kp : features[v].keypoints) {
+      db.image_points.emplace_back(kp.pt.x + c.bbox.x, kp.pt.y + c.bbox.y);
       cv::Point3f point(nan, nan, nan);
       if (has_3d) {
         const int u = std::clamp(static_cast<int>(std::lround(kp.pt.x)), 0,
@@ -229,23 +271,13 @@ void SiftMatchRecognizer::Train(const std::vector<View>& views) {
           point = cv::Point3f(p.x(), p.y(), p.z());
         }
       }
-      db->points.push_back(point);
-      db->feature_view.push_back(static_cast<int32_t>(v));
+      db.points.push_back(point);
+      db.feature_view.push_back(view_index);
     }
-    if (!features.descriptors.empty())
-      descriptors.push_back(features.descriptors);
-    if ((v + 1) % kLogEveryViews == 0 || v + 1 == views.size())
-      OBJREC_LOG_INFO("sift_match: features of {}/{} training views", v + 1,
-                      views.size());
+    if (!features[v].descriptors.empty())
+      descriptors.push_back(features[v].descriptors);
   }
-  if (descriptors.empty()) {
-    db->descriptors = cv::Mat(0, 128, CV_32F);
-  } else {
-    cv::vconcat(descriptors, db->descriptors);
-  }
-  labels_ = std::move(labels);
-  db_ = std::move(db);
-  BuildIndex();
+  cv::vconcat(descriptors, db.descriptors);
 }
 
 void SiftMatchRecognizer::BuildIndex() {
@@ -254,8 +286,8 @@ void SiftMatchRecognizer::BuildIndex() {
   for (int32_t view : db_->feature_view)
     ++object_features_[db_->view_object[view]];
   if (db_->descriptors.rows < 2) return;
-  db_->index = internal::BuildKdTrees(db_->descriptors, options_.flann_trees,
-                                      options_.seed);
+  db_->index =
+      internal::BuildKdTrees(db_->descriptors, options_.flann_trees, seed_);
 }
 
 int SiftMatchRecognizer::NumModelFeatures(ObjectId id) const {
@@ -264,32 +296,21 @@ int SiftMatchRecognizer::NumModelFeatures(ObjectId id) const {
   return object_features_[id];
 }
 
-Scores SiftMatchRecognizer::Score(const Candidate& candidate) const {
-  if (labels_.empty()) throw Error("sift_match: not trained");
-  const int n = labels_.size();
-  const Features features = Extract(candidate, options_);
-  if (static_cast<int>(features.keypoints.size()) < options_.min_keypoints ||
-      !db_->index)
-    return Scores::CannotScore(n, Polarity::kSimilarity);
-
-  std::vector<cv::Point2f> query_points;
-  for (const cv::KeyPoint& kp : features.keypoints)
-    query_points.emplace_back(kp.pt.x + candidate.bbox.x,
-                              kp.pt.y + candidate.bbox.y);
+std::map<int, std::vector<std::pair<int, int>>>
+SiftMatchRecognizer::MatchToViews(const cv::Mat& descriptors) const {
   const Database& db = *db_;
   const int k = std::min(options_.match_neighbors, db.descriptors.rows);
   cv::Mat indices, distances;
-  db.index->knnSearch(features.descriptors, indices, distances, k,
+  db.index->knnSearch(descriptors, indices, distances, k,
                       cv::flann::SearchParams(options_.flann_checks));
   // FLANN's L2 distances are squared.
   const float ratio2 = static_cast<float>(options_.ratio * options_.ratio);
 
-  // Matches per model view: (query feature, model feature). Lowe's ratio
-  // test compares the nearest neighbour with the nearest one that cannot be
-  // the same physical point: a feature of another object or another feature
-  // of the same view. Features of the same object in other views are the
-  // same point seen again, so they are not competitors; each such view gets
-  // its own nearest feature as a match.
+  // Lowe's ratio test compares the nearest neighbour with the nearest one
+  // that cannot be the same physical point: a feature of another object or
+  // another feature of the same view. Features of the same object in other
+  // views are the same point seen again, so they are not competitors; each
+  // such view gets its own nearest feature as a match.
   std::map<int, std::vector<std::pair<int, int>>> by_view;
   for (int q = 0; q < indices.rows; ++q) {
     const int* idx = indices.ptr<int>(q);
@@ -318,67 +339,90 @@ Scores SiftMatchRecognizer::Score(const Candidate& candidate) const {
       by_view[view].emplace_back(q, idx[j]);
     }
   }
+  return by_view;
+}
 
-  const bool query_has_camera = candidate.camera.IsValid();
-  const cv::Mat K =
-      query_has_camera ? cv::Mat(candidate.camera.K()) : cv::Mat();
-  const cv::Mat distortion = DistortionOf(candidate.camera);
+std::optional<ObjectPose> SiftMatchRecognizer::VerifyView(
+    int view, const std::vector<std::pair<int, int>>& matches,
+    const std::vector<cv::Point2f>& query_points,
+    const Camera& query_camera) const {
+  const Database& db = *db_;
   const int min_matches = std::max(kMinimalSample, options_.min_inliers);
-  std::vector<Verification> best(n);
-  for (const auto& [view, matches] : by_view) {
-    if (static_cast<int>(matches.size()) < min_matches) continue;
-    const ObjectId id = db.view_object[view];
-    Verification result;
-    result.pose.object = id;
-    std::vector<cv::Point2f> image_points;
-    if (db.view_has_3d[view] && query_has_camera) {
-      std::vector<cv::Point3f> object_points;
-      for (const auto& [q, m] : matches) {
-        if (!std::isfinite(db.points[m].z)) continue;
-        object_points.push_back(db.points[m]);
-        image_points.push_back(query_points[q]);
-      }
-      if (static_cast<int>(object_points.size()) < min_matches) continue;
-      cv::Mat rvec, tvec;
-      std::vector<int> inliers;
-      if (!cv::solvePnPRansac(object_points, image_points, K, distortion, rvec,
-                              tvec, false, options_.ransac_iterations,
-                              static_cast<float>(options_.ransac_threshold_px),
-                              options_.ransac_confidence, inliers,
-                              cv::SOLVEPNP_SQPNP))
-        continue;
-      result.inliers = static_cast<int>(inliers.size());
-      // Levenberg-Marquardt on the inliers' reprojection error (SQPnP
-      // minimises an object-space error).
-      std::vector<cv::Point3f> inlier_object;
-      std::vector<cv::Point2f> inlier_image;
-      for (int i : inliers) {
-        inlier_object.push_back(object_points[i]);
-        inlier_image.push_back(image_points[i]);
-      }
-      cv::solvePnPRefineLM(inlier_object, inlier_image, K, distortion, rvec,
-                           tvec);
-      result.pose.camera_from_object = IsometryFromRodrigues(rvec, tvec);
-    } else {
-      std::vector<cv::Point2f> model_points;
-      for (const auto& [q, m] : matches) {
-        model_points.push_back(db.image_points[m]);
-        image_points.push_back(query_points[q]);
-      }
-      cv::Mat inlier_mask;
-      const cv::Mat H = cv::findHomography(
-          model_points, image_points, cv::RANSAC, options_.ransac_threshold_px,
-          inlier_mask, options_.ransac_iterations, options_.ransac_confidence);
-      if (H.empty()) continue;
-      result.inliers = cv::countNonZero(inlier_mask);
-      Eigen::Matrix3d h;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) h(r, c) = H.at<double>(r, c);
-      result.pose.image_from_model = h;
+  if (static_cast<int>(matches.size()) < min_matches) return std::nullopt;
+  ObjectPose pose;
+  pose.object = db.view_object[view];
+  std::vector<cv::Point2f> image_points;
+  if (db.view_has_3d[view] && query_camera.IsValid()) {
+    const cv::Mat K(query_camera.K());
+    const cv::Mat distortion = DistortionOf(query_camera);
+    std::vector<cv::Point3f> object_points;
+    for (const auto& [q, m] : matches) {
+      if (!std::isfinite(db.points[m].z)) continue;
+      object_points.push_back(db.points[m]);
+      image_points.push_back(query_points[q]);
     }
-    result.pose.inliers = result.inliers;
-    // Views come in order, so ties keep the earlier view.
-    if (result.inliers > best[id].inliers) best[id] = result;
+    if (static_cast<int>(object_points.size()) < min_matches)
+      return std::nullopt;
+    cv::Mat rvec, tvec;
+    std::vector<int> inliers;
+    if (!cv::solvePnPRansac(object_points, image_points, K, distortion, rvec,
+                            tvec, false, options_.ransac_iterations,
+                            static_cast<float>(options_.ransac_threshold_px),
+                            options_.ransac_confidence, inliers,
+                            cv::SOLVEPNP_SQPNP))
+      return std::nullopt;
+    pose.inliers = static_cast<int>(inliers.size());
+    // Levenberg-Marquardt on the inliers' reprojection error (SQPnP
+    // minimises an object-space error).
+    std::vector<cv::Point3f> inlier_object;
+    std::vector<cv::Point2f> inlier_image;
+    for (int i : inliers) {
+      inlier_object.push_back(object_points[i]);
+      inlier_image.push_back(image_points[i]);
+    }
+    cv::solvePnPRefineLM(inlier_object, inlier_image, K, distortion, rvec,
+                         tvec);
+    pose.camera_from_object = IsometryFromRodrigues(rvec, tvec);
+    return pose;
+  }
+  std::vector<cv::Point2f> model_points;
+  for (const auto& [q, m] : matches) {
+    model_points.push_back(db.image_points[m]);
+    image_points.push_back(query_points[q]);
+  }
+  cv::Mat inlier_mask;
+  const cv::Mat H = cv::findHomography(
+      model_points, image_points, cv::RANSAC, options_.ransac_threshold_px,
+      inlier_mask, options_.ransac_iterations, options_.ransac_confidence);
+  if (H.empty()) return std::nullopt;
+  pose.inliers = cv::countNonZero(inlier_mask);
+  Eigen::Matrix3d h;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) h(r, c) = H.at<double>(r, c);
+  pose.image_from_model = h;
+  return pose;
+}
+
+Scores SiftMatchRecognizer::Score(const Candidate& candidate) const {
+  if (labels_.empty()) throw Error("sift_match: not trained");
+  const int n = labels_.size();
+  const Features features = Extract(candidate, options_);
+  if (static_cast<int>(features.keypoints.size()) < options_.min_keypoints ||
+      !db_->index)
+    return Scores::CannotScore(n, Polarity::kSimilarity);
+
+  std::vector<cv::Point2f> query_points;
+  for (const cv::KeyPoint& kp : features.keypoints)
+    query_points.emplace_back(kp.pt.x + candidate.bbox.x,
+                              kp.pt.y + candidate.bbox.y);
+  // The best verified view of each object; views come in order, so ties
+  // keep the earlier view.
+  std::vector<ObjectPose> best(n);
+  for (const auto& [view, matches] : MatchToViews(features.descriptors)) {
+    const std::optional<ObjectPose> pose =
+        VerifyView(view, matches, query_points, candidate.camera);
+    if (pose && pose->inliers > best[pose->object].inliers)
+      best[pose->object] = *pose;
   }
 
   Scores scores = Scores::Make(n, Polarity::kSimilarity);
@@ -387,8 +431,11 @@ Scores SiftMatchRecognizer::Score(const Candidate& candidate) const {
     scores.valid[id] = object_features_[id] > 0;
     if (best[id].inliers < options_.min_inliers) continue;
     scores.values[id] = best[id].inliers;
-    poses.push_back(best[id].pose);
+    poses.push_back(best[id]);
   }
+  // Not one verified match: no evidence for any object (a row of zeros
+  // would be an invented ranking).
+  if (poses.empty()) return Scores::NoEvidence(n, Polarity::kSimilarity);
   std::stable_sort(poses.begin(), poses.end(),
                    [](const ObjectPose& a, const ObjectPose& b) {
                      return a.inliers > b.inliers;
@@ -403,6 +450,7 @@ std::vector<uint8_t> SiftMatchRecognizer::Save() const {
   if (labels_.empty()) throw Error("sift_match: not trained");
   BlobWriter writer(Name(), kFormatVersion);
   WriteOptions(options_, writer);
+  writer.Write<uint64_t>(seed_);
   writer.WriteStrings(labels_.labels());
   const int rows = static_cast<int>(db_->image_points.size());
   cv::Mat image_points(rows, 2, CV_32F), points(rows, 3, CV_32F);
@@ -426,6 +474,7 @@ void SiftMatchRecognizer::Load(const std::vector<uint8_t>& blob) {
   BlobReader reader(blob, Name(), kFormatVersion);
   const SiftMatchOptions options = ReadOptions(reader);
   options.Check();
+  const uint64_t seed = reader.Read<uint64_t>();
   LabelSet labels(reader.ReadStrings());
   if (labels.empty()) throw Error("sift_match model: no objects");
   auto db = std::make_unique<Database>();
@@ -457,6 +506,7 @@ void SiftMatchRecognizer::Load(const std::vector<uint8_t>& blob) {
                             points.at<float>(r, 2));
   }
   options_ = options;
+  seed_ = seed;
   labels_ = std::move(labels);
   db_ = std::move(db);
   BuildIndex();

@@ -1,8 +1,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,10 +67,6 @@ struct SiftMatchOptions {
   // Poses are returned for at most this many objects, best first (default 5).
   int max_poses = 5;
 
-  // Seed of the FLANN index's randomised trees (std::rand and cv::theRNG()
-  // are seeded right before each index is built). Default 1.
-  uint64_t seed = 1;
-
   // Throws objrec::Error naming the first field out of range.
   void Check() const;
 };
@@ -112,24 +110,56 @@ class SiftMatchRecognizer : public Recognizer {
   std::string Name() const override { return "sift_match"; }
   // Colour; depth is used when present (3-D model points, PnP).
   RecognizerInputs Inputs() const override { return {}; }
-  // Throws objrec::Error when `views` is empty or a view has no crop or no
-  // mask pixels. Logs progress every 100 views.
-  void Train(const std::vector<View>& views) override;
+  std::unique_ptr<Recognizer> NewUntrained() const override {
+    return std::make_unique<SiftMatchRecognizer>(options_);
+  }
   const LabelSet& Labels() const override { return labels_; }
+  // Scores::NoEvidence when no object reaches min_inliers verified matches.
   Scores Score(const Candidate& candidate) const override;
-  // The blob holds the options and the feature database; Load() rebuilds
-  // the FLANN indices with the saved seed, so scores are identical.
+  // The blob holds the options, the training seed and the feature
+  // database; Load() rebuilds the FLANN indices with the saved seed, so
+  // scores are identical.
   std::vector<uint8_t> Save() const override;
   void Load(const std::vector<uint8_t>& blob) override;
 
   // Number of model features of object `id` (for tests and reports).
   int NumModelFeatures(ObjectId id) const;
 
+ protected:
+  // Extracts the views' features in parallel on context.pool; the FLANN
+  // index's randomised trees are seeded with context.seed. Throws
+  // objrec::Error when a view has no crop or no mask pixels. Logs progress
+  // every 100 views.
+  void DoTrain(const std::vector<View>& views,
+               const TrainingContext& context) override;
+  // Exact: appends the new views' features and rebuilds the index with the
+  // seed of the first training, which gives the model Train() on the old
+  // views followed by the new ones would give.
+  bool DoAdd(const std::vector<View>& views,
+             const TrainingContext& context) override;
+
  private:
   struct Database;
+  // Appends the features of `views` to `db`, merging their labels into
+  // `labels` (and renumbering db's objects to the merged set).
+  void AddToDatabase(const std::vector<View>& views,
+                     const TrainingContext& context, Database& db,
+                     LabelSet& labels) const;
   void BuildIndex();
+  // Query feature -> model feature matches that pass the ratio test,
+  // grouped by model view.
+  std::map<int, std::vector<std::pair<int, int>>> MatchToViews(
+      const cv::Mat& descriptors) const;
+  // RANSAC verification of the matches with one model view: PnP with the
+  // view's 3-D points when it has them and the query has a camera, else a
+  // homography. nullopt when too few matches or RANSAC fails.
+  std::optional<ObjectPose> VerifyView(
+      int view, const std::vector<std::pair<int, int>>& matches,
+      const std::vector<cv::Point2f>& query_points,
+      const Camera& query_camera) const;
 
   SiftMatchOptions options_;
+  uint64_t seed_ = 1;  // Of the FLANN trees (from the training context).
   LabelSet labels_;
   std::unique_ptr<Database> db_;
   // Number of model features per object.

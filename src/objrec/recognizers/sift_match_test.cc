@@ -249,13 +249,13 @@ TEST(SiftMatchTest, TexturelessObjectCannotBeScored) {
 
 TEST(SiftMatchTest, RegistryOptionsAndErrors) {
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
-  auto recognizer =
-      registry.Create("sift_match:ratio=0.7,min_inliers=9,seed=5");
+  auto recognizer = registry.Create("sift_match:ratio=0.7,min_inliers=9");
   const auto& options =
       dynamic_cast<SiftMatchRecognizer&>(*recognizer).options();
   EXPECT_EQ(options.ratio, 0.7);
   EXPECT_EQ(options.min_inliers, 9);
-  EXPECT_EQ(options.seed, 5u);
+  // The seed comes from the training context, not from the spec.
+  EXPECT_THROW(registry.Create("sift_match:seed=5"), Error);
   try {
     registry.Create("sift_match:ratoi=0.7");
     FAIL() << "expected an error";

@@ -9,9 +9,9 @@
 
 namespace objrec {
 
-// Little binary serializer for recognizer models. Values are stored with
-// their in-memory bytes (objrec targets little-endian 64-bit machines), so a
-// round trip is bit-exact.
+// Little binary serializer for trained models (recognizers, fusion). Values are
+// stored with their in-memory bytes (objrec targets little-endian 64-bit
+// machines), so a round trip is bit-exact.
 class BlobWriter {
  public:
   // Starts the blob with the model's `kind` (recognizer name) and version.

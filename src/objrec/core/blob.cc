@@ -1,4 +1,4 @@
-#include "objrec/recognizers/blob.h"
+#include "objrec/core/blob.h"
 
 #include "objrec/core/error.h"
 
