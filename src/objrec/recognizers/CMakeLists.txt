@@ -13,6 +13,7 @@ objrec_add_library(recognizers
   PRIVATE_LINK opencv_imgproc opencv_features2d opencv_flann opencv_calib3d ${LIBSVM_LIBRARY})
 target_include_directories(objrec_recognizers PRIVATE ${LIBSVM_INCLUDE_DIR})
 
+objrec_add_test(recognizer_test SRCS recognizer_test.cc LINK objrec_recognizers)
 objrec_add_test(registry_test SRCS registry_test.cc LINK objrec_recognizers)
 objrec_add_test(shape_recognizer_test SRCS shape_recognizer_test.cc
   LINK objrec_recognizers objrec_segmentation objrec_synth objrec_io)

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "objrec/core/error.h"
+#include "objrec/features/image_rotation.h"
 #include "objrec/recognizers/recognizer_test_util.h"
 #include "objrec/synth/object_model.h"
 #include "objrec/synth/render.h"
@@ -179,6 +180,82 @@ TEST(BowRecognizerTest, ScoreIsThreadSafeAndDeterministic) {
     BowRecognizer reseeded(options);
     reseeded.Train(Synthetic().train, {nullptr, 2});
     EXPECT_NE(reseeded.Save(), bow.Save());
+  }
+}
+
+// Two views of each of the 10 objects: the training view and a new pose.
+std::vector<View> TwoViewsEach() {
+  std::vector<View> views = Synthetic().train;
+  for (size_t i = 0; i < Synthetic().test.size(); i += 2) {
+    View view;
+    view.candidate = Synthetic().test[i].first;
+    view.label = Synthetic().test[i].second;
+    view.source = "synthetic pose";
+    views.push_back(view);
+  }
+  return views;
+}
+
+TEST(BowRecognizerTest, OutOfFoldEqualsTrainingEachFoldFromScratch) {
+  // Features are extracted once for all folds; the models must be the ones
+  // that training each fold on its own gives.
+  for (const BowClassifier classifier :
+       {BowClassifier::kSvm, BowClassifier::kNbnn}) {
+    BowOptions options = SmallOptions();
+    options.classifier = classifier;
+    options.vocabulary.num_words = 60;
+    BowRecognizer bow(options);
+    std::vector<View> views = TwoViewsEach();
+    FoldPlan plan = test::RoundRobinPlan(views.size(), 2);
+    // Fold 0 holds each object's first view, fold 1 its second: every fold
+    // model knows all 10 objects.
+    for (size_t i = 0; i < views.size(); ++i) plan.fold[i] = i < 10 ? 0 : 1;
+    // A rotated copy of view 0, scored only; an empty mask, scored only.
+    View rotated = views[0];
+    rotated.candidate = RotateCandidate(views[0].candidate, 90);
+    views.push_back(rotated);
+    View empty = views[1];
+    // (A new Mat: assigning Mat::zeros() would write into the shared one.)
+    empty.candidate.mask =
+        cv::Mat(views[1].candidate.mask.size(), CV_8UC1, cv::Scalar(0));
+    views.push_back(empty);
+    plan.fold.insert(plan.fold.end(), {1, 1});
+    plan.train.insert(plan.train.end(), {false, false});
+    SCOPED_TRACE(classifier == BowClassifier::kSvm ? "svm" : "nbnn");
+    test::ExpectOutOfFoldContract(bow, views, plan, TwoThreads());
+  }
+  FusedRecognizer fused(SmallOptions());
+  test::ExpectOutOfFoldContract(fused, TwoViewsEach(),
+                                test::RoundRobinPlan(20, 2), TwoThreads());
+}
+
+TEST(BowRecognizerTest, AddLearnsNewObjectsWithTheOldVocabulary) {
+  for (const BowClassifier classifier :
+       {BowClassifier::kSvm, BowClassifier::kNbnn}) {
+    BowOptions options = SmallOptions();
+    options.classifier = classifier;
+    FusedRecognizer whole(options), grown(options);
+    const std::vector<View>& train = Synthetic().train;
+    whole.Train(train, TwoThreads());
+    grown.Train({train.begin(), train.begin() + 7}, TwoThreads());
+    ASSERT_EQ(grown.Labels().size(), 7);
+    ASSERT_TRUE(grown.Add({train.begin() + 7, train.end()}, TwoThreads()));
+    EXPECT_EQ(grown.Labels(), whole.Labels());
+    // The grown model names new poses about as well as the whole one, and
+    // survives Save/Load (with its training histograms) and another Add.
+    const int correct = CountCorrect(grown);
+    std::printf("%s: grown by Add %d / 20, trained at once %d / 20\n",
+                classifier == BowClassifier::kSvm ? "svm" : "nbnn", correct,
+                CountCorrect(whole));
+    EXPECT_GE(correct, 17);
+    FusedRecognizer loaded;
+    loaded.Load(grown.Save());
+    test::ExpectSameScores(test::ScoreAll(loaded, TestCandidates(6)),
+                           test::ScoreAll(grown, TestCandidates(6)));
+    View again = train[0];
+    again.label = "zz_copy_of_" + train[0].label;
+    ASSERT_TRUE(loaded.Add({again}));
+    EXPECT_EQ(loaded.Labels().size(), 11);
   }
 }
 

@@ -142,6 +142,25 @@ TEST(HsHistogramRecognizerTest, SaveLoadAndThreadsGiveIdenticalScores) {
 }
 
 // COIL-100 4-view protocol: train on 0/90/180/270 degrees, test the others.
+TEST(HsHistogramRecognizerTest, AddIsExactAndOutOfFoldFollowsTheContract) {
+  std::vector<View> views = ColourViews();
+  for (const View& v : ColourViews()) {
+    View darker = v;
+    darker.candidate = SolidCandidate(cv::mean(v.candidate.crop), 0.7);
+    views.push_back(darker);
+  }
+  const std::vector<View> first(views.begin(), views.begin() + 3);
+  const std::vector<View> second(views.begin() + 3, views.end());
+  std::vector<Candidate> candidates;
+  for (const View& v : views) candidates.push_back(v.candidate);
+  const HsHistogramRecognizer prototype;
+  test::ExpectExactAdd(prototype, first, second, candidates);
+  HsHistogramRecognizer recognizer;
+  ThreadPool pool(2);
+  test::ExpectOutOfFoldContract(
+      recognizer, views, test::RoundRobinPlan(views.size(), 2), {&pool, 3});
+}
+
 TEST(HsHistogramRecognizerTest, Coil100FourViewProtocol) {
   const std::string dir =
       std::string(OBJREC_SHARED_DATA_DIR) + "/coil100_15deg/images";

@@ -270,6 +270,20 @@ TEST(ShapeRecognizerTest, ConcurrentScoresEqualSerialOnes) {
   test::ExpectThreadSafeScores(Trained(), candidates);
 }
 
+TEST(ShapeRecognizerTest, AddIsExactAndOutOfFoldFollowsTheContract) {
+  const std::vector<View>& train = Synthetic().train;
+  const std::vector<View> first(train.begin(), train.begin() + 5);
+  const std::vector<View> second(train.begin() + 5, train.end());
+  std::vector<Candidate> candidates;
+  for (size_t i = 0; i < 6; ++i)
+    candidates.push_back(Synthetic().test[i * 10].candidate);
+  test::ExpectExactAdd(ShapeRecognizer(), first, second, candidates);
+  ShapeRecognizer recognizer;
+  ThreadPool pool(2);
+  test::ExpectOutOfFoldContract(
+      recognizer, train, test::RoundRobinPlan(train.size(), 4), {&pool, 1});
+}
+
 TEST(ShapeRecognizerTest, RegistryCreatesWithOptions) {
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
   auto recognizer = registry.Create(

@@ -322,6 +322,49 @@ TEST(SiftMatchTest, SaveLoadAndThreadsGiveIdenticalScores) {
   for (const std::vector<Scores>& parallel :
        test::ScoreFromTwoThreads(recognizer, queries))
     for (size_t i = 0; i < queries.size(); ++i) same(parallel[i], serial[i]);
+  // Training on two threads gives the same model as on one.
+  ThreadPool pool(2);
+  SiftMatchRecognizer threaded;
+  threaded.Train(views, {&pool, 1});
+  EXPECT_EQ(threaded.Save(), recognizer.Save());
+}
+
+TEST(SiftMatchTest, AddIsExactAndOutOfFoldFollowsTheContract) {
+  const auto catalog = TexturedCatalog();
+  const Eigen::Vector3d eye(0.4, -0.32, 0.45);
+  std::vector<View> views;
+  std::vector<Candidate> queries;
+  for (int model : {0, 1}) {
+    for (int yaw : {0, 40}) {
+      views.push_back(ViewOf(LargestCandidate(RenderObject(
+                                 catalog, model, Yawed(yaw, 0, 0), eye, 1)),
+                             catalog[model].label, catalog[model].label));
+    }
+    queries.push_back(LargestCandidate(
+        RenderObject(catalog, model, Yawed(20, 0, 0), eye, 7)));
+  }
+  const SiftMatchRecognizer prototype;
+  test::ExpectExactAdd(prototype, {views[0], views[2]}, {views[1], views[3]},
+                       queries);
+  SiftMatchRecognizer recognizer;
+  ThreadPool pool(2);
+  FoldPlan plan = test::RoundRobinPlan(views.size(), 2);
+  test::ExpectOutOfFoldContract(recognizer, views, plan, {&pool, 4});
+}
+
+TEST(SiftMatchTest, NoVerifiedMatchIsNoEvidence) {
+  const auto catalog = TexturedCatalog();
+  const Eigen::Vector3d eye(0.4, -0.32, 0.45);
+  SiftMatchRecognizer recognizer;
+  recognizer.Train({ViewOf(
+      LargestCandidate(RenderObject(catalog, 0, Yawed(0, 0, 0), eye, 1)),
+      catalog[0].label, "front")});
+  // Object 1 is textured (keypoints) but not object 0: nothing verifies.
+  const Scores scores = recognizer.Score(
+      LargestCandidate(RenderObject(catalog, 1, Yawed(0, 0, 0), eye, 2)));
+  EXPECT_FALSE(scores.AnyValid());
+  EXPECT_EQ(scores.abstention, Abstention::kNoEvidence);
+  EXPECT_EQ(scores.Named(), -1);
 }
 
 }  // namespace
