@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "objrec/core/thread_pool.h"
 #include "objrec/io/dataset.h"
 #include "objrec/io/image_io.h"
 #include "objrec/recognizers/bow_recognizer.h"
@@ -50,7 +51,7 @@ const CoilSplit& Coil() {
 
 std::unique_ptr<objrec::Recognizer> Make(const std::string& kind) {
   objrec::BowOptions options;  // Radial, paper B's defaults.
-  if (kind == "fused")
+  if (kind == "bow_fused")
     return std::make_unique<objrec::FusedRecognizer>(options);
   if (kind == "gray_nbnn") {
     options.grid.size_reference = objrec::SizeReference::kMoments;
@@ -69,9 +70,10 @@ void BM_Train(benchmark::State& state, const std::string& kind) {
     return;
   }
   size_t model_bytes = 0;
+  objrec::ThreadPool pool;  // One thread per core.
   for (auto _ : state) {
     auto recognizer = Make(kind);
-    recognizer->Train(Coil().train);
+    recognizer->Train(Coil().train, {&pool, 1});
     benchmark::DoNotOptimize(recognizer);
     state.PauseTiming();
     model_bytes = recognizer->Save().size();
@@ -89,7 +91,8 @@ void BM_Score(benchmark::State& state, const std::string& kind) {
   static std::map<std::string, std::unique_ptr<objrec::Recognizer>> trained;
   if (!trained.count(kind)) {
     trained[kind] = Make(kind);
-    trained[kind]->Train(Coil().train);
+    objrec::ThreadPool pool;
+    trained[kind]->Train(Coil().train, {&pool, 1});
   }
   size_t i = 0;
   for (auto _ : state) {
@@ -98,7 +101,7 @@ void BM_Score(benchmark::State& state, const std::string& kind) {
   }
 }
 
-BENCHMARK_CAPTURE(BM_Train, radial_fused, std::string("fused"))
+BENCHMARK_CAPTURE(BM_Train, radial_fused, std::string("bow_fused"))
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 BENCHMARK_CAPTURE(BM_Train, radial_opponent, std::string("opponent"))
@@ -107,7 +110,7 @@ BENCHMARK_CAPTURE(BM_Train, radial_opponent, std::string("opponent"))
 BENCHMARK_CAPTURE(BM_Train, radial_gray_nbnn, std::string("gray_nbnn"))
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
-BENCHMARK_CAPTURE(BM_Score, radial_fused, std::string("fused"))
+BENCHMARK_CAPTURE(BM_Score, radial_fused, std::string("bow_fused"))
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Score, radial_opponent, std::string("opponent"))

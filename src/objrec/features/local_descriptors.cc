@@ -143,9 +143,23 @@ cv::Mat CyColorDescriptors(const cv::Mat& bgr,
   return out;
 }
 
+int SiftOctaveCode(float size) {
+  // SIFT's detector gives a keypoint of octave o and layer l (3 layers per
+  // octave, base sigma 1.6) the diameter 2 * 1.6 * 2^(o + l / 3).
+  const double exponent = std::log2(std::max(1e-6, size / 3.2));
+  int octave = static_cast<int>(std::floor(exponent));
+  int layer = static_cast<int>(std::lround((exponent - octave) * 3.0));
+  if (layer == 3) {
+    ++octave;
+    layer = 0;
+  }
+  if (octave < 0) octave = layer = 0;
+  return (octave & 255) | (layer << 8);
+}
+
 cv::Mat ComputeDescriptors(const cv::Mat& bgr,
                            const std::vector<cv::KeyPoint>& keypoints,
-                           DescriptorType type) {
+                           DescriptorType type, SiftScale scale) {
   if (type == DescriptorType::kCyColor)
     return CyColorDescriptors(bgr, keypoints);
   const int n = static_cast<int>(keypoints.size());
@@ -154,8 +168,11 @@ cv::Mat ComputeDescriptors(const cv::Mat& bgr,
   const std::vector<cv::Mat> channels = SiftChannels(bgr, type);
   // A new SIFT object per call keeps this function thread-safe.
   cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
+  std::vector<cv::KeyPoint> at_scale = keypoints;
+  for (cv::KeyPoint& kp : at_scale)
+    kp.octave = scale == SiftScale::kOctave ? SiftOctaveCode(kp.size) : 0;
   for (size_t c = 0; c < channels.size(); ++c) {
-    std::vector<cv::KeyPoint> kps = keypoints;
+    std::vector<cv::KeyPoint> kps = at_scale;
     cv::Mat descriptors;
     sift->compute(channels[c], kps, descriptors);
     if (descriptors.rows != n)

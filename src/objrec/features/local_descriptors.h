@@ -43,14 +43,34 @@ std::vector<cv::Mat> SiftChannels(const cv::Mat& bgr, DescriptorType type);
 cv::Mat CyColorDescriptors(const cv::Mat& bgr,
                            const std::vector<cv::KeyPoint>& keypoints);
 
+// Where in scale space a SIFT descriptor is sampled.
+enum class SiftScale {
+  // On the full-resolution image, whatever the keypoint's size: the
+  // descriptor window of a large keypoint covers many pixels (slow; paper B
+  // does not say, and this was objrec's behaviour first).
+  kFullResolution,
+  // At the keypoint's own octave and layer of SIFT's Gaussian pyramid, as
+  // SIFT does for the keypoints it detects: size = 2 * 1.6 *
+  // 2^(octave + layer / 3), octaves from 0 up (smaller keypoints use octave
+  // 0, layer 0). The window then covers about the same number of pixels at
+  // every size: about 5x faster on COIL's 128 x 128 crops.
+  kOctave,
+};
+
+// The octave/layer code OpenCV's SIFT expects in KeyPoint::octave for a
+// keypoint of diameter `size` pixels under SiftScale::kOctave.
+int SiftOctaveCode(float size);
+
 // Descriptors of `type` at `keypoints` (their pt, size and angle are used as
 // given) of a CV_8UC3 BGR image: OpenCV's SIFT (cv::SIFT::compute) on each
 // channel of SiftChannels(), concatenated, or CyColorDescriptors(). One
 // CV_32FC1 row of DescriptorLength(type) values per keypoint, in order.
-// Thread-safe. Throws objrec::Error when SIFT drops a keypoint.
+// `scale` says where SIFT samples (ignored by CyColor). Thread-safe. Throws
+// objrec::Error when SIFT drops a keypoint.
 cv::Mat ComputeDescriptors(const cv::Mat& bgr,
                            const std::vector<cv::KeyPoint>& keypoints,
-                           DescriptorType type);
+                           DescriptorType type,
+                           SiftScale scale = SiftScale::kFullResolution);
 
 // RootSIFT (Arandjelovic & Zisserman 2012), in place: every 128-value block
 // of each row of `descriptors` (CV_32FC1, a multiple of 128 columns) is

@@ -232,7 +232,8 @@ Sample Extract(const Candidate& candidate, const BowOptions& options,
     candidate.crop.copyTo(crop, candidate.mask);
   }
   for (DescriptorType type : types) {
-    sample.descriptors.push_back(ComputeDescriptors(crop, keypoints, type));
+    sample.descriptors.push_back(
+        ComputeDescriptors(crop, keypoints, type, options.sift_scale));
     if (options.root_sift && type != DescriptorType::kCyColor)
       ApplyRootSift(sample.descriptors.back());
   }
@@ -426,6 +427,7 @@ void WriteOptions(BlobWriter& w, const BowOptions& o) {
   w.Write<int32_t>(static_cast<int32_t>(o.classifier));
   w.Write<int32_t>(o.nbnn_neighbors);
   w.Write<int32_t>(o.nbnn_checks);
+  w.Write<int32_t>(static_cast<int32_t>(o.sift_scale));
 }
 
 BowOptions ReadOptions(BlobReader& r) {
@@ -456,6 +458,11 @@ BowOptions ReadOptions(BlobReader& r) {
   o.classifier = static_cast<BowClassifier>(classifier);
   o.nbnn_neighbors = r.Read<int32_t>();
   o.nbnn_checks = r.Read<int32_t>();
+  const int32_t sift_scale = r.Read<int32_t>();
+  if (sift_scale != static_cast<int32_t>(SiftScale::kFullResolution) &&
+      sift_scale != static_cast<int32_t>(SiftScale::kOctave))
+    throw Error("bow model: unknown sift_scale " + std::to_string(sift_scale));
+  o.sift_scale = static_cast<SiftScale>(sift_scale);
   o.Check();
   return o;
 }
@@ -517,6 +524,14 @@ void ReadBowOptions(OptionReader& reader, BowOptions& options,
   reader.Read("nbnn_neighbors", options.nbnn_neighbors);
   reader.Read("nbnn_checks", options.nbnn_checks);
   reader.Read("mask_background", options.mask_background);
+  std::string sift_scale =
+      options.sift_scale == SiftScale::kOctave ? "octave" : "full";
+  reader.Read("sift_scale", sift_scale);
+  if (sift_scale != "full" && sift_scale != "octave")
+    throw Error("bow: sift_scale must be full or octave, not '" + sift_scale +
+                "'");
+  options.sift_scale =
+      sift_scale == "octave" ? SiftScale::kOctave : SiftScale::kFullResolution;
   reader.Finish();
   options.descriptor = ParseDescriptorType(descriptor);
   options.orientation = ParseKeypointOrientation(orientation);

@@ -76,6 +76,10 @@ struct BowOptions {
   BowClassifier classifier = BowClassifier::kSvm;
   int nbnn_neighbors = 10;
   int nbnn_checks = 64;
+  // Where the SIFT descriptors are sampled (features/local_descriptors.h):
+  // SiftScale::kFullResolution (default, what every earlier result used) or
+  // kOctave (each at its keypoint's octave of SIFT's pyramid, ~5x faster).
+  SiftScale sift_scale = SiftScale::kFullResolution;
   // When true, crop pixels outside the mask are set to black before the
   // descriptors are computed, so that the background (and the canvas
   // corners of a rotated crop) cannot enter a descriptor. Default false
@@ -90,7 +94,8 @@ struct BowOptions {
 // size_reference (bbox | moments), words, max_descriptors,
 // kmeans_iterations, vocabulary_views, cost, rings, augment_rotations,
 // soft_words, soft_sigma, root_sift, classifier (svm | nbnn),
-// nbnn_neighbors, nbnn_checks and mask_background of `reader` to `options`.
+// nbnn_neighbors, nbnn_checks, sift_scale (full | octave) and
+// mask_background of `reader` to `options`.
 // (The seed of k-means and of the NBNN trees is the training context's.)
 void ReadBowOptions(OptionReader& reader, BowOptions& options,
                     bool with_descriptor);

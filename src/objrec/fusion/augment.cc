@@ -1,0 +1,75 @@
+#include "objrec/fusion/augment.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "objrec/core/error.h"
+#include "objrec/features/image_rotation.h"
+
+namespace objrec {
+
+void AugmentOptions::Check() const {
+  auto in = [](double v, double lo, double hi) {
+    return std::isfinite(v) && v >= lo && v <= hi;
+  };
+  if (!in(max_rotation_deg, 0, 180))
+    throw Error("augment: max_rotation_deg must be in [0, 180]");
+  if (!in(max_scale, 1, 4)) throw Error("augment: max_scale must be in [1, 4]");
+  if (!in(max_brightness, 0, 0.9))
+    throw Error("augment: max_brightness must be in [0, 0.9]");
+  if (!in(occlusion_probability, 0, 1))
+    throw Error("augment: occlusion_probability must be in [0, 1]");
+  if (!in(max_occlusion, 0, 0.9))
+    throw Error("augment: max_occlusion must be in [0, 0.9]");
+}
+
+Candidate AugmentCandidate(const Candidate& view, const AugmentOptions& options,
+                           uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double angle = (2 * unit(rng) - 1) * options.max_rotation_deg;
+  const double scale =
+      std::exp((2 * unit(rng) - 1) * std::log(options.max_scale));
+  const double brightness = 1 + (2 * unit(rng) - 1) * options.max_brightness;
+  const bool occlude = unit(rng) < options.occlusion_probability;
+  const int side = static_cast<int>(unit(rng) * 4) % 4;
+  const double band = unit(rng) * options.max_occlusion;
+
+  Candidate out = angle != 0 ? RotateCandidate(view, angle) : view;
+  out.crop = out.crop.clone();
+  out.mask = out.mask.clone();
+  if (scale != 1.0 && !out.crop.empty()) {
+    const cv::Size size(std::max(1, static_cast<int>(out.crop.cols * scale)),
+                        std::max(1, static_cast<int>(out.crop.rows * scale)));
+    cv::resize(out.crop, out.crop, size, 0, 0, cv::INTER_LINEAR);
+    cv::resize(out.mask, out.mask, size, 0, 0, cv::INTER_NEAREST);
+    out.bbox = cv::Rect(out.bbox.tl(), size);
+  }
+  out.crop.convertTo(out.crop, -1, brightness, 0);
+  if (occlude && !out.mask.empty()) {
+    const cv::Rect box = cv::boundingRect(out.mask);
+    cv::Rect cut = box;
+    if (side < 2) {
+      cut.width = static_cast<int>(box.width * band);
+      if (side == 1) cut.x = box.x + box.width - cut.width;
+    } else {
+      cut.height = static_cast<int>(box.height * band);
+      if (side == 3) cut.y = box.y + box.height - cut.height;
+    }
+    cv::Mat occluded = out.mask.clone();
+    if (cut.area() > 0) occluded(cut).setTo(0);
+    if (cv::countNonZero(occluded) > 0) out.mask = occluded;
+  }
+  out.crop_depth.release();
+  out.camera = Camera();
+  out.points = view.points;
+  out.point_colors = view.point_colors;
+  out.centroid = view.centroid;
+  out.centroid_world = view.centroid_world;
+  out.extent = view.extent;
+  out.extent_axes = view.extent_axes;
+  return out;
+}
+
+}  // namespace objrec

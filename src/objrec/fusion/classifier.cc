@@ -1,0 +1,401 @@
+#include "objrec/fusion/classifier.h"
+
+#include <svm.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/ml.hpp>
+
+#include "objrec/core/error.h"
+#include "objrec/core/random.h"
+
+namespace objrec {
+namespace {
+
+void Silent(const char*) {}
+
+void CheckRows(const std::vector<std::vector<float>>& rows,
+               const std::vector<int>& labels) {
+  if (rows.empty()) throw Error("classifier: no training samples");
+  if (rows.size() != labels.size())
+    throw Error("classifier: one label per sample needed");
+  for (const auto& row : rows)
+    if (row.size() != rows[0].size() || row.empty())
+      throw Error("classifier: samples of different lengths");
+  for (int y : labels)
+    if (y != 0 && y != 1) throw Error("classifier: labels must be 0 or 1");
+}
+
+// The fraction of positives when only one label occurs, else -1.
+double ConstantAnswer(const std::vector<int>& labels) {
+  const bool any_positive =
+      std::find(labels.begin(), labels.end(), 1) != labels.end();
+  const bool any_negative =
+      std::find(labels.begin(), labels.end(), 0) != labels.end();
+  if (any_positive && any_negative) return -1.0;
+  return any_positive ? 1.0 : 0.0;
+}
+
+// ------------------------------------------------------------------ SVM
+
+class SvmClassifier : public BinaryClassifier {
+ public:
+  explicit SvmClassifier(const ClassifierOptions& options)
+      : options_(options) {}
+
+  void Train(const std::vector<std::vector<float>>& rows,
+             const std::vector<int>& labels, uint64_t seed) override {
+    CheckRows(rows, labels);
+    support_.clear();
+    coef_.clear();
+    constant_ = ConstantAnswer(labels);
+    dimension_ = static_cast<int>(rows[0].size());
+    if (constant_ >= 0) return;
+    // libsvm's sparse rows; zeros are left out (the RBF kernel is the same).
+    std::vector<std::vector<svm_node>> nodes(rows.size());
+    std::vector<svm_node*> x(rows.size());
+    std::vector<double> y(rows.size());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      for (int j = 0; j < dimension_; ++j)
+        if (rows[i][j] != 0.0f) nodes[i].push_back({j + 1, rows[i][j]});
+      nodes[i].push_back({-1, 0.0});
+      x[i] = nodes[i].data();
+      y[i] = labels[i];
+    }
+    svm_problem problem{};
+    problem.l = static_cast<int>(rows.size());
+    problem.y = y.data();
+    problem.x = x.data();
+    int weight_label[] = {1};
+    double weight[] = {options_.svm_positive_weight};
+    svm_parameter param{};
+    param.svm_type = C_SVC;
+    param.kernel_type = RBF;
+    param.gamma = options_.svm_gamma;
+    param.C = options_.svm_cost;
+    param.eps = 1e-3;
+    param.cache_size = 100;
+    param.shrinking = 1;
+    param.probability = 1;
+    param.nr_weight = 1;
+    param.weight_label = weight_label;
+    param.weight = weight;
+    svm_set_print_string_function(&Silent);
+    if (const char* error = svm_check_parameter(&problem, &param))
+      throw Error(std::string("libsvm: ") + error);
+    svm_model* model = nullptr;
+    {
+      // libsvm's probability estimates shuffle with std::rand.
+      const SeededGlobalRand rand(seed);
+      model = svm_train(&problem, &param);
+    }
+    first_is_positive_ = model->label[0] == 1;
+    rho_ = model->rho[0];
+    prob_a_ = model->probA[0];
+    prob_b_ = model->probB[0];
+    for (int s = 0; s < model->l; ++s) {
+      std::vector<float> dense(dimension_, 0.0f);
+      for (const svm_node* n = model->SV[s]; n->index != -1; ++n)
+        dense[n->index - 1] = static_cast<float>(n->value);
+      support_.push_back(std::move(dense));
+      coef_.push_back(model->sv_coef[0][s]);
+    }
+    svm_free_and_destroy_model(&model);
+  }
+
+  double Probability(const std::vector<float>& row) const override {
+    if (constant_ >= 0) return constant_;
+    OBJREC_CHECK(static_cast<int>(row.size()) == dimension_,
+                 "feature length " << row.size() << " != " << dimension_);
+    double decision = -rho_;
+    for (size_t s = 0; s < support_.size(); ++s) {
+      double d2 = 0;
+      const float* sv = support_[s].data();
+      for (int j = 0; j < dimension_; ++j) {
+        const double diff = static_cast<double>(row[j]) - sv[j];
+        d2 += diff * diff;
+      }
+      decision += coef_[s] * std::exp(-options_.svm_gamma * d2);
+    }
+    // libsvm's sigmoid_predict: P(label[0]) = 1 / (1 + exp(A f + B)).
+    const double f = decision * prob_a_ + prob_b_;
+    const double p_first = f >= 0 ? std::exp(-f) / (1.0 + std::exp(-f))
+                                  : 1.0 / (1.0 + std::exp(f));
+    return first_is_positive_ ? p_first : 1.0 - p_first;
+  }
+
+  int Dimension() const override { return dimension_; }
+
+  void Save(BlobWriter& w) const override {
+    w.Write(options_.svm_gamma);
+    w.Write(constant_);
+    w.Write<int32_t>(dimension_);
+    w.Write<uint8_t>(first_is_positive_ ? 1 : 0);
+    w.Write(rho_);
+    w.Write(prob_a_);
+    w.Write(prob_b_);
+    w.WriteVector(coef_);
+    for (const auto& sv : support_) w.WriteVector(sv);
+  }
+
+  void Load(BlobReader& r) override {
+    const double gamma = r.Read<double>();
+    const double constant = r.Read<double>();
+    const int dimension = r.Read<int32_t>();
+    const bool first_is_positive = r.Read<uint8_t>() != 0;
+    const double rho = r.Read<double>(), a = r.Read<double>(),
+                 b = r.Read<double>();
+    std::vector<double> coef = r.ReadVector<double>();
+    std::vector<std::vector<float>> support;
+    for (size_t s = 0; s < coef.size(); ++s) {
+      support.push_back(r.ReadVector<float>());
+      if (static_cast<int>(support.back().size()) != dimension)
+        throw Error("fusion model: corrupt support vector");
+    }
+    if (!(gamma > 0) || !std::isfinite(gamma) || dimension < 1 ||
+        !std::isfinite(rho) || !std::isfinite(a) || !std::isfinite(b) ||
+        constant > 1)
+      throw Error("fusion model: corrupt SVM");
+    options_.svm_gamma = gamma;
+    constant_ = constant;
+    dimension_ = dimension;
+    first_is_positive_ = first_is_positive;
+    rho_ = rho;
+    prob_a_ = a;
+    prob_b_ = b;
+    coef_ = std::move(coef);
+    support_ = std::move(support);
+  }
+
+ private:
+  ClassifierOptions options_;
+  double constant_ = -1;  // >= 0: always this probability.
+  int dimension_ = 0;
+  bool first_is_positive_ = true;
+  double rho_ = 0, prob_a_ = 0, prob_b_ = 0;
+  std::vector<double> coef_;
+  std::vector<std::vector<float>> support_;
+};
+
+// ------------------------------------------------------- OpenCV ml models
+
+cv::Mat RowsToMat(const std::vector<std::vector<float>>& rows) {
+  cv::Mat m(static_cast<int>(rows.size()), static_cast<int>(rows[0].size()),
+            CV_32F);
+  for (size_t i = 0; i < rows.size(); ++i)
+    std::copy(rows[i].begin(), rows[i].end(),
+              m.ptr<float>(static_cast<int>(i)));
+  return m;
+}
+
+// A tree or an MLP: trained by a subclass, kept as an OpenCV StatModel and
+// stored as OpenCV's own YAML text.
+class OpenCvClassifier : public BinaryClassifier {
+ public:
+  double Probability(const std::vector<float>& row) const override {
+    if (constant_ >= 0) return constant_;
+    OBJREC_CHECK(static_cast<int>(row.size()) == dimension_,
+                 "feature length " << row.size() << " != " << dimension_);
+    const cv::Mat x(1, dimension_, CV_32F, const_cast<float*>(row.data()));
+    cv::Mat out;
+    model_->predict(x, out);
+    return std::clamp(static_cast<double>(out.at<float>(0, 0)), 0.0, 1.0);
+  }
+
+  int Dimension() const override { return dimension_; }
+
+  void Save(BlobWriter& w) const override {
+    w.Write(constant_);
+    w.Write<int32_t>(dimension_);
+    if (constant_ >= 0) return;
+    cv::FileStorage fs(".yml",
+                       cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    fs << "model"
+       << "{";
+    model_->write(fs);
+    fs << "}";
+    w.WriteString(fs.releaseAndGetString());
+  }
+
+  void Load(BlobReader& r) override {
+    const double constant = r.Read<double>();
+    const int dimension = r.Read<int32_t>();
+    if (dimension < 1 || constant > 1)
+      throw Error("fusion model: corrupt classifier");
+    cv::Ptr<cv::ml::StatModel> model;
+    if (constant < 0) {
+      const std::string text = r.ReadString();
+      try {
+        model = Read(text);
+      } catch (const cv::Exception&) {
+        model.reset();
+      }
+      if (!model || !model->isTrained() || model->getVarCount() != dimension)
+        throw Error("fusion model: corrupt classifier");
+    }
+    constant_ = constant;
+    dimension_ = dimension;
+    model_ = model;
+  }
+
+ protected:
+  virtual cv::Ptr<cv::ml::StatModel> Read(const std::string& text) const = 0;
+
+  double constant_ = -1;
+  int dimension_ = 0;
+  cv::Ptr<cv::ml::StatModel> model_;
+};
+
+class TreeClassifier : public OpenCvClassifier {
+ public:
+  explicit TreeClassifier(const ClassifierOptions& options)
+      : options_(options) {}
+
+  void Train(const std::vector<std::vector<float>>& rows,
+             const std::vector<int>& labels, uint64_t seed) override {
+    CheckRows(rows, labels);
+    dimension_ = static_cast<int>(rows[0].size());
+    constant_ = ConstantAnswer(labels);
+    model_.reset();
+    if (constant_ >= 0) return;
+    cv::Mat responses(static_cast<int>(labels.size()), 1, CV_32F);
+    for (size_t i = 0; i < labels.size(); ++i)
+      responses.at<float>(static_cast<int>(i)) = static_cast<float>(labels[i]);
+    auto tree = cv::ml::DTrees::create();
+    tree->setMaxDepth(options_.tree_max_depth);
+    tree->setMinSampleCount(options_.tree_min_samples);
+    tree->setCVFolds(0);  // No pruning by internal (random) folds.
+    tree->setUseSurrogates(false);
+    tree->setRegressionAccuracy(1e-6f);
+    tree->setMaxCategories(2);
+    cv::theRNG().state = seed ? seed : 1;
+    tree->train(cv::ml::TrainData::create(RowsToMat(rows), cv::ml::ROW_SAMPLE,
+                                          responses));
+    model_ = tree;
+  }
+
+ protected:
+  cv::Ptr<cv::ml::StatModel> Read(const std::string& text) const override {
+    return cv::Algorithm::loadFromString<cv::ml::DTrees>(text, "model");
+  }
+
+ private:
+  ClassifierOptions options_;
+};
+
+class MlpClassifier : public OpenCvClassifier {
+ public:
+  explicit MlpClassifier(const ClassifierOptions& options)
+      : options_(options) {}
+
+  void Train(const std::vector<std::vector<float>>& rows,
+             const std::vector<int>& labels, uint64_t seed) override {
+    CheckRows(rows, labels);
+    dimension_ = static_cast<int>(rows[0].size());
+    constant_ = ConstantAnswer(labels);
+    model_.reset();
+    if (constant_ >= 0) return;
+    cv::Mat responses(static_cast<int>(labels.size()), 1, CV_32F);
+    for (size_t i = 0; i < labels.size(); ++i)
+      responses.at<float>(static_cast<int>(i)) = static_cast<float>(labels[i]);
+    auto mlp = cv::ml::ANN_MLP::create();
+    const cv::Mat layers = (cv::Mat_<int>(1, 4) << dimension_,
+                            options_.mlp_hidden, options_.mlp_hidden, 1);
+    mlp->setLayerSizes(layers);
+    mlp->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 0, 0);
+    mlp->setTrainMethod(cv::ml::ANN_MLP::RPROP, 0.1, FLT_EPSILON);
+    mlp->setTermCriteria(
+        cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS,
+                         options_.mlp_iterations, 1e-6));
+    // The initial weights come from this thread's cv::RNG.
+    cv::theRNG().state = seed ? seed : 1;
+    mlp->train(cv::ml::TrainData::create(RowsToMat(rows), cv::ml::ROW_SAMPLE,
+                                         responses),
+               cv::ml::ANN_MLP::NO_INPUT_SCALE);
+    model_ = mlp;
+  }
+
+ protected:
+  cv::Ptr<cv::ml::StatModel> Read(const std::string& text) const override {
+    return cv::Algorithm::loadFromString<cv::ml::ANN_MLP>(text, "model");
+  }
+
+ private:
+  ClassifierOptions options_;
+};
+
+}  // namespace
+
+std::string ClassifierTypeName(ClassifierType type) {
+  switch (type) {
+    case ClassifierType::kSvm:
+      return "svm";
+    case ClassifierType::kTree:
+      return "tree";
+    case ClassifierType::kMlp:
+      return "mlp";
+  }
+  return "svm";
+}
+
+ClassifierType ParseClassifierType(const std::string& name) {
+  if (name == "svm") return ClassifierType::kSvm;
+  if (name == "tree") return ClassifierType::kTree;
+  if (name == "mlp") return ClassifierType::kMlp;
+  throw Error("unknown classifier '" + name + "' (valid: svm, tree, mlp)");
+}
+
+void ClassifierOptions::Check() const {
+  auto finite_positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!finite_positive(svm_gamma) || svm_gamma > 1e4)
+    throw Error("fusion: svm gamma must be in (0, 1e4]");
+  if (!finite_positive(svm_cost) || svm_cost > 1e6)
+    throw Error("fusion: svm cost must be in (0, 1e6]");
+  if (!finite_positive(svm_positive_weight) || svm_positive_weight > 1e4)
+    throw Error("fusion: svm positive weight must be in (0, 1e4]");
+  if (tree_min_samples < 1 || tree_min_samples > 100000)
+    throw Error("fusion: tree min samples must be in [1, 100000]");
+  if (tree_max_depth < 1 || tree_max_depth > 64)
+    throw Error("fusion: tree max depth must be in [1, 64]");
+  if (mlp_hidden < 1 || mlp_hidden > 4096)
+    throw Error("fusion: mlp hidden neurons must be in [1, 4096]");
+  if (mlp_iterations < 1 || mlp_iterations > 100000)
+    throw Error("fusion: mlp iterations must be in [1, 100000]");
+}
+
+std::string ClassifierOptions::ToString() const {
+  char text[128];
+  switch (type) {
+    case ClassifierType::kSvm:
+      std::snprintf(text, sizeof text,
+                    "svm:gamma=%g,cost=%g,positive_weight=%g", svm_gamma,
+                    svm_cost, svm_positive_weight);
+      break;
+    case ClassifierType::kTree:
+      std::snprintf(text, sizeof text, "tree:min_samples=%d,max_depth=%d",
+                    tree_min_samples, tree_max_depth);
+      break;
+    case ClassifierType::kMlp:
+      std::snprintf(text, sizeof text, "mlp:hidden=%d,iterations=%d",
+                    mlp_hidden, mlp_iterations);
+      break;
+  }
+  return text;
+}
+
+std::unique_ptr<BinaryClassifier> MakeClassifier(
+    const ClassifierOptions& options) {
+  options.Check();
+  switch (options.type) {
+    case ClassifierType::kSvm:
+      return std::make_unique<SvmClassifier>(options);
+    case ClassifierType::kTree:
+      return std::make_unique<TreeClassifier>(options);
+    case ClassifierType::kMlp:
+      return std::make_unique<MlpClassifier>(options);
+  }
+  throw Error("unknown classifier type");
+}
+
+}  // namespace objrec

@@ -1,0 +1,83 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "objrec/core/blob.h"
+
+namespace objrec {
+
+// The binary classifiers of paper A §IV-F, selectable by name.
+enum class ClassifierType {
+  kSvm,   // "svm": RBF SVM with probability output (libsvm), paper A's choice.
+  kTree,  // "tree": CART decision tree (OpenCV ml), paper A's C4.5.
+  kMlp,   // "mlp": multi-layer perceptron trained with Rprop (OpenCV ml).
+};
+
+// "svm", "tree", "mlp".
+std::string ClassifierTypeName(ClassifierType type);
+// Throws objrec::Error listing the valid names.
+ClassifierType ParseClassifierType(const std::string& name);
+
+// Options of one binary classifier. Defaults are paper A's chosen settings
+// (Table I), except where our measurements (bench/results.md) say otherwise.
+struct ClassifierOptions {
+  ClassifierType type = ClassifierType::kSvm;
+  // SVM: RBF kernel exp(-gamma |x - y|^2) on FeatureScaler's rows (squared
+  // distances of about 2), cost C (paper A: gamma 5, C 10), Platt
+  // probabilities from libsvm's internal 5-fold cross-validation (seeded).
+  double svm_gamma = 5.0;
+  double svm_cost = 10.0;
+  // Positive samples weigh this much more than negatives in the SVM's cost
+  // (1 = paper A; an object has few positives against many negatives).
+  double svm_positive_weight = 1.0;
+  // Tree: CART regression tree on the 0/1 label (variance reduction, which
+  // for two classes is the Gini index; OpenCV has no gain ratio), at least
+  // tree_min_samples samples per node (paper A: 5 or 20) and at most
+  // tree_max_depth levels. The leaf's fraction of positives is the
+  // confidence.
+  int tree_min_samples = 5;
+  int tree_max_depth = 16;
+  // MLP: two hidden layers of mlp_hidden neurons each (paper A: 40 or 60),
+  // symmetric sigmoids, Rprop for mlp_iterations epochs (paper A: 100 or
+  // 200); the output, trained on 0/1, clipped to [0, 1] is the confidence.
+  int mlp_hidden = 60;
+  int mlp_iterations = 200;
+
+  // Throws objrec::Error when a value is out of range or not finite.
+  void Check() const;
+  // "svm:gamma=5,cost=10" and so on: the type and its own parameters.
+  std::string ToString() const;
+};
+
+// A two-class classifier that gives the probability of the positive class.
+// Thread safety: Train() and Load() must not run concurrently with anything
+// else; Probability() is const and thread-safe.
+class BinaryClassifier {
+ public:
+  virtual ~BinaryClassifier() = default;
+
+  // Learns from `rows` (one feature vector each, all of one length) and
+  // their labels (1 = positive, 0 = negative). With only one label among
+  // the rows the classifier always answers that label's probability (0 or
+  // 1). Deterministic given `seed`. Throws objrec::Error for empty or
+  // inconsistent input.
+  virtual void Train(const std::vector<std::vector<float>>& rows,
+                     const std::vector<int>& labels, uint64_t seed) = 0;
+  // P(positive | row), in [0, 1]. The row must have Dimension() values.
+  virtual double Probability(const std::vector<float>& row) const = 0;
+  // The feature length it was trained on (0 before).
+  virtual int Dimension() const = 0;
+
+  virtual void Save(BlobWriter& writer) const = 0;
+  // Throws objrec::Error for a corrupt model.
+  virtual void Load(BlobReader& reader) = 0;
+};
+
+// An untrained classifier of options.type (options checked).
+std::unique_ptr<BinaryClassifier> MakeClassifier(
+    const ClassifierOptions& options);
+
+}  // namespace objrec

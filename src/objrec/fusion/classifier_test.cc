@@ -1,0 +1,122 @@
+#include "objrec/fusion/classifier.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "objrec/core/error.h"
+
+namespace objrec {
+namespace {
+
+// Points in [-1, 1]^2, positive inside the circle of radius 0.6: not
+// linearly separable.
+void Disc(int n, uint64_t seed, std::vector<std::vector<float>>& rows,
+          std::vector<int>& labels) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(-1, 1);
+  rows.clear();
+  labels.clear();
+  for (int i = 0; i < n; ++i) {
+    const float x = u(rng), y = u(rng);
+    rows.push_back({x, y});
+    labels.push_back(x * x + y * y < 0.36f ? 1 : 0);
+  }
+}
+
+class ClassifierTest : public ::testing::TestWithParam<ClassifierType> {};
+
+TEST_P(ClassifierTest, LearnsANonLinearBoundaryWithProbabilities) {
+  ClassifierOptions options;
+  options.type = GetParam();
+  options.svm_gamma = 2.0;
+  std::vector<std::vector<float>> rows, test_rows;
+  std::vector<int> labels, test_labels;
+  Disc(400, 1, rows, labels);
+  Disc(200, 2, test_rows, test_labels);
+  auto classifier = MakeClassifier(options);
+  classifier->Train(rows, labels, 7);
+  EXPECT_EQ(classifier->Dimension(), 2);
+  int correct = 0;
+  for (size_t i = 0; i < test_rows.size(); ++i) {
+    const double p = classifier->Probability(test_rows[i]);
+    ASSERT_GE(p, 0.0);
+    ASSERT_LE(p, 1.0);
+    correct += (p >= 0.5) == (test_labels[i] == 1);
+  }
+  std::printf("%s: %d / 200 test points right\n",
+              ClassifierTypeName(GetParam()).c_str(), correct);
+  EXPECT_GE(correct, 180);
+  // The centre is positive, a corner negative.
+  EXPECT_GT(classifier->Probability({0, 0}), 0.7);
+  EXPECT_LT(classifier->Probability({0.95f, 0.95f}), 0.3);
+
+  // Save/Load: the same probabilities; a truncated blob is refused.
+  BlobWriter writer("test", 1);
+  classifier->Save(writer);
+  const std::vector<uint8_t> blob = writer.Finish();
+  auto loaded = MakeClassifier(options);
+  BlobReader reader(blob, "test", 1);
+  loaded->Load(reader);
+  for (const auto& row : test_rows)
+    EXPECT_EQ(loaded->Probability(row), classifier->Probability(row));
+  std::vector<uint8_t> cut(blob.begin(), blob.begin() + blob.size() / 2);
+  auto broken = MakeClassifier(options);
+  EXPECT_THROW(
+      {
+        BlobReader r(cut, "test", 1);
+        broken->Load(r);
+      },
+      Error);
+
+  // The same seed gives the same model.
+  auto again = MakeClassifier(options);
+  again->Train(rows, labels, 7);
+  for (const auto& row : test_rows)
+    EXPECT_EQ(again->Probability(row), classifier->Probability(row));
+}
+
+TEST_P(ClassifierTest, OneLabelOnlyGivesAConstant) {
+  ClassifierOptions options;
+  options.type = GetParam();
+  auto classifier = MakeClassifier(options);
+  classifier->Train({{1, 2}, {3, 4}}, {0, 0}, 1);
+  EXPECT_EQ(classifier->Probability({1, 2}), 0.0);
+  classifier->Train({{1, 2}, {3, 4}}, {1, 1}, 1);
+  EXPECT_EQ(classifier->Probability({5, 5}), 1.0);
+  EXPECT_THROW(classifier->Train({}, {}, 1), Error);
+  EXPECT_THROW(classifier->Train({{1, 2}, {3}}, {0, 1}, 1), Error);
+  EXPECT_THROW(classifier->Train({{1, 2}}, {2}, 1), Error);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTypes, ClassifierTest,
+                         ::testing::Values(ClassifierType::kSvm,
+                                           ClassifierType::kTree,
+                                           ClassifierType::kMlp),
+                         [](const auto& info) {
+                           return ClassifierTypeName(info.param);
+                         });
+
+TEST(ClassifierOptionsTest, RangesAreChecked) {
+  ClassifierOptions options;
+  EXPECT_NO_THROW(options.Check());
+  options.svm_gamma = std::nan("");
+  EXPECT_THROW(options.Check(), Error);
+  options = ClassifierOptions();
+  options.svm_cost = INFINITY;
+  EXPECT_THROW(options.Check(), Error);
+  options = ClassifierOptions();
+  options.tree_min_samples = 0;
+  EXPECT_THROW(options.Check(), Error);
+  options = ClassifierOptions();
+  options.mlp_hidden = 100000;
+  EXPECT_THROW(options.Check(), Error);
+  EXPECT_EQ(ParseClassifierType("tree"), ClassifierType::kTree);
+  EXPECT_THROW(ParseClassifierType("forest"), Error);
+  EXPECT_EQ(ClassifierOptions().ToString(),
+            "svm:gamma=5,cost=10,positive_weight=1");
+}
+
+}  // namespace
+}  // namespace objrec

@@ -1,0 +1,377 @@
+#include "objrec/fusion/fusion_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "objrec/core/error.h"
+#include "objrec/core/random.h"
+
+namespace objrec {
+namespace {
+
+constexpr uint32_t kVersion = 1;
+// Seed purposes (TrainingContext::Derive).
+constexpr uint64_t kClassifierSeed = 0xc1a5;
+constexpr uint64_t kNegativeSeed = 0x4e67;
+constexpr uint64_t kCalibrationSeed = 0xca1b;
+
+void WriteOptions(BlobWriter& w, const FusionOptions& o) {
+  w.Write<int32_t>(static_cast<int32_t>(o.features));
+  w.Write<int32_t>(o.score_features.top_k);
+  w.Write<uint8_t>(o.score_features.missing_indicators ? 1 : 0);
+  const ClassifierOptions& c = o.classifier;
+  w.Write<int32_t>(static_cast<int32_t>(c.type));
+  w.Write(c.svm_gamma);
+  w.Write(c.svm_cost);
+  w.Write(c.svm_positive_weight);
+  w.Write<int32_t>(c.tree_min_samples);
+  w.Write<int32_t>(c.tree_max_depth);
+  w.Write<int32_t>(c.mlp_hidden);
+  w.Write<int32_t>(c.mlp_iterations);
+  w.Write<uint8_t>(o.per_object ? 1 : 0);
+  w.Write<int32_t>(o.shortlist);
+  w.Write<int32_t>(o.max_negatives);
+  w.Write(o.threshold);
+  w.Write(o.target_false_accept);
+  w.Write<int32_t>(o.calibration_folds);
+}
+
+FusionOptions ReadOptions(BlobReader& r) {
+  FusionOptions o;
+  const int32_t features = r.Read<int32_t>();
+  if (features != 0 && features != 1)
+    throw Error("fusion model: unknown feature set");
+  o.features = static_cast<FusionFeatures>(features);
+  o.score_features.top_k = r.Read<int32_t>();
+  o.score_features.missing_indicators = r.Read<uint8_t>() != 0;
+  ClassifierOptions& c = o.classifier;
+  const int32_t type = r.Read<int32_t>();
+  if (type < 0 || type > 2) throw Error("fusion model: unknown classifier");
+  c.type = static_cast<ClassifierType>(type);
+  c.svm_gamma = r.Read<double>();
+  c.svm_cost = r.Read<double>();
+  c.svm_positive_weight = r.Read<double>();
+  c.tree_min_samples = r.Read<int32_t>();
+  c.tree_max_depth = r.Read<int32_t>();
+  c.mlp_hidden = r.Read<int32_t>();
+  c.mlp_iterations = r.Read<int32_t>();
+  o.per_object = r.Read<uint8_t>() != 0;
+  o.shortlist = r.Read<int32_t>();
+  o.max_negatives = r.Read<int32_t>();
+  o.threshold = r.Read<double>();
+  o.target_false_accept = r.Read<double>();
+  o.calibration_folds = r.Read<int32_t>();
+  o.Check();
+  return o;
+}
+
+}  // namespace
+
+std::string FusionFeaturesName(FusionFeatures features) {
+  return features == FusionFeatures::kRank ? "rank" : "object";
+}
+
+FusionFeatures ParseFusionFeatures(const std::string& name) {
+  if (name == "rank") return FusionFeatures::kRank;
+  if (name == "object") return FusionFeatures::kObject;
+  throw Error("unknown fusion features '" + name + "' (valid: rank, object)");
+}
+
+void FusionOptions::Check() const {
+  score_features.Check();
+  classifier.Check();
+  if (shortlist < 1 || shortlist > 1000)
+    throw Error("fusion: shortlist must be in [1, 1000]");
+  if (max_negatives < 0) throw Error("fusion: max_negatives must be >= 0");
+  if (!(threshold >= 0 && threshold <= 1))
+    throw Error("fusion: threshold must be in [0, 1]");
+  if (!(target_false_accept >= 0 && target_false_accept < 1))
+    throw Error("fusion: target false-accept rate must be in [0, 1)");
+  if (calibration_folds < 2 || calibration_folds > 20)
+    throw Error("fusion: calibration folds must be in [2, 20]");
+}
+
+std::string FusionOptions::Name() const {
+  return "fusion:" + ClassifierTypeName(classifier.type) + "/" +
+         FusionFeaturesName(features) +
+         (features == FusionFeatures::kObject && per_object ? "-per-object"
+                                                            : "");
+}
+
+void FusionSamples::Check() const {
+  if (labels.size() < 2) throw Error("fusion: needs at least 2 objects");
+  if (recognizers.empty()) throw Error("fusion: needs at least 1 recognizer");
+  if (scores.size() != truth.size())
+    throw Error("fusion: one true object per sample needed");
+  if (scores.empty()) throw Error("fusion: no training samples");
+  for (size_t i = 0; i < scores.size(); ++i) {
+    if (scores[i].size() != recognizers.size())
+      throw Error("fusion: sample " + std::to_string(i) + " has " +
+                  std::to_string(scores[i].size()) + " scores for " +
+                  std::to_string(recognizers.size()) + " recognizers");
+    for (const Scores& s : scores[i])
+      if (s.size() != labels.size() ||
+          s.valid.size() != static_cast<size_t>(labels.size()))
+        throw Error("fusion: sample " + std::to_string(i) +
+                    " is not scored over the " + std::to_string(labels.size()) +
+                    " objects");
+    if (truth[i] < 0 || truth[i] >= labels.size())
+      throw Error("fusion: sample " + std::to_string(i) +
+                  " has no valid true object");
+  }
+}
+
+struct FusionModel::TrainingRows {
+  std::vector<std::vector<float>> rows;
+  std::vector<ObjectId> object;  // kObject: the row's object; kRank: -1.
+  std::vector<ObjectId> truth;   // The true object of the row's sample.
+};
+
+FusionModel::FusionModel(const FusionOptions& options) : options_(options) {
+  options_.Check();
+}
+FusionModel::~FusionModel() = default;
+FusionModel::FusionModel(FusionModel&&) noexcept = default;
+FusionModel& FusionModel::operator=(FusionModel&&) noexcept = default;
+
+bool FusionModel::GalleryIndependent() const {
+  return options_.features == FusionFeatures::kObject && !options_.per_object;
+}
+
+FusionModel::TrainingRows FusionModel::MakeRows(
+    const FusionSamples& samples, const std::vector<int>& subset) const {
+  TrainingRows out;
+  for (int i : subset) {
+    const std::vector<Scores>& scores = samples.scores[i];
+    if (options_.features == FusionFeatures::kRank) {
+      out.rows.push_back(RankFeatures(scores, options_.score_features));
+      out.object.push_back(-1);
+      out.truth.push_back(samples.truth[i]);
+      continue;
+    }
+    // Only shortlisted pairs: recognition classifies no others, so a
+    // true object outside the shortlist teaches nothing usable.
+    for (ObjectId j : Shortlist(scores, options_.shortlist)) {
+      out.rows.push_back(ObjectFeatures(scores, j, options_.score_features));
+      out.object.push_back(j);
+      out.truth.push_back(samples.truth[i]);
+    }
+  }
+  return out;
+}
+
+void FusionModel::Fit(const TrainingRows& input, int num_objects,
+                      const TrainingContext& context) {
+  if (input.rows.empty())
+    throw Error("fusion: no training rows (no recognizer scored a sample)");
+  scaler_.Fit(input.rows);
+  std::vector<std::vector<float>> rows = input.rows;
+  for (auto& row : rows) scaler_.Apply(row);
+  const bool one_per_object =
+      options_.features == FusionFeatures::kRank || options_.per_object;
+  const int count = one_per_object ? num_objects : 1;
+  std::vector<std::unique_ptr<BinaryClassifier>> classifiers(count);
+  context.ParallelFor(count, [&](int k) {
+    std::vector<std::vector<float>> x;
+    std::vector<int> y;
+    std::vector<int> negatives;
+    for (size_t r = 0; r < rows.size(); ++r) {
+      if (!one_per_object) {
+        x.push_back(rows[r]);
+        y.push_back(input.object[r] == input.truth[r] ? 1 : 0);
+      } else if (options_.features == FusionFeatures::kObject) {
+        if (input.object[r] != k) continue;
+        x.push_back(rows[r]);
+        y.push_back(input.truth[r] == k ? 1 : 0);
+      } else if (input.truth[r] == k) {
+        x.push_back(rows[r]);
+        y.push_back(1);
+      } else {
+        negatives.push_back(static_cast<int>(r));
+      }
+    }
+    if (options_.max_negatives > 0 &&
+        static_cast<int>(negatives.size()) > options_.max_negatives) {
+      std::mt19937_64 rng(MixSeed(context.seed, kNegativeSeed, k));
+      std::shuffle(negatives.begin(), negatives.end(), rng);
+      negatives.resize(options_.max_negatives);
+      std::sort(negatives.begin(), negatives.end());
+    }
+    for (int r : negatives) {
+      x.push_back(rows[r]);
+      y.push_back(0);
+    }
+    if (x.empty()) {
+      // An object no sample shortlisted: never confident.
+      x.push_back(std::vector<float>(scaler_.size(), 0.0f));
+      y.push_back(0);
+    }
+    classifiers[k] = MakeClassifier(options_.classifier);
+    classifiers[k]->Train(x, y, MixSeed(context.seed, kClassifierSeed, k));
+  });
+  classifiers_ = std::move(classifiers);
+}
+
+void FusionModel::Train(const FusionSamples& samples,
+                        const TrainingContext& context) {
+  samples.Check();
+  std::vector<int> all(samples.scores.size());
+  std::iota(all.begin(), all.end(), 0);
+  FusionModel trained(options_);
+  trained.labels_ = samples.labels;
+  trained.recognizers_ = samples.recognizers;
+  trained.Fit(trained.MakeRows(samples, all), samples.labels.size(), context);
+  if (options_.target_false_accept > 0)
+    trained.options_.threshold = CalibrateThreshold(samples, context);
+  *this = std::move(trained);
+}
+
+double FusionModel::CalibrateThreshold(const FusionSamples& samples,
+                                       const TrainingContext& context) const {
+  const int n = static_cast<int>(samples.scores.size());
+  const int folds = std::min(options_.calibration_folds, n);
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(MixSeed(context.seed, kCalibrationSeed));
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<double> unknown(n, 0.0);
+  context.ParallelFor(folds, [&](int f) {
+    std::vector<int> train, test;
+    for (int i = 0; i < n; ++i)
+      (i % folds == f ? test : train).push_back(order[i]);
+    FusionOptions options = options_;
+    options.target_false_accept = 0;
+    FusionModel fold(options);
+    fold.labels_ = samples.labels;
+    fold.recognizers_ = samples.recognizers;
+    fold.Fit(fold.MakeRows(samples, train), samples.labels.size(),
+             context.Derive(kCalibrationSeed, f));
+    for (int i : test) {
+      const std::vector<double> confidences =
+          fold.Confidences(samples.scores[i]);
+      double best_other = 0;
+      for (int j = 0; j < static_cast<int>(confidences.size()); ++j)
+        if (j != samples.truth[i])
+          best_other = std::max(best_other, confidences[j]);
+      unknown[i] = best_other;
+    }
+  });
+  // Accept (confidence >= threshold) at most target * n of the simulated
+  // unknown candidates.
+  std::sort(unknown.begin(), unknown.end(), std::greater<double>());
+  const int allowed =
+      static_cast<int>(std::floor(options_.target_false_accept * n));
+  const double above = unknown[std::min(allowed, n - 1)];
+  return std::clamp(std::nextafter(above, 2.0), 0.0, 1.0);
+}
+
+void FusionModel::CheckScores(const std::vector<Scores>& scores) const {
+  if (!trained()) throw Error("fusion model is not trained");
+  if (scores.size() != recognizers_.size())
+    throw Error("fusion model expects the scores of " +
+                std::to_string(recognizers_.size()) + " recognizers, got " +
+                std::to_string(scores.size()));
+  const int m = scores[0].size();
+  for (const Scores& s : scores)
+    if (s.size() != m || s.valid.size() != static_cast<size_t>(m))
+      throw Error("fusion model: the recognizers score different objects");
+  if (!GalleryIndependent() && m != labels_.size())
+    throw Error("fusion model was trained on " +
+                std::to_string(labels_.size()) +
+                " objects and cannot score a gallery of " + std::to_string(m) +
+                " (only shared object-feature models can)");
+  if (m < 1) throw Error("fusion model: no objects to score");
+}
+
+std::vector<double> FusionModel::Confidences(
+    const std::vector<Scores>& scores) const {
+  CheckScores(scores);
+  const int m = scores[0].size();
+  std::vector<double> confidences(m, 0.0);
+  if (options_.features == FusionFeatures::kRank) {
+    std::vector<float> row = RankFeatures(scores, options_.score_features);
+    scaler_.Apply(row);
+    for (int j = 0; j < m; ++j)
+      confidences[j] = classifiers_[j]->Probability(row);
+    return confidences;
+  }
+  for (ObjectId j : Shortlist(scores, options_.shortlist)) {
+    std::vector<float> row = ObjectFeatures(scores, j, options_.score_features);
+    scaler_.Apply(row);
+    confidences[j] =
+        classifiers_[options_.per_object ? j : 0]->Probability(row);
+  }
+  return confidences;
+}
+
+FusionDecision FusionModel::DecideFrom(const std::vector<double>& confidences,
+                                       double threshold) {
+  FusionDecision decision;
+  std::vector<ObjectId> order;
+  for (int j = 0; j < static_cast<int>(confidences.size()); ++j)
+    if (confidences[j] > 0) order.push_back(j);
+  std::stable_sort(order.begin(), order.end(), [&](ObjectId a, ObjectId b) {
+    return confidences[a] > confidences[b];
+  });
+  for (size_t r = 0; r < order.size(); ++r)
+    decision.ranking.push_back(
+        {order[r], confidences[order[r]], static_cast<int>(r)});
+  if (order.empty()) return decision;
+  decision.confidence = confidences[order[0]];
+  if (decision.confidence >= threshold) decision.object = order[0];
+  return decision;
+}
+
+FusionDecision FusionModel::Decide(const std::vector<Scores>& scores) const {
+  return DecideFrom(Confidences(scores), threshold());
+}
+
+std::vector<uint8_t> FusionModel::Save() const {
+  if (!trained()) throw Error("fusion model is not trained: nothing to save");
+  BlobWriter writer("fusion", kVersion);
+  WriteOptions(writer, options_);
+  writer.WriteStrings(labels_.labels());
+  writer.WriteStrings(recognizers_);
+  scaler_.Save(writer);
+  writer.Write<uint64_t>(classifiers_.size());
+  for (const auto& c : classifiers_) c->Save(writer);
+  return writer.Finish();
+}
+
+void FusionModel::Load(const std::vector<uint8_t>& blob) {
+  BlobReader reader(blob, "fusion", kVersion);
+  FusionModel loaded(ReadOptions(reader));
+  loaded.labels_ = LabelSet(reader.ReadStrings());
+  loaded.recognizers_ = reader.ReadStrings();
+  loaded.scaler_.Load(reader);
+  const uint64_t count = reader.Read<uint64_t>();
+  const bool one_per_object =
+      loaded.options_.features == FusionFeatures::kRank ||
+      loaded.options_.per_object;
+  if (loaded.recognizers_.empty() || loaded.labels_.size() < 2 ||
+      count !=
+          static_cast<uint64_t>(one_per_object ? loaded.labels_.size() : 1))
+    throw Error("fusion model: corrupt classifier count");
+  const int expected =
+      loaded.options_.features == FusionFeatures::kRank
+          ? RankFeatureLength(loaded.labels_.size(),
+                              static_cast<int>(loaded.recognizers_.size()),
+                              loaded.options_.score_features)
+          : ObjectFeatureLength(static_cast<int>(loaded.recognizers_.size()),
+                                loaded.options_.score_features);
+  if (loaded.scaler_.size() != expected)
+    throw Error("fusion model: corrupt feature scaler");
+  for (uint64_t k = 0; k < count; ++k) {
+    auto classifier = MakeClassifier(loaded.options_.classifier);
+    classifier->Load(reader);
+    if (classifier->Dimension() != expected)
+      throw Error("fusion model: corrupt classifier dimension");
+    loaded.classifiers_.push_back(std::move(classifier));
+  }
+  reader.Finish();
+  *this = std::move(loaded);
+}
+
+}  // namespace objrec

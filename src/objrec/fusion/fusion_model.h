@@ -1,0 +1,165 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "objrec/core/scores.h"
+#include "objrec/core/training_context.h"
+#include "objrec/fusion/classifier.h"
+#include "objrec/fusion/score_features.h"
+
+namespace objrec {
+
+// Which features the fusion classifiers see.
+enum class FusionFeatures {
+  // "rank": paper A's rank features of the whole candidate, (m + 2k - 1) n
+  // long; one classifier per object; tied to the gallery it was trained on.
+  kRank,
+  // "object": ObjectFeatures of each (candidate, object) pair, of a fixed
+  // length; one classifier shared by all objects (or one per object), so a
+  // shared model works unchanged on another gallery.
+  kObject,
+};
+
+// "rank", "object".
+std::string FusionFeaturesName(FusionFeatures features);
+// Throws objrec::Error listing the valid names.
+FusionFeatures ParseFusionFeatures(const std::string& name);
+
+// Options of the score fusion (paper A §IV). Defaults: see each field;
+// bench/results.md has the measurements behind them.
+struct FusionOptions {
+  // Default kObject (our improvement; kRank is paper A).
+  FusionFeatures features = FusionFeatures::kObject;
+  ScoreFeatureOptions score_features;
+  ClassifierOptions classifier;
+  // kObject only: one classifier per object instead of one shared by all
+  // (default false). kRank always trains one per object (paper A).
+  bool per_object = false;
+  // kObject: the pairs (candidate, object) that are classified, in training
+  // and in recognition, are the candidate's Shortlist() of this depth: the
+  // objects among the top `shortlist` of any recognizer (default 10). Other
+  // objects get confidence 0.
+  int shortlist = 10;
+  // kRank: each object's classifier learns from all its positives and at
+  // most this many negatives, drawn at random (0 = all, paper A; default 0).
+  int max_negatives = 0;
+  // A hypothesis below this confidence is rejected: the answer is "unknown"
+  // (default 0.02, paper A §V-B).
+  double threshold = 0.02;
+  // When > 0, Train() replaces `threshold` by the confidence that accepts
+  // this fraction of unknown candidates (the false-accept rate), estimated
+  // on the training samples: each sample's best confidence for an object
+  // other than its own, from classifiers cross-validated over
+  // calibration_folds folds (as if its object were not in the gallery).
+  // Default 0 (keep `threshold`).
+  double target_false_accept = 0.0;
+  int calibration_folds = 5;
+
+  // Throws objrec::Error when a value is out of range.
+  void Check() const;
+  // "fusion:svm/object" and so on.
+  std::string Name() const;
+};
+
+// What the fusion learns from: n recognizers' scores of training samples
+// they were not trained on (out-of-fold, see fusion/stacking.h).
+struct FusionSamples {
+  // The gallery's objects; every Scores has one value per object.
+  LabelSet labels;
+  // The recognizers, in the order of each sample's scores (spec strings).
+  std::vector<std::string> recognizers;
+  // Per sample: one Scores per recognizer, over `labels`.
+  std::vector<std::vector<Scores>> scores;
+  // Per sample: the true object.
+  std::vector<ObjectId> truth;
+
+  // Throws objrec::Error unless the sizes agree and ids are in range.
+  void Check() const;
+};
+
+// The fused answer for one candidate.
+struct FusionDecision {
+  // The most confident object, or -1 ("unknown") when even it is below the
+  // threshold or nothing could be scored.
+  ObjectId object = -1;
+  // The best confidence (also when rejected), in [0, 1].
+  double confidence = 0;
+  // Objects by confidence, best first (those the classifiers looked at;
+  // the others have confidence 0 and are left out).
+  std::vector<Hypothesis> ranking;
+};
+
+// Per-object binary classifiers over score features (paper A §IV-B): the
+// confidence of object j for a candidate is classifier j's probability
+// that the candidate shows j; the most confident object wins unless it is
+// below the threshold. Thread safety: Train() and Load() alone; then
+// Confidences() and Decide() are const and thread-safe.
+class FusionModel {
+ public:
+  // Throws objrec::Error for invalid options.
+  explicit FusionModel(const FusionOptions& options = {});
+  ~FusionModel();
+  FusionModel(FusionModel&&) noexcept;
+  FusionModel& operator=(FusionModel&&) noexcept;
+
+  // Learns from `samples` (out-of-fold scores). Per-object classifiers are
+  // trained in parallel on context.pool; the model depends on the samples,
+  // the options and context.seed only. Throws objrec::Error for inconsistent
+  // samples or fewer than 2 objects.
+  void Train(const FusionSamples& samples, const TrainingContext& context);
+
+  bool trained() const { return !classifiers_.empty(); }
+  const FusionOptions& options() const { return options_; }
+  // The rejection threshold in use (options().threshold, or the calibrated
+  // one).
+  double threshold() const { return options_.threshold; }
+  // The recognizers whose scores Confidences() expects, in order.
+  const std::vector<std::string>& recognizers() const { return recognizers_; }
+  // The objects it was trained on.
+  const LabelSet& labels() const { return labels_; }
+  // True for a shared object-feature model: it scores any gallery.
+  bool GalleryIndependent() const;
+
+  // The confidence of every object for one candidate, given the scores of
+  // recognizers() in order, each over the same m objects (m must equal
+  // labels().size() unless GalleryIndependent()). Throws objrec::Error when
+  // not trained or the scores do not fit.
+  std::vector<double> Confidences(const std::vector<Scores>& scores) const;
+  // Confidences() turned into an answer (paper A §IV-B step 4).
+  FusionDecision Decide(const std::vector<Scores>& scores) const;
+  // The decision rule alone: the best of `confidences` unless below
+  // `threshold`.
+  static FusionDecision DecideFrom(const std::vector<double>& confidences,
+                                   double threshold);
+
+  // A versioned blob ("fusion"); Load() restores the model exactly (same
+  // confidences). Load() throws objrec::Error for another kind or version
+  // or a corrupt blob, and then leaves the model unchanged.
+  std::vector<uint8_t> Save() const;
+  void Load(const std::vector<uint8_t>& blob);
+
+ private:
+  struct TrainingRows;
+  // Builds the classifiers' training rows of `samples` (all of them, or
+  // those of `subset`).
+  TrainingRows MakeRows(const FusionSamples& samples,
+                        const std::vector<int>& subset) const;
+  // Trains scaler and classifiers from rows.
+  void Fit(const TrainingRows& rows, int num_objects,
+           const TrainingContext& context);
+  double CalibrateThreshold(const FusionSamples& samples,
+                            const TrainingContext& context) const;
+  void CheckScores(const std::vector<Scores>& scores) const;
+
+  FusionOptions options_;
+  LabelSet labels_;
+  std::vector<std::string> recognizers_;
+  FeatureScaler scaler_;
+  // kRank and per_object: one per object; shared kObject: one.
+  std::vector<std::unique_ptr<BinaryClassifier>> classifiers_;
+};
+
+}  // namespace objrec

@@ -1,0 +1,159 @@
+#include "objrec/fusion/stacking.h"
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+#include "objrec/core/error.h"
+#include "objrec/core/random.h"
+
+namespace objrec {
+namespace {
+
+constexpr uint64_t kFoldOrderSeed = 0xf07d;
+constexpr uint64_t kAugmentSeed = 0xa06e;
+
+}  // namespace
+
+void StackingOptions::Check() const {
+  augment.Check();
+  if (folds < 1 || folds > 20)
+    throw Error("stacking: folds must be in [1, 20]");
+  if (augmentations < 0 || augmentations > 64)
+    throw Error("stacking: augmentations must be in [0, 64]");
+  if (single_view_augmentations < 1 || single_view_augmentations > 64)
+    throw Error("stacking: single-view augmentations must be in [1, 64]");
+}
+
+StackingSet MakeStackingSet(const std::vector<View>& train,
+                            const StackingOptions& options, uint64_t seed,
+                            ThreadPool* pool) {
+  options.Check();
+  if (train.empty()) throw Error("stacking: no training views");
+  std::map<std::string, std::vector<int>> by_object;
+  for (int i = 0; i < static_cast<int>(train.size()); ++i)
+    by_object[train[i].label].push_back(i);
+  size_t most = 0;
+  for (const auto& [label, views] : by_object)
+    most = std::max(most, views.size());
+  const int folds =
+      std::max(1, std::min(options.folds, static_cast<int>(most)));
+
+  StackingSet set;
+  set.views = train;
+  set.plan.num_folds = folds;
+  set.plan.fold.assign(train.size(), -1);
+  set.plan.train.assign(train.size(), true);
+  for (int i = 0; i < static_cast<int>(train.size()); ++i)
+    set.source.push_back(i);
+  int next_single_fold = 0;
+  // (source view, fold of its copies, number of copies)
+  std::vector<std::tuple<int, int, int>> copies;
+  int object_index = 0;
+  for (const auto& [label, views] : by_object) {
+    if (views.size() == 1) {
+      copies.emplace_back(views[0], next_single_fold++ % folds,
+                          options.single_view_augmentations);
+      ++object_index;
+      continue;
+    }
+    std::vector<int> order = views;
+    std::mt19937_64 rng(MixSeed(seed, kFoldOrderSeed, object_index++));
+    std::shuffle(order.begin(), order.end(), rng);
+    for (size_t k = 0; k < order.size(); ++k) {
+      set.plan.fold[order[k]] = static_cast<int>(k % folds);
+      copies.emplace_back(order[k], set.plan.fold[order[k]],
+                          options.augmentations);
+    }
+  }
+  std::sort(copies.begin(), copies.end());
+  std::vector<std::pair<int, int>> jobs;  // (copy's source, fold)
+  for (const auto& [source, fold, count] : copies)
+    for (int c = 0; c < count; ++c) jobs.emplace_back(source, fold);
+  const size_t first = set.views.size();
+  set.views.resize(first + jobs.size());
+  const TrainingContext context{pool, seed};
+  context.ParallelFor(static_cast<int>(jobs.size()), [&](int j) {
+    const auto [source, fold] = jobs[j];
+    View& copy = set.views[first + j];
+    copy = train[source];
+    copy.candidate = AugmentCandidate(train[source].candidate, options.augment,
+                                      MixSeed(seed, kAugmentSeed, j));
+    copy.view_name = train[source].view_name + "~" + std::to_string(j);
+  });
+  for (const auto& [source, fold] : jobs) {
+    set.plan.fold.push_back(fold);
+    set.plan.train.push_back(false);
+    set.source.push_back(source);
+  }
+  // A fold that scores nothing (fewer scored views than folds) is merged
+  // away by renumbering the folds that do score.
+  std::vector<int> used(folds, 0);
+  for (int f : set.plan.fold)
+    if (f >= 0) used[f] = 1;
+  std::vector<int> renumber(folds, -1);
+  int kept = 0;
+  for (int f = 0; f < folds; ++f)
+    if (used[f]) renumber[f] = kept++;
+  for (int& f : set.plan.fold)
+    if (f >= 0) f = renumber[f];
+  set.plan.num_folds = std::max(1, kept);
+  return set;
+}
+
+bool CanLearnFrom(const Recognizer& recognizer, const View& view) {
+  const RecognizerInputs inputs = recognizer.Inputs();
+  const Candidate& c = view.candidate;
+  if (inputs.color && (c.crop.empty() || c.MaskArea() == 0)) return false;
+  if (inputs.depth && !c.HasDepth()) return false;
+  if (inputs.points && !c.HasPoints()) return false;
+  return true;
+}
+
+FusionSamples TrainOutOfFold(const std::vector<Recognizer*>& recognizers,
+                             const std::vector<std::string>& names,
+                             const StackingSet& set,
+                             const TrainingContext& context) {
+  if (recognizers.empty()) throw Error("stacking: no recognizers");
+  if (names.size() != recognizers.size())
+    throw Error("stacking: one name per recognizer needed");
+  set.plan.Check(set.views.size());
+  FusionSamples samples;
+  samples.recognizers = names;
+  std::vector<std::string> labels;
+  for (size_t i = 0; i < set.views.size(); ++i)
+    if (set.plan.train[i]) labels.push_back(set.views[i].label);
+  samples.labels = LabelSet(labels);
+  std::vector<int> scored;
+  for (int i = 0; i < static_cast<int>(set.views.size()); ++i)
+    if (set.plan.fold[i] >= 0) scored.push_back(i);
+  samples.scores.assign(scored.size(), std::vector<Scores>(recognizers.size()));
+  for (int i : scored)
+    samples.truth.push_back(samples.labels.Id(set.views[i].label));
+
+  for (size_t r = 0; r < recognizers.size(); ++r) {
+    Recognizer& recognizer = *recognizers[r];
+    // Views it cannot learn from are scored only (and it answers
+    // CannotScore for them when it needs what they lack).
+    FoldPlan plan = set.plan;
+    bool any = false;
+    for (size_t i = 0; i < set.views.size(); ++i) {
+      plan.train[i] = plan.train[i] && CanLearnFrom(recognizer, set.views[i]);
+      any = any || plan.train[i];
+    }
+    if (!any) {
+      for (size_t s = 0; s < scored.size(); ++s)
+        samples.scores[s][r] =
+            Scores::CannotScore(samples.labels.size(), Polarity::kSimilarity);
+      continue;
+    }
+    const std::vector<Scores> out =
+        recognizer.TrainOutOfFold(set.views, plan, context);
+    for (size_t s = 0; s < scored.size(); ++s)
+      samples.scores[s][r] =
+          MapScores(out[scored[s]], recognizer.Labels(), samples.labels);
+  }
+  return samples;
+}
+
+}  // namespace objrec

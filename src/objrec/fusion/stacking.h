@@ -1,0 +1,79 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "objrec/core/training_context.h"
+#include "objrec/fusion/augment.h"
+#include "objrec/fusion/fusion_model.h"
+#include "objrec/recognizers/recognizer.h"
+
+namespace objrec {
+
+// How the fusion's training samples are made (paper A trains its
+// classifiers on recognizer scores; here they are out-of-fold scores, so
+// that the fusion learns from scores like those of views the recognizers
+// never saw).
+//
+// What leaks and what does not:
+//  * An object with several views: its views are spread over the folds;
+//    the model of fold f learns every view outside fold f and scores the
+//    views in f, so no sample is scored by a model that learned it.
+//    Augmented copies of a view are scored by the model of the view's fold
+//    (which did not learn the view either).
+//  * An object with a single view: there is nothing to hold out. Its view
+//    is learned by every fold model and only its augmented copies are
+//    scored: those scores come from a model that learned the copy's source,
+//    so they are better than a truly new view's would be (a leak).
+//  * Unsupervised parts of a recognizer (bow's vocabulary) are learned per
+//    fold like the rest, so they do not leak either.
+struct StackingOptions {
+  // Folds of the out-of-fold scoring (default 4): each object's views are
+  // dealt round robin over min(folds, most views of any object) folds in a
+  // random order; 1 fold when no object has more than one view.
+  int folds = 4;
+  // Augmented copies scored per training view (default 2), and per view of
+  // an object with a single view (default 8: its only samples).
+  int augmentations = 2;
+  int single_view_augmentations = 8;
+  AugmentOptions augment;
+
+  // Throws objrec::Error when a value is out of range.
+  void Check() const;
+};
+
+// The views of an out-of-fold training: the training views first, in
+// order, then the augmented copies, with the fold plan.
+struct StackingSet {
+  std::vector<View> views;
+  FoldPlan plan;
+  // Per view: the index of the training view it is (or is a copy of).
+  std::vector<int> source;
+};
+
+// Builds the stacking set of `train` (augmenting in parallel on `pool`).
+// Deterministic given `seed`. Throws objrec::Error for no views or bad
+// options.
+StackingSet MakeStackingSet(const std::vector<View>& train,
+                            const StackingOptions& options, uint64_t seed,
+                            ThreadPool* pool = nullptr);
+
+// True when `view` has what `recognizer` needs to learn from it.
+bool CanLearnFrom(const Recognizer& recognizer, const View& view);
+
+// Trains every recognizer out of fold on `set` (Recognizer::TrainOutOfFold
+// with `context`, so the final models are those of Train() with it) and
+// returns the fusion's samples:
+// every scored view of `set`, with the scores of all recognizers mapped to
+// the objects of the training views (`names` are the recognizers' specs, in
+// order). Afterwards each recognizer holds its final model, trained on the
+// training views it can learn from; a recognizer that can learn from none
+// is left untrained and scores nothing (CannotScore) in the samples.
+// Throws objrec::Error like the recognizers' training.
+FusionSamples TrainOutOfFold(const std::vector<Recognizer*>& recognizers,
+                             const std::vector<std::string>& names,
+                             const StackingSet& set,
+                             const TrainingContext& context);
+
+}  // namespace objrec

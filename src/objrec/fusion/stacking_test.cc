@@ -1,0 +1,160 @@
+#include "objrec/fusion/stacking.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "objrec/core/error.h"
+#include "objrec/recognizers/recognizer_test_util.h"
+
+namespace objrec {
+namespace {
+
+// `objects` objects with `views` views each; object k's crops have colour
+// k at (1, 1) and every view its own id at (0, 0).
+std::vector<View> PaintedViews(int objects, int views, int first_id = 0) {
+  std::vector<View> out;
+  for (int k = 0; k < objects; ++k)
+    for (int v = 0; v < views; ++v) {
+      View view;
+      view.label = "obj" + std::to_string(first_id + k);
+      view.view_name = std::to_string(v);
+      view.candidate.crop =
+          cv::Mat(6, 6, CV_8UC3, cv::Scalar(first_id + k, 3, 3));
+      view.candidate.mask = cv::Mat(6, 6, CV_8UC1, cv::Scalar(255));
+      test::PaintViewId(view.candidate,
+                        1000 * (first_id + k) + static_cast<int>(v));
+      out.push_back(view);
+    }
+  return out;
+}
+
+// Copies identical to their source, so the spy recognizes them as it.
+StackingOptions IdentityCopies() {
+  StackingOptions options;
+  options.folds = 3;
+  options.augmentations = 2;
+  options.single_view_augmentations = 5;
+  options.augment.max_rotation_deg = 0;
+  options.augment.max_scale = 1;
+  options.augment.max_brightness = 0;
+  options.augment.occlusion_probability = 0;
+  return options;
+}
+
+TEST(StackingTest, NoSampleIsScoredByAModelThatLearnedItOrItsSource) {
+  for (const int threads : {1, 2}) {
+    ThreadPool pool(threads);
+    std::atomic<int> violations{0};
+    test::SpyRecognizer a(&violations), b(&violations);
+    const std::vector<View> train = PaintedViews(4, 3);
+    const StackingSet set = MakeStackingSet(train, IdentityCopies(), 9, &pool);
+    ASSERT_EQ(set.views.size(), 12u + 24u);
+    EXPECT_EQ(set.plan.num_folds, 3);
+    // Each object's three views are in three different folds.
+    for (int k = 0; k < 4; ++k) {
+      std::set<int> folds;
+      for (int v = 0; v < 3; ++v) folds.insert(set.plan.fold[3 * k + v]);
+      EXPECT_EQ(folds.size(), 3u);
+    }
+    const FusionSamples samples =
+        TrainOutOfFold({&a, &b}, {"a", "b"}, set, {&pool, 3});
+    EXPECT_EQ(violations.load(), 0);
+    ASSERT_EQ(samples.scores.size(), 36u);
+    EXPECT_EQ(samples.recognizers, (std::vector<std::string>{"a", "b"}));
+    EXPECT_EQ(samples.labels.size(), 4);
+    for (size_t s = 0; s < samples.scores.size(); ++s) {
+      ASSERT_EQ(samples.scores[s].size(), 2u);
+      // Every fold model knows all objects: the true one wins.
+      EXPECT_EQ(samples.scores[s][0].Named(), samples.truth[s]) << s;
+    }
+    // The final models learned exactly the 12 training views.
+    EXPECT_EQ(a.trained_ids().size(), 12u);
+    samples.Check();
+  }
+}
+
+TEST(StackingTest, ASingleViewObjectIsOnlySampledThroughItsCopies) {
+  std::atomic<int> violations{0};
+  test::SpyRecognizer spy(&violations);
+  std::vector<View> train = PaintedViews(3, 3);
+  const std::vector<View> single = PaintedViews(1, 1, 7);
+  train.push_back(single[0]);
+  const StackingSet set = MakeStackingSet(train, IdentityCopies(), 1);
+  // The single view is learned by every fold model and never scored.
+  EXPECT_EQ(set.plan.fold[9], -1);
+  const FusionSamples samples = TrainOutOfFold({&spy}, {"spy"}, set, {});
+  // Its 5 copies are scored by models that learned their source: the one
+  // leak of the stacking, documented in stacking.h.
+  EXPECT_EQ(violations.load(), 5);
+  EXPECT_EQ(samples.scores.size(), 9u + 18u + 5u);
+}
+
+TEST(StackingTest, OnlySingleViewsGiveOneFoldOfCopies) {
+  const StackingSet set = MakeStackingSet(PaintedViews(3, 1), {}, 1);
+  EXPECT_EQ(set.plan.num_folds, 1);
+  EXPECT_EQ(set.views.size(), 3u + 3u * 8u);
+  for (size_t i = 3; i < set.views.size(); ++i) {
+    EXPECT_EQ(set.plan.fold[i], 0);
+    EXPECT_FALSE(set.plan.train[i]);
+    EXPECT_EQ(set.views[i].label, set.views[set.source[i]].label);
+  }
+  // Deterministic given the seed.
+  const StackingSet again = MakeStackingSet(PaintedViews(3, 1), {}, 1);
+  for (size_t i = 0; i < set.views.size(); ++i)
+    EXPECT_EQ(cv::norm(set.views[i].candidate.crop,
+                       again.views[i].candidate.crop, cv::NORM_INF),
+              0);
+  EXPECT_THROW(MakeStackingSet({}, {}, 1), Error);
+}
+
+// A recognizer that needs 3-D points.
+class PointsOnly : public test::SpyRecognizer {
+ public:
+  using SpyRecognizer::SpyRecognizer;
+  RecognizerInputs Inputs() const override { return {false, false, true}; }
+};
+
+TEST(StackingTest, ARecognizerWithNothingToLearnFromScoresNothing) {
+  std::atomic<int> violations{0};
+  PointsOnly shape(&violations);
+  test::SpyRecognizer colour(&violations);
+  const StackingSet set = MakeStackingSet(PaintedViews(2, 2), {}, 1);
+  EXPECT_FALSE(CanLearnFrom(shape, set.views[0]));
+  EXPECT_TRUE(CanLearnFrom(colour, set.views[0]));
+  const FusionSamples samples =
+      TrainOutOfFold({&colour, &shape}, {"colour", "shape"}, set, {});
+  for (const auto& scores : samples.scores) {
+    EXPECT_TRUE(scores[0].AnyValid());
+    EXPECT_FALSE(scores[1].AnyValid());
+  }
+  EXPECT_TRUE(shape.Labels().empty());
+}
+
+TEST(AugmentTest, CopiesChangeButKeepTheObject) {
+  Candidate c;
+  c.crop = cv::Mat(40, 30, CV_8UC3, cv::Scalar(20, 100, 200));
+  c.mask = cv::Mat(40, 30, CV_8UC1, cv::Scalar(255));
+  c.points = {Eigen::Vector3f(0, 0, 1)};
+  c.camera.width = 100;
+  c.camera.height = 100;
+  c.camera.fx = c.camera.fy = 50;
+  AugmentOptions options;
+  options.occlusion_probability = 1.0;
+  for (uint64_t seed = 0; seed < 20; ++seed) {
+    const Candidate a = AugmentCandidate(c, options, seed);
+    EXPECT_GT(a.MaskArea(), 0);
+    EXPECT_EQ(a.crop.size(), a.mask.size());
+    EXPECT_EQ(a.points.size(), 1u);
+    EXPECT_FALSE(a.camera.IsValid());
+    const Candidate b = AugmentCandidate(c, options, seed);
+    EXPECT_EQ(cv::norm(a.crop, b.crop, cv::NORM_INF), 0);
+  }
+  // The original is not touched.
+  EXPECT_EQ(cv::countNonZero(c.mask), 40 * 30);
+  options.max_rotation_deg = 200;
+  EXPECT_THROW(options.Check(), Error);
+}
+
+}  // namespace
+}  // namespace objrec
