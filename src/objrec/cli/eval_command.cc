@@ -19,6 +19,7 @@
 #include "objrec/io/dataset.h"
 #include "objrec/io/frame_io.h"
 #include "objrec/io/image_io.h"
+#include "objrec/pipeline/views.h"
 #include "objrec/recognizers/registry.h"
 #include "objrec/segmentation/segmenter.h"
 
@@ -187,63 +188,21 @@ void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
   // Fail on a bad spec before the data set is read.
   for (const std::string& spec : args.recognizers) registry.Create(spec);
 
-  const Dataset dataset = ReadDataset(args.dataset);
   ThreadPool pool(global.threads);
-  std::vector<View> views(dataset.entries.size());
-  pool.ParallelFor(static_cast<int>(views.size()), [&](int i) {
-    const DatasetEntry& entry = dataset.entries[i];
-    views[i].candidate = ReadCrop(entry.path, args.crop);
-    if (args.grey) MakeGrey(views[i].candidate);
-    views[i].label = entry.label;
-    views[i].source = entry.path;
-    views[i].view_name = entry.view_name;
-  });
-  OBJREC_LOG_INFO("{} images of {} objects from {}{}", views.size(),
-                  dataset.Labels().size(), args.dataset,
-                  args.grey ? " (grey)" : "");
+  ViewLoadOptions load;
+  load.crop = args.crop;
+  const std::vector<View> views =
+      LoadProtocolViews(args.dataset, load, args.grey, "", pool);
 
   const std::vector<ViewsEvalResult> results =
       RunViewsEval(views, registry, args.recognizers, options, pool);
   const std::vector<ViewsEvalSummary> summary = SummarizeViewsEval(results);
 
-  std::printf("%-50s %-8s %5s %4s %15s %15s %15s %8s %8s %8s\n", "recognizer",
-              "cond", "views", "runs", "top1", "F1", "recall", "coverage",
-              "train_s", "ms/img");
-  for (const ViewsEvalSummary& s : summary) {
-    std::printf(
-        "%-50s %-8s %5d %4d %7.4f+-%.4f %7.4f+-%.4f %7.4f+-%.4f %8.4f %8.1f "
-        "%8.1f\n",
-        s.recognizer.c_str(), s.condition.c_str(), s.train_views, s.runs,
-        s.top1_mean, s.top1_std, s.f1_mean, s.f1_std, s.recall_mean,
-        s.recall_std, s.coverage_mean, s.train_s, s.score_ms);
-  }
+  std::printf("%s", ViewsEvalTable(summary).c_str());
   if (!args.out_dir.empty()) {
-    fs::create_directories(args.out_dir);
-    std::ofstream(args.out_dir + "/views.csv") << ViewsEvalCsv(summary);
-    std::string runs =
-        "recognizer,condition,train_views,run,top1,f1,recall,coverage,test_"
-        "images,train_s,score_ms\n";
-    for (const ViewsEvalResult& r : results) {
-      char line[256];
-      std::snprintf(
-          line, sizeof line, ",%s,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.2f,%.2f\n",
-          r.condition.c_str(), r.train_views, r.run, r.metrics.top1,
-          r.metrics.mean_f1, r.metrics.mean_recall, r.metrics.coverage,
-          r.metrics.num_test, r.train_s, r.score_ms);
-      runs += "\"" + r.recognizer + "\"" + line;
-    }
-    std::ofstream(args.out_dir + "/views_runs.csv") << runs;
-    // "coil100_15deg/images" says more than "images".
-    fs::path data_path = fs::path(args.dataset).lexically_normal();
-    if (data_path.filename().empty()) data_path = data_path.parent_path();
-    std::string data_name = data_path.filename().string();
-    if (data_name == "images" && data_path.has_parent_path())
-      data_name = data_path.parent_path().filename().string() + "/" + data_name;
-    const std::string title = data_name + (args.grey ? " grey" : "") +
-                              (args.fixed_views.empty() ? "" : " fixed views");
-    for (const std::string metric : {"top1", "f1"})
-      WriteImage(args.out_dir + "/views_" + metric + ".png",
-                 PlotViewsEval(summary, metric, title));
+    WriteViewsEvalOutputs(
+        args.out_dir, "views", results,
+        ProtocolTitle(args.dataset, args.grey, !args.fixed_views.empty()));
     std::printf(
         "wrote %s/views.csv, views_runs.csv, views_top1.png, views_f1.png\n",
         args.out_dir.c_str());
@@ -324,6 +283,8 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
     ApplyGlobalOptions(global);
     RunEvalViews(*views_args, global);
   });
+
+  AddEvalFusionCommand(eval, global);
 }
 
 }  // namespace objrec::cli

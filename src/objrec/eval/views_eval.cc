@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -12,6 +14,8 @@
 #include "objrec/core/logging.h"
 #include "objrec/core/random.h"
 #include "objrec/features/image_rotation.h"
+#include "objrec/io/dataset.h"
+#include "objrec/io/image_io.h"
 
 namespace objrec {
 namespace {
@@ -22,24 +26,19 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// One split of the views into training and test indices.
-struct Split {
-  int train_views = 0;
-  int run = 0;
-  std::vector<int> train, test;
-};
+}  // namespace
 
-std::vector<Split> MakeSplits(const std::vector<View>& views,
-                              const LabelSet& labels,
-                              const ViewsProtocolOptions& options) {
+std::vector<ViewsSplit> MakeViewsSplits(const std::vector<View>& views,
+                                        const LabelSet& labels,
+                                        const ViewsProtocolOptions& options) {
   std::vector<std::vector<int>> by_object(labels.size());
   for (int i = 0; i < static_cast<int>(views.size()); ++i)
     by_object[labels.Id(views[i].label)].push_back(i);
-  std::vector<Split> splits;
+  std::vector<ViewsSplit> splits;
   if (!options.fixed_views.empty()) {
     const std::set<std::string> names(options.fixed_views.begin(),
                                       options.fixed_views.end());
-    Split split;
+    ViewsSplit split;
     split.train_views = static_cast<int>(names.size());
     for (int k = 0; k < labels.size(); ++k) {
       int found = 0;
@@ -61,7 +60,7 @@ std::vector<Split> MakeSplits(const std::vector<View>& views,
   }
   for (int n : options.train_views) {
     for (int run = 0; run < options.runs; ++run) {
-      Split split;
+      ViewsSplit split;
       split.train_views = n;
       split.run = run;
       for (int k = 0; k < labels.size(); ++k) {
@@ -83,6 +82,8 @@ std::vector<Split> MakeSplits(const std::vector<View>& views,
   }
   return splits;
 }
+
+namespace {
 
 void MeanStd(const std::vector<double>& v, double& mean, double& sd) {
   mean = sd = 0;
@@ -148,6 +149,19 @@ void ViewsProtocolOptions::Check() const {
   }
 }
 
+std::vector<Candidate> RotatedTestCopies(const std::vector<View>& views,
+                                         const ViewsProtocolOptions& options,
+                                         ThreadPool& pool) {
+  std::vector<Candidate> rotated(views.size());
+  pool.ParallelFor(static_cast<int>(views.size()), [&](int i) {
+    std::mt19937_64 rng(MixSeed(options.seed, 0xa11e, i));
+    const double angle =
+        std::uniform_real_distribution<double>(0.0, 360.0)(rng);
+    rotated[i] = RotateCandidate(views[i].candidate, angle);
+  });
+  return rotated;
+}
+
 std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
                                           const RecognizerRegistry& registry,
                                           const std::vector<std::string>& specs,
@@ -159,25 +173,19 @@ std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
   std::vector<std::string> names;
   for (const View& v : views) names.push_back(v.label);
   const LabelSet labels(names);
-  const std::vector<Split> splits = MakeSplits(views, labels, options);
+  const std::vector<ViewsSplit> splits =
+      MakeViewsSplits(views, labels, options);
   std::vector<int> truth_of(views.size());
   for (size_t i = 0; i < views.size(); ++i)
     truth_of[i] = labels.Id(views[i].label);
 
-  std::vector<Candidate> rotated;
-  if (options.rotate) {
-    rotated.resize(views.size());
-    pool.ParallelFor(static_cast<int>(views.size()), [&](int i) {
-      std::mt19937_64 rng(MixSeed(options.seed, 0xa11e, i));
-      const double angle =
-          std::uniform_real_distribution<double>(0.0, 360.0)(rng);
-      rotated[i] = RotateCandidate(views[i].candidate, angle);
-    });
-  }
+  const std::vector<Candidate> rotated =
+      options.rotate ? RotatedTestCopies(views, options, pool)
+                     : std::vector<Candidate>();
 
   std::vector<ViewsEvalResult> results;
   for (const std::string& spec : specs) {
-    for (const Split& split : splits) {
+    for (const ViewsSplit& split : splits) {
       std::unique_ptr<Recognizer> recognizer = registry.Create(spec);
       std::vector<View> train;
       for (int i : split.train) train.push_back(views[i]);
@@ -288,6 +296,85 @@ std::string ViewsEvalCsv(const std::vector<ViewsEvalSummary>& summary) {
     csv += "\"" + s.recognizer + "\"" + line;
   }
   return csv;
+}
+
+std::string ViewsEvalRunsCsv(const std::vector<ViewsEvalResult>& results) {
+  std::string runs =
+      "recognizer,condition,train_views,run,top1,f1,recall,coverage,test_"
+      "images,train_s,score_ms\n";
+  for (const ViewsEvalResult& r : results) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  ",%s,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.2f,%.2f\n",
+                  r.condition.c_str(), r.train_views, r.run, r.metrics.top1,
+                  r.metrics.mean_f1, r.metrics.mean_recall, r.metrics.coverage,
+                  r.metrics.num_test, r.train_s, r.score_ms);
+    runs += "\"" + r.recognizer + "\"" + line;
+  }
+  return runs;
+}
+
+std::string ViewsEvalTable(const std::vector<ViewsEvalSummary>& summary) {
+  size_t width = 10;
+  for (const ViewsEvalSummary& s : summary)
+    width = std::max(width, s.recognizer.size());
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "%-*s %-8s %5s %4s %15s %15s %15s %8s %8s %8s\n",
+                static_cast<int>(width), "recognizer", "cond", "views", "runs",
+                "top1", "F1", "recall", "coverage", "train_s", "ms/img");
+  std::string table = line;
+  for (const ViewsEvalSummary& s : summary) {
+    std::snprintf(line, sizeof line,
+                  "%-*s %-8s %5d %4d %7.4f+-%.4f %7.4f+-%.4f %7.4f+-%.4f "
+                  "%8.4f %8.1f %8.1f\n",
+                  static_cast<int>(width), s.recognizer.c_str(),
+                  s.condition.c_str(), s.train_views, s.runs, s.top1_mean,
+                  s.top1_std, s.f1_mean, s.f1_std, s.recall_mean, s.recall_std,
+                  s.coverage_mean, s.train_s, s.score_ms);
+    table += line;
+  }
+  return table;
+}
+
+std::string ProtocolTitle(const std::string& dataset_dir, bool grey,
+                          bool fixed_views) {
+  std::filesystem::path path =
+      std::filesystem::path(dataset_dir).lexically_normal();
+  if (path.filename().empty()) path = path.parent_path();
+  std::string name = path.filename().string();
+  if (name == "images" && path.has_parent_path())
+    name = path.parent_path().filename().string() + "/" + name;
+  return name + (grey ? " grey" : "") + (fixed_views ? " fixed views" : "");
+}
+
+namespace {
+
+// TODO(issue 12): io's checked output writer once it lands.
+void WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream stream(path, std::ios::binary | std::ios::trunc);
+  stream << text;
+  stream.close();
+  if (!stream) throw Error(path + ": cannot write the file");
+}
+
+}  // namespace
+
+void WriteViewsEvalOutputs(const std::string& out_dir,
+                           const std::string& prefix,
+                           const std::vector<ViewsEvalResult>& results,
+                           const std::string& title) {
+  std::error_code error;
+  std::filesystem::create_directories(out_dir, error);
+  if (error)
+    throw Error(out_dir + ": cannot create the folder: " + error.message());
+  const std::vector<ViewsEvalSummary> summary = SummarizeViewsEval(results);
+  WriteTextFile(out_dir + "/" + prefix + ".csv", ViewsEvalCsv(summary));
+  WriteTextFile(out_dir + "/" + prefix + "_runs.csv",
+                ViewsEvalRunsCsv(results));
+  for (const std::string metric : {"top1", "f1"})
+    WriteImage(out_dir + "/" + prefix + "_" + metric + ".png",
+               PlotViewsEval(summary, metric, title));
 }
 
 cv::Mat PlotViewsEval(const std::vector<ViewsEvalSummary>& summary,
@@ -410,6 +497,60 @@ cv::Mat PlotViewsEval(const std::vector<ViewsEvalSummary>& summary,
     }
   }
   return plot;
+}
+
+std::vector<View> LoadProtocolViews(const std::string& dataset_dir,
+                                    const ViewLoadOptions& load, bool grey,
+                                    const std::string& objects,
+                                    ThreadPool& pool) {
+  ViewLoadOptions options = load;
+  options.log_every_views = 0;
+  std::vector<View> views = LoadViews(ReadDataset(dataset_dir), options, &pool);
+  if (!objects.empty()) views = SelectObjects(views, objects);
+  if (grey)
+    for (View& view : views) MakeGrey(view.candidate);
+  std::set<std::string> labels;
+  for (const View& v : views) labels.insert(v.label);
+  OBJREC_LOG_INFO("{} views of {} objects from {}{}", views.size(),
+                  labels.size(), dataset_dir, grey ? " (grey)" : "");
+  return views;
+}
+
+std::vector<View> SelectObjects(const std::vector<View>& views,
+                                const std::string& spec) {
+  std::vector<std::string> labels;
+  for (const View& v : views) labels.push_back(v.label);
+  std::sort(labels.begin(), labels.end(), NaturalLess);
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  auto index_of = [&](const std::string& label) {
+    const auto it = std::find(labels.begin(), labels.end(), label);
+    if (it == labels.end())
+      throw Error("--objects: no view of '" + label + "'");
+    return static_cast<int>(it - labels.begin());
+  };
+  std::set<std::string> chosen;
+  size_t start = 0;
+  while (start <= spec.size()) {
+    const size_t comma = spec.find(',', start);
+    const std::string item = spec.substr(
+        start, comma == std::string::npos ? std::string::npos : comma - start);
+    const size_t dots = item.find("..");
+    if (dots == std::string::npos) {
+      chosen.insert(labels[index_of(item)]);
+    } else {
+      const int first = index_of(item.substr(0, dots));
+      const int last = index_of(item.substr(dots + 2));
+      if (first > last) throw Error("--objects: empty range '" + item + "'");
+      for (int i = first; i <= last; ++i) chosen.insert(labels[i]);
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  std::vector<View> out;
+  for (const View& v : views)
+    if (chosen.count(v.label)) out.push_back(v);
+  if (out.empty()) throw Error("--objects '" + spec + "' selects no view");
+  return out;
 }
 
 void MakeGrey(Candidate& candidate) {

@@ -7,6 +7,7 @@
 
 #include "objrec/core/candidate.h"
 #include "objrec/core/thread_pool.h"
+#include "objrec/pipeline/views.h"
 #include "objrec/recognizers/registry.h"
 
 namespace objrec {
@@ -57,6 +58,27 @@ struct ViewsProtocolOptions {
   void Check() const;
 };
 
+// One split of a protocol: indices into the views.
+struct ViewsSplit {
+  int train_views = 0;  // Per object.
+  int run = 0;
+  std::vector<int> train, test;
+};
+
+// The splits of `options` (fixed views: one; else `runs` random draws per
+// number of views, each object's training views drawn with its own seed
+// from options.seed). `labels` are the views' objects. Throws objrec::Error
+// for an unknown fixed view or an object with too few views.
+std::vector<ViewsSplit> MakeViewsSplits(const std::vector<View>& views,
+                                        const LabelSet& labels,
+                                        const ViewsProtocolOptions& options);
+
+// The in-plane rotated copy of each view that the "rotated" condition tests
+// on (one random angle per view from options.seed), made in parallel.
+std::vector<Candidate> RotatedTestCopies(const std::vector<View>& views,
+                                         const ViewsProtocolOptions& options,
+                                         ThreadPool& pool);
+
 // One trained recognizer on one test condition.
 struct ViewsEvalResult {
   std::string recognizer;  // The spec as given.
@@ -102,11 +124,48 @@ std::vector<ViewsEvalSummary> SummarizeViewsEval(
 // train_s, score_ms.
 std::string ViewsEvalCsv(const std::vector<ViewsEvalSummary>& summary);
 
+// The per-run CSV: recognizer, condition, train_views, run, top1, f1,
+// recall, coverage, test_images, train_s, score_ms.
+std::string ViewsEvalRunsCsv(const std::vector<ViewsEvalResult>& results);
+
+// The summary as an aligned text table (one line per row, with a header).
+std::string ViewsEvalTable(const std::vector<ViewsEvalSummary>& summary);
+
+// The plot title for a data set folder: "coil100_15deg/images" rather than
+// "images", plus " grey" and " fixed views" when they apply.
+std::string ProtocolTitle(const std::string& dataset_dir, bool grey,
+                          bool fixed_views);
+
+// Writes <out_dir>/<prefix>.csv (ViewsEvalCsv), <prefix>_runs.csv and the
+// plots <prefix>_top1.png and <prefix>_f1.png titled `title`, creating
+// out_dir. Throws objrec::Error naming a file that cannot be written.
+void WriteViewsEvalOutputs(const std::string& out_dir,
+                           const std::string& prefix,
+                           const std::vector<ViewsEvalResult>& results,
+                           const std::string& title);
+
 // A plot of `metric` ("top1", "f1" or "recall") against training views per
 // object: one line per recognizer (solid upright, dashed rotated), mean
 // with +-1 std bars, a legend; drawn with OpenCV (CV_8UC3).
 cv::Mat PlotViewsEval(const std::vector<ViewsEvalSummary>& summary,
                       const std::string& metric, const std::string& title);
+
+// The views of a protocol's data set (a dataset folder, see ReadDataset),
+// read in parallel on `pool` by LoadViews (images as crops, frames
+// segmented), only the objects `objects` selects (SelectObjects; empty =
+// all), made grey when `grey` (the classic grey COIL-100 protocol). Throws
+// objrec::Error like ReadDataset and LoadViews.
+std::vector<View> LoadProtocolViews(const std::string& dataset_dir,
+                                    const ViewLoadOptions& load, bool grey,
+                                    const std::string& objects,
+                                    ThreadPool& pool);
+
+// The views of the objects `spec` names: a comma-separated list of labels
+// and inclusive ranges "first..last" in natural order of the labels (e.g.
+// "obj2..obj50,obj77"). Throws objrec::Error for a label no view has or an
+// empty selection.
+std::vector<View> SelectObjects(const std::vector<View>& views,
+                                const std::string& spec);
 
 // Turns a candidate's crop grey (all three channels equal), for the classic
 // grey COIL-100 protocol.

@@ -1,5 +1,6 @@
 objrec_add_library(fusion
-  SRCS augment.cc classifier.cc fusion_model.cc score_features.cc stacking.cc
+  SRCS augment.cc classifier.cc cross_validation.cc fusion_model.cc score_features.cc
+       stacking.cc
   PUBLIC_LINK objrec_core objrec_recognizers opencv_core
   PRIVATE_LINK objrec_features opencv_imgproc opencv_ml ${LIBSVM_LIBRARY})
 target_include_directories(objrec_fusion PRIVATE ${LIBSVM_INCLUDE_DIR})

@@ -100,7 +100,7 @@ std::vector<float> RankFeatures(const std::vector<Scores>& per_recognizer,
 
 int ObjectFeatureLength(int num_recognizers,
                         const ScoreFeatureOptions& options) {
-  return (2 * options.top_k + 5) * num_recognizers;
+  return (2 * options.top_k + 5) * num_recognizers + 3;
 }
 
 std::vector<float> ObjectFeatures(const std::vector<Scores>& per_recognizer,
@@ -138,6 +138,24 @@ std::vector<float> ObjectFeatures(const std::vector<Scores>& per_recognizer,
     for (double v : GapAndDctFeatures(oriented, options.top_k, sd)) push(v);
     push(std::isnan(s) ? 1.0 : 0.0);
   }
+  // Paper B's average of the standardised scores, as one more "recognizer":
+  // the object's average, its rank and its gap to the best other object.
+  const Scores average = AverageOfStandardizedScores(per_recognizer);
+  const std::vector<double> a = OrientedScores(average);
+  if (std::isnan(a[object])) {
+    for (int i = 0; i < 3; ++i) push(kNaN);
+    return features;
+  }
+  int rank = 0;
+  double best_other = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < static_cast<int>(a.size()); ++i) {
+    if (i == object || std::isnan(a[i])) continue;
+    rank += a[i] > a[object];
+    best_other = std::max(best_other, a[i]);
+  }
+  push(a[object]);
+  push(1.0 / (1.0 + rank));
+  push(std::isfinite(best_other) ? a[object] - best_other : kNaN);
   return features;
 }
 
@@ -154,6 +172,33 @@ std::vector<ObjectId> Shortlist(const std::vector<Scores>& per_recognizer,
   for (size_t i = 0; i < chosen.size(); ++i)
     if (chosen[i]) list.push_back(static_cast<ObjectId>(i));
   return list;
+}
+
+Scores AverageOfStandardizedScores(const std::vector<Scores>& per_recognizer) {
+  OBJREC_CHECK(!per_recognizer.empty(), "averaging needs a recognizer");
+  const int m = per_recognizer[0].size();
+  std::vector<double> sum(m, 0.0);
+  std::vector<int> count(m, 0);
+  for (const Scores& scores : per_recognizer) {
+    OBJREC_CHECK(scores.size() == m,
+                 "every recognizer scores the same " << m << " objects");
+    const std::vector<double> oriented = OrientedScores(scores);
+    double mean = 0, sd = 0;
+    MeanStd(SortedValid(oriented), mean, sd);
+    for (int j = 0; j < m; ++j) {
+      if (std::isnan(oriented[j])) continue;
+      sum[j] += sd > 0 ? (oriented[j] - mean) / sd : 0.0;
+      ++count[j];
+    }
+  }
+  Scores average = Scores::Make(m, Polarity::kSimilarity);
+  bool any = false;
+  for (int j = 0; j < m; ++j) {
+    average.valid[j] = count[j] > 0;
+    average.values[j] = count[j] ? sum[j] / count[j] : 0.0;
+    any = any || count[j] > 0;
+  }
+  return any ? average : Scores::NoEvidence(m, Polarity::kSimilarity);
 }
 
 void FeatureScaler::Fit(const std::vector<std::vector<float>>& rows) {

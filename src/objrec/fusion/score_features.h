@@ -64,7 +64,12 @@ int RankFeatureLength(int num_objects, int num_recognizers,
 //   coefficients of the top k divided by sigma, and 1 when j has no valid
 //   score (then the j-specific values are NaN; all are NaN when the
 //   recognizer abstained).
-// 2k + 5 values per recognizer.
+// 2k + 5 values per recognizer, then three of paper B's average of all
+// recognizers (AverageOfStandardizedScores) as one more: the object's
+// average, 1 / (1 + its rank) and its gap to the best other object (NaN
+// when no recognizer scored it), so that a classifier can at least
+// reproduce the unlearned average.
+// (2k + 5) n + 3 values in all.
 std::vector<float> ObjectFeatures(const std::vector<Scores>& per_recognizer,
                                   ObjectId object,
                                   const ScoreFeatureOptions& options);
@@ -76,6 +81,14 @@ int ObjectFeatureLength(int num_recognizers,
 // order.
 std::vector<ObjectId> Shortlist(const std::vector<Scores>& per_recognizer,
                                 int depth);
+
+// The unlearned baseline of paper B's Fused, for any number of
+// recognizers: the mean over the recognizers of each one's oriented scores
+// standardised over the candidate's valid objects, z = (s - mu) / sigma
+// (sigma 0 gives z = 0). A recognizer counts only for the objects it
+// scored; an object no recognizer scored is not valid, and when none
+// scored anything the answer is Scores::NoEvidence. Similarity polarity.
+Scores AverageOfStandardizedScores(const std::vector<Scores>& per_recognizer);
 
 // Standardises features: (x - mean) / std per feature, with mean and std
 // fitted on training rows (NaN ignored), then scaled by 1 / sqrt(number of

@@ -102,7 +102,11 @@ TEST(ScoreFeaturesTest, ObjectFeaturesHaveAFixedLengthAndDescribeTheObject) {
   EXPECT_NEAR(f[3], 2 / sd, 1e-6);
   EXPECT_NEAR(f[4], 2 / sd, 1e-6);  // The best's z.
   EXPECT_NEAR(f[5], 2 / sd, 1e-6);  // First gap / sd.
-  EXPECT_FLOAT_EQ(f.back(), 0.0f);
+  EXPECT_FLOAT_EQ(f[10], 0.0f);     // Not missing.
+  // The average block (one recognizer: its z-score), rank 0, gap to 3.
+  EXPECT_NEAR(f[11], 2 / sd, 1e-6);
+  EXPECT_FLOAT_EQ(f[12], 1.0f);
+  EXPECT_NEAR(f[13], 2 / sd, 1e-6);
   // Object 0 is last (rank 2) and 4 below the best.
   const std::vector<float> g = ObjectFeatures(small, 0, options);
   EXPECT_FLOAT_EQ(g[2], 1.0f / 3.0f);
@@ -112,7 +116,8 @@ TEST(ScoreFeaturesTest, ObjectFeaturesHaveAFixedLengthAndDescribeTheObject) {
   partial.valid[0] = false;
   const std::vector<float> h = ObjectFeatures({partial}, 0, options);
   EXPECT_TRUE(std::isnan(h[0]));
-  EXPECT_FLOAT_EQ(h.back(), 1.0f);
+  EXPECT_FLOAT_EQ(h[10], 1.0f);
+  EXPECT_TRUE(std::isnan(h[11]));
 }
 
 TEST(ScoreFeaturesTest, ShortlistIsTheUnionOfTopRanks) {
@@ -122,6 +127,27 @@ TEST(ScoreFeaturesTest, ShortlistIsTheUnionOfTopRanks) {
   EXPECT_EQ(Shortlist({a, b}, 2), (std::vector<ObjectId>{0, 2, 3}));
   EXPECT_EQ(Shortlist({Scores::CannotScore(5, Polarity::kSimilarity)}, 2),
             std::vector<ObjectId>{});
+}
+
+TEST(ScoreFeaturesTest, AverageOfStandardizedScoresIsPaperBsFused) {
+  Scores distance = Scores::Make(3, Polarity::kDistance);
+  distance.values = {0.1, 0.5, 0.9};  // Oriented -0.1, -0.5, -0.9.
+  const Scores similarity = Similarity({0, 6, 3});
+  const Scores average = AverageOfStandardizedScores({distance, similarity});
+  const double a = std::sqrt(1.5);  // z of (-0.1, -0.5, -0.9): +a, 0, -a.
+  const double b = std::sqrt(1.5);  // z of (0, 6, 3): -b, +b, 0.
+  EXPECT_NEAR(average.values[0], (a - b) / 2, 1e-12);
+  EXPECT_NEAR(average.values[1], b / 2, 1e-12);
+  EXPECT_NEAR(average.values[2], -a / 2, 1e-12);
+  EXPECT_EQ(average.Named(), 1);
+  // An abstaining recognizer does not count; nobody scoring is no evidence.
+  const Scores alone = AverageOfStandardizedScores(
+      {similarity, Scores::CannotScore(3, Polarity::kSimilarity)});
+  EXPECT_EQ(alone.Named(), 1);
+  EXPECT_EQ(AverageOfStandardizedScores(
+                {Scores::CannotScore(3, Polarity::kSimilarity)})
+                .abstention,
+            Abstention::kNoEvidence);
 }
 
 TEST(FeatureScalerTest, StandardisesAndFillsMissingWithTheMean) {

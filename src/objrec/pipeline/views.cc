@@ -1,7 +1,10 @@
 #include "objrec/pipeline/views.h"
 
+#include <atomic>
+
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
+#include "objrec/core/training_context.h"
 #include "objrec/io/frame_io.h"
 
 namespace objrec {
@@ -29,27 +32,28 @@ InputCandidates CandidatesOf(const std::string& input_path,
 }
 
 std::vector<View> LoadViews(const Dataset& dataset,
-                            const ViewLoadOptions& options) {
+                            const ViewLoadOptions& options, ThreadPool* pool) {
   options.Check();
-  std::vector<View> views;
-  const size_t n = dataset.entries.size();
-  for (size_t i = 0; i < n; ++i) {
+  const int n = static_cast<int>(dataset.entries.size());
+  std::vector<View> views(n);
+  std::atomic<int> done{0};
+  TrainingContext{pool, 0}.ParallelFor(n, [&](int i) {
     const DatasetEntry& entry = dataset.entries[i];
     InputCandidates input = CandidatesOf(entry.path, options);
     if (input.candidates.empty())
       throw Error(entry.path +
                   ": the segmentation found no object in this training frame");
-    View view;
+    View& view = views[i];
     // Candidates come largest first.
     view.candidate = std::move(input.candidates[0]);
     view.label = entry.label;
     view.source = entry.path;
     view.view_name = entry.view_name;
-    views.push_back(std::move(view));
+    const int loaded = ++done;
     if (options.log_every_views > 0 &&
-        ((i + 1) % options.log_every_views == 0 || i + 1 == n))
-      OBJREC_LOG_INFO("loaded {}/{} training views", i + 1, n);
-  }
+        (loaded % options.log_every_views == 0 || loaded == n))
+      OBJREC_LOG_INFO("loaded {}/{} training views", loaded, n);
+  });
   return views;
 }
 

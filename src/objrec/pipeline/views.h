@@ -31,10 +31,12 @@ struct ViewLoadOptions {
 // with View::label, view_name and source (= the entry's path) set. An image
 // entry becomes ReadCrop(path, options.crop); a frame entry (frame folder or
 // PCD, see DetectInputKind) is segmented and its largest candidate is the
-// view (with depth, points and the colour camera). Throws objrec::Error
-// naming the entry when it cannot be read or a frame has no candidate.
+// view (with depth, points and the colour camera). Entries are read in
+// parallel on `pool` when given. Throws objrec::Error naming the entry when
+// it cannot be read or a frame has no candidate.
 std::vector<View> LoadViews(const Dataset& dataset,
-                            const ViewLoadOptions& options = {});
+                            const ViewLoadOptions& options = {},
+                            ThreadPool* pool = nullptr);
 
 // What one recognition input holds.
 struct InputCandidates {

@@ -9,6 +9,7 @@ objrec_add_library(recognizers
     registry.cc
     shape_recognizer.cc
     sift_match.cc
+    silhouette.cc
   PUBLIC_LINK objrec_core objrec_features opencv_core
   PRIVATE_LINK opencv_imgproc opencv_features2d opencv_flann opencv_calib3d ${LIBSVM_LIBRARY})
 target_include_directories(objrec_recognizers PRIVATE ${LIBSVM_INCLUDE_DIR})
@@ -23,5 +24,6 @@ objrec_add_test(sift_match_test SRCS sift_match_test.cc
   LINK objrec_recognizers objrec_io objrec_synth objrec_segmentation opencv_imgproc
        opencv_calib3d)
 objrec_add_test(intersection_svm_test SRCS intersection_svm_test.cc LINK objrec_recognizers)
+objrec_add_test(silhouette_test SRCS silhouette_test.cc LINK objrec_recognizers opencv_imgproc)
 objrec_add_test(bow_recognizer_test SRCS bow_recognizer_test.cc
   LINK objrec_recognizers objrec_synth opencv_imgproc)

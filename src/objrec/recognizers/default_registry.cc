@@ -6,6 +6,7 @@
 #include "objrec/recognizers/registry.h"
 #include "objrec/recognizers/shape_recognizer.h"
 #include "objrec/recognizers/sift_match.h"
+#include "objrec/recognizers/silhouette.h"
 
 namespace objrec {
 
@@ -23,6 +24,10 @@ RecognizerRegistry DefaultRecognizerRegistry() {
                     "texture: SIFT matching + RANSAC verification, with pose "
                     "(paper A, MOPED)",
                     SiftMatchRecognizer::Create);
+  registry.Register("silhouette",
+                    "2-D shape: Fourier descriptor and region features of the "
+                    "mask's outline, nearest training view",
+                    SilhouetteRecognizer::Create);
   registry.Register("bow",
                     "paper B: dense mask-grid SIFT/CyColor bag of words + "
                     "histogram-intersection SVMs "

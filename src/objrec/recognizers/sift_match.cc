@@ -136,6 +136,16 @@ struct SiftMatchRecognizer::Database {
   std::vector<int32_t> view_object;       // Object of each view.
   std::vector<uint8_t> view_has_3d;       // Per view: depth and a camera.
   std::unique_ptr<cv::flann::Index> index;
+  std::vector<int> object_features;  // Per object: its feature count.
+
+  // Counts the features per object of `num_objects` and builds the index.
+  void BuildIndex(int num_objects, int trees, uint64_t seed) {
+    index.reset();
+    object_features.assign(num_objects, 0);
+    for (int32_t view : feature_view) ++object_features[view_object[view]];
+    if (descriptors.rows >= 2)
+      index = internal::BuildKdTrees(descriptors, trees, seed);
+  }
 
   // A copy of the features without the index.
   std::unique_ptr<Database> CopyFeatures() const {
@@ -202,52 +212,120 @@ std::unique_ptr<Recognizer> SiftMatchRecognizer::Create(
 
 void SiftMatchRecognizer::DoTrain(const std::vector<View>& views,
                                   const TrainingContext& context) {
+  CheckTrainingViews(views);
   auto db = std::make_unique<Database>();
   db->descriptors = cv::Mat(0, 128, CV_32F);
   LabelSet labels;
-  AddToDatabase(views, context, *db, labels);
+  AppendToDatabase(views, ExtractAll(views, context, true), *db, labels);
+  db->BuildIndex(labels.size(), options_.flann_trees, context.seed);
   labels_ = std::move(labels);
   db_ = std::move(db);
   seed_ = context.seed;
-  BuildIndex();
 }
 
 bool SiftMatchRecognizer::DoAdd(const std::vector<View>& views,
                                 const TrainingContext& context) {
+  CheckTrainingViews(views);
   std::unique_ptr<Database> db = db_->CopyFeatures();
   LabelSet labels = labels_;
-  AddToDatabase(views, context, *db, labels);
+  AppendToDatabase(views, ExtractAll(views, context, true), *db, labels);
+  db->BuildIndex(labels.size(), options_.flann_trees, seed_);
   labels_ = std::move(labels);
   db_ = std::move(db);
-  BuildIndex();
   return true;
 }
 
-void SiftMatchRecognizer::AddToDatabase(const std::vector<View>& views,
-                                        const TrainingContext& context,
-                                        Database& db, LabelSet& labels) const {
+std::vector<Scores> SiftMatchRecognizer::DoTrainOutOfFold(
+    const std::vector<View>& views, const FoldPlan& plan,
+    const TrainingContext& context) {
+  std::vector<View> train_views;
+  for (size_t i = 0; i < views.size(); ++i)
+    if (plan.train[i]) train_views.push_back(views[i]);
+  CheckTrainingViews(train_views);
+  // Every view's features once, for all fold models and the final one.
+  const std::vector<ViewFeatures> features = ExtractAll(views, context, false);
+  auto model_of = [&](const std::vector<int>& indices, uint64_t seed,
+                      LabelSet& labels) {
+    std::vector<View> subset;
+    std::vector<ViewFeatures> subset_features;
+    for (int i : indices) {
+      subset.push_back(views[i]);
+      subset_features.push_back(features[i]);
+    }
+    auto db = std::make_unique<Database>();
+    db->descriptors = cv::Mat(0, 128, CV_32F);
+    AppendToDatabase(subset, subset_features, *db, labels);
+    db->BuildIndex(labels.size(), options_.flann_trees, seed);
+    return db;
+  };
+  std::vector<int> all;
+  for (int i = 0; i < static_cast<int>(views.size()); ++i)
+    if (plan.train[i]) all.push_back(i);
+  LabelSet final_labels;
+  std::unique_ptr<Database> final_db =
+      model_of(all, context.seed, final_labels);
+  std::vector<Scores> scores(
+      views.size(),
+      Scores::CannotScore(final_labels.size(), Polarity::kSimilarity));
+  context.ParallelFor(plan.num_folds, [&](int f) {
+    std::vector<int> train, test;
+    for (int i = 0; i < static_cast<int>(views.size()); ++i) {
+      if (plan.train[i] && plan.fold[i] != f) train.push_back(i);
+      if (plan.fold[i] == f) test.push_back(i);
+    }
+    LabelSet labels;
+    const std::unique_ptr<Database> db =
+        model_of(train, context.Derive(kFoldSeed, f).seed, labels);
+    context.ParallelFor(static_cast<int>(test.size()), [&](int t) {
+      const int i = test[t];
+      scores[i] =
+          MapScores(ScoreWith(*db, labels, features[i], views[i].candidate),
+                    labels, final_labels);
+    });
+  });
+  labels_ = std::move(final_labels);
+  db_ = std::move(final_db);
+  seed_ = context.seed;
+  return scores;
+}
+
+void SiftMatchRecognizer::CheckTrainingViews(
+    const std::vector<View>& views) const {
   for (const View& view : views) {
     const Candidate& c = view.candidate;
     if (c.crop.empty() || (!c.mask.empty() && c.MaskArea() == 0))
       throw Error("sift_match: training view '" + view.source +
                   "' has no object pixels");
   }
+}
+
+std::vector<SiftMatchRecognizer::ViewFeatures> SiftMatchRecognizer::ExtractAll(
+    const std::vector<View>& views, const TrainingContext& context,
+    bool log_progress) const {
+  std::vector<ViewFeatures> features(views.size());
+  std::atomic<int> done{0};
+  context.ParallelFor(static_cast<int>(views.size()), [&](int v) {
+    Features f = Extract(views[v].candidate, options_);
+    features[v].keypoints = std::move(f.keypoints);
+    features[v].descriptors = std::move(f.descriptors);
+    const int n = ++done;
+    if (log_progress &&
+        (n % kLogEveryViews == 0 || n == static_cast<int>(views.size())))
+      OBJREC_LOG_INFO("sift_match: features of {}/{} training views", n,
+                      views.size());
+  });
+  return features;
+}
+
+void SiftMatchRecognizer::AppendToDatabase(
+    const std::vector<View>& views, const std::vector<ViewFeatures>& features,
+    Database& db, LabelSet& labels) const {
   std::vector<std::string> names = labels.labels();
   for (const View& view : views) names.push_back(view.label);
   LabelSet merged(names);
   for (int32_t& object : db.view_object)
     object = merged.Id(labels.Label(object));
   labels = std::move(merged);
-
-  std::vector<Features> features(views.size());
-  std::atomic<int> done{0};
-  context.ParallelFor(static_cast<int>(views.size()), [&](int v) {
-    features[v] = Extract(views[v].candidate, options_);
-    const int n = ++done;
-    if (n % kLogEveryViews == 0 || n == static_cast<int>(views.size()))
-      OBJREC_LOG_INFO("sift_match: features of {}/{} training views", n,
-                      views.size());
-  });
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<cv::Mat> descriptors = {db.descriptors};
   for (size_t v = 0; v < views.size(); ++v) {
@@ -280,25 +358,16 @@ void SiftMatchRecognizer::AddToDatabase(const std::vector<View>& views,
   cv::vconcat(descriptors, db.descriptors);
 }
 
-void SiftMatchRecognizer::BuildIndex() {
-  db_->index.reset();
-  object_features_.assign(labels_.size(), 0);
-  for (int32_t view : db_->feature_view)
-    ++object_features_[db_->view_object[view]];
-  if (db_->descriptors.rows < 2) return;
-  db_->index =
-      internal::BuildKdTrees(db_->descriptors, options_.flann_trees, seed_);
-}
-
 int SiftMatchRecognizer::NumModelFeatures(ObjectId id) const {
-  OBJREC_CHECK(id >= 0 && id < static_cast<int>(object_features_.size()),
-               "object id out of range");
-  return object_features_[id];
+  OBJREC_CHECK(
+      db_ && id >= 0 && id < static_cast<int>(db_->object_features.size()),
+      "object id out of range");
+  return db_->object_features[id];
 }
 
 std::map<int, std::vector<std::pair<int, int>>>
-SiftMatchRecognizer::MatchToViews(const cv::Mat& descriptors) const {
-  const Database& db = *db_;
+SiftMatchRecognizer::MatchToViews(const Database& db,
+                                  const cv::Mat& descriptors) const {
   const int k = std::min(options_.match_neighbors, db.descriptors.rows);
   cv::Mat indices, distances;
   db.index->knnSearch(descriptors, indices, distances, k,
@@ -343,10 +412,10 @@ SiftMatchRecognizer::MatchToViews(const cv::Mat& descriptors) const {
 }
 
 std::optional<ObjectPose> SiftMatchRecognizer::VerifyView(
-    int view, const std::vector<std::pair<int, int>>& matches,
+    const Database& db, int view,
+    const std::vector<std::pair<int, int>>& matches,
     const std::vector<cv::Point2f>& query_points,
     const Camera& query_camera) const {
-  const Database& db = *db_;
   const int min_matches = std::max(kMinimalSample, options_.min_inliers);
   if (static_cast<int>(matches.size()) < min_matches) return std::nullopt;
   ObjectPose pose;
@@ -405,10 +474,20 @@ std::optional<ObjectPose> SiftMatchRecognizer::VerifyView(
 
 Scores SiftMatchRecognizer::Score(const Candidate& candidate) const {
   if (labels_.empty()) throw Error("sift_match: not trained");
-  const int n = labels_.size();
-  const Features features = Extract(candidate, options_);
+  Features f = Extract(candidate, options_);
+  ViewFeatures features;
+  features.keypoints = std::move(f.keypoints);
+  features.descriptors = std::move(f.descriptors);
+  return ScoreWith(*db_, labels_, features, candidate);
+}
+
+Scores SiftMatchRecognizer::ScoreWith(const Database& db,
+                                      const LabelSet& labels,
+                                      const ViewFeatures& features,
+                                      const Candidate& candidate) const {
+  const int n = labels.size();
   if (static_cast<int>(features.keypoints.size()) < options_.min_keypoints ||
-      !db_->index)
+      !db.index)
     return Scores::CannotScore(n, Polarity::kSimilarity);
 
   std::vector<cv::Point2f> query_points;
@@ -418,9 +497,9 @@ Scores SiftMatchRecognizer::Score(const Candidate& candidate) const {
   // The best verified view of each object; views come in order, so ties
   // keep the earlier view.
   std::vector<ObjectPose> best(n);
-  for (const auto& [view, matches] : MatchToViews(features.descriptors)) {
+  for (const auto& [view, matches] : MatchToViews(db, features.descriptors)) {
     const std::optional<ObjectPose> pose =
-        VerifyView(view, matches, query_points, candidate.camera);
+        VerifyView(db, view, matches, query_points, candidate.camera);
     if (pose && pose->inliers > best[pose->object].inliers)
       best[pose->object] = *pose;
   }
@@ -428,7 +507,7 @@ Scores SiftMatchRecognizer::Score(const Candidate& candidate) const {
   Scores scores = Scores::Make(n, Polarity::kSimilarity);
   std::vector<ObjectPose> poses;
   for (ObjectId id = 0; id < n; ++id) {
-    scores.valid[id] = object_features_[id] > 0;
+    scores.valid[id] = db.object_features[id] > 0;
     if (best[id].inliers < options_.min_inliers) continue;
     scores.values[id] = best[id].inliers;
     poses.push_back(best[id]);
@@ -505,11 +584,11 @@ void SiftMatchRecognizer::Load(const std::vector<uint8_t>& blob) {
     db->points.emplace_back(points.at<float>(r, 0), points.at<float>(r, 1),
                             points.at<float>(r, 2));
   }
+  db->BuildIndex(labels.size(), options.flann_trees, seed);
   options_ = options;
   seed_ = seed;
   labels_ = std::move(labels);
   db_ = std::move(db);
-  BuildIndex();
 }
 
 }  // namespace objrec

@@ -137,24 +137,43 @@ class SiftMatchRecognizer : public Recognizer {
   // views followed by the new ones would give.
   bool DoAdd(const std::vector<View>& views,
              const TrainingContext& context) override;
+  // Extracts every view's features once for all fold models.
+  std::vector<Scores> DoTrainOutOfFold(const std::vector<View>& views,
+                                       const FoldPlan& plan,
+                                       const TrainingContext& context) override;
 
  private:
   struct Database;
-  // Appends the features of `views` to `db`, merging their labels into
-  // `labels` (and renumbering db's objects to the merged set).
-  void AddToDatabase(const std::vector<View>& views,
-                     const TrainingContext& context, Database& db,
-                     LabelSet& labels) const;
-  void BuildIndex();
+  // The SIFT keypoints and descriptors of one view or candidate.
+  struct ViewFeatures {
+    std::vector<cv::KeyPoint> keypoints;
+    cv::Mat descriptors;  // CV_32F, one row per keypoint.
+  };
+  // Throws objrec::Error for a view without object pixels.
+  void CheckTrainingViews(const std::vector<View>& views) const;
+  // The features of every view, extracted in parallel on context.pool.
+  std::vector<ViewFeatures> ExtractAll(const std::vector<View>& views,
+                                       const TrainingContext& context,
+                                       bool log_progress) const;
+  // Appends `views` with their `features` to `db`, merging their labels
+  // into `labels` (and renumbering db's objects to the merged set).
+  void AppendToDatabase(const std::vector<View>& views,
+                        const std::vector<ViewFeatures>& features, Database& db,
+                        LabelSet& labels) const;
+  // Score() of a candidate's features against `db` of `labels`.
+  Scores ScoreWith(const Database& db, const LabelSet& labels,
+                   const ViewFeatures& features,
+                   const Candidate& candidate) const;
   // Query feature -> model feature matches that pass the ratio test,
   // grouped by model view.
   std::map<int, std::vector<std::pair<int, int>>> MatchToViews(
-      const cv::Mat& descriptors) const;
+      const Database& db, const cv::Mat& descriptors) const;
   // RANSAC verification of the matches with one model view: PnP with the
   // view's 3-D points when it has them and the query has a camera, else a
   // homography. nullopt when too few matches or RANSAC fails.
   std::optional<ObjectPose> VerifyView(
-      int view, const std::vector<std::pair<int, int>>& matches,
+      const Database& db, int view,
+      const std::vector<std::pair<int, int>>& matches,
       const std::vector<cv::Point2f>& query_points,
       const Camera& query_camera) const;
 
@@ -162,8 +181,6 @@ class SiftMatchRecognizer : public Recognizer {
   uint64_t seed_ = 1;  // Of the FLANN trees (from the training context).
   LabelSet labels_;
   std::unique_ptr<Database> db_;
-  // Number of model features per object.
-  std::vector<int> object_features_;
 };
 
 }  // namespace objrec

@@ -1,0 +1,273 @@
+// objrec eval fusion: paper B's few-views protocol with paper A's score
+// fusion as the answer, beside every single recognizer and paper B's
+// average (eval/fusion_eval.h does the work).
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <optional>
+
+#include "objrec/cli/commands.h"
+#include "objrec/core/error.h"
+#include "objrec/core/thread_pool.h"
+#include "objrec/eval/fusion_eval.h"
+#include "objrec/eval/views_eval.h"
+#include "objrec/io/image_io.h"
+
+namespace objrec::cli {
+namespace {
+
+struct EvalFusionArgs {
+  std::string dataset;
+  std::vector<int> train_views = {1, 2, 4, 8};
+  std::vector<std::string> fixed_views;
+  int runs = 5;
+  std::optional<uint64_t> seed;
+  std::vector<std::string> recognizers;
+  std::vector<std::string> classifiers = {"svm"};
+  std::vector<std::string> features = {"object"};
+  bool per_object = false;
+  bool grey = false;
+  bool rotate = false;
+  double unknown = 0.0;
+  double threshold = FusionOptions().threshold;
+  double target_false_accept = 0.0;
+  StackingOptions stacking;
+  int cv_folds = 0;
+  std::string objects;
+  std::string save_fusion;
+  std::string fusion_model;
+  std::string out_dir;
+  CropOptions crop;
+};
+
+std::vector<uint8_t> ReadBlob(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot read the fusion model");
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+  return bytes;
+}
+
+void WriteBlob(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw Error(path + ": cannot write the fusion model");
+}
+
+void PrintOpenSet(const std::vector<OpenSetResult>& results) {
+  std::printf("\nopen set (unknown objects left out of the gallery):\n");
+  std::printf("%-34s %5s %4s %7s %7s %9s %9s %9s %9s %8s\n", "fusion", "views",
+              "run", "known", "unknown", "threshold", "known_ok", "rejected",
+              "named", "AUROC");
+  for (const OpenSetResult& r : results)
+    for (const OpenSetResult::AtThreshold& t : r.thresholds)
+      std::printf("%-34s %5d %4d %7d %7d %9.4f %9.4f %9.4f %9.4f %8.4f\n",
+                  r.name.c_str(), r.train_views, r.run, r.known, r.unknown,
+                  t.threshold, t.known_top1, t.unknown_rejected,
+                  t.unknown_named, r.auroc);
+}
+
+void Run(EvalFusionArgs& args, const GlobalOptions& global) {
+  FusionEvalOptions options;
+  options.protocol.train_views = args.train_views;
+  options.protocol.fixed_views = args.fixed_views;
+  options.protocol.runs = args.runs;
+  options.protocol.seed = args.seed.value_or(global.seed);
+  options.protocol.rotate = args.rotate;
+  options.stacking = args.stacking;
+  options.unknown_fraction = args.unknown;
+  options.cv_folds = args.cv_folds;
+  options.fusions.clear();
+  for (const std::string& classifier : args.classifiers)
+    for (const std::string& features : args.features) {
+      FusionOptions fusion;
+      fusion.classifier.type = ParseClassifierType(classifier);
+      fusion.features = ParseFusionFeatures(features);
+      fusion.per_object = args.per_object;
+      fusion.threshold = args.threshold;
+      fusion.target_false_accept = args.target_false_accept;
+      options.fusions.push_back(fusion);
+    }
+  if (!args.fusion_model.empty())
+    options.pretrained = ReadBlob(args.fusion_model);
+  options.Check();
+  args.crop.Check();
+
+  ThreadPool pool(global.threads);
+  ViewLoadOptions load;
+  load.crop = args.crop;
+  const std::vector<View> views =
+      LoadProtocolViews(args.dataset, load, args.grey, args.objects, pool);
+  const FusionEvalResults results = RunFusionEval(
+      views, DefaultRecognizerRegistry(), args.recognizers, options, pool);
+
+  std::printf("%s", ViewsEvalTable(SummarizeViewsEval(results.rows)).c_str());
+  if (!results.open_set.empty()) PrintOpenSet(results.open_set);
+  if (!results.cross_validation.empty()) {
+    std::printf("\ncross-validation (%d folds, paper A Table I):\n",
+                args.cv_folds);
+    for (const CrossValidationRow& row : results.cross_validation)
+      std::printf("%-28s %-40s mean F %.4f top-1 %.4f (%.1f s)\n",
+                  row.fusion.c_str(), row.classifier.c_str(), row.mean_f1,
+                  row.top1, row.train_s);
+  }
+  if (!args.save_fusion.empty()) {
+    if (results.fusion_models.empty())
+      throw Error("--save-fusion: no fusion was trained");
+    WriteBlob(args.save_fusion, results.fusion_models.front());
+    std::printf("wrote the fusion model %s\n", args.save_fusion.c_str());
+  }
+  if (args.out_dir.empty()) return;
+  const std::string title =
+      ProtocolTitle(args.dataset, args.grey, !args.fixed_views.empty());
+  WriteViewsEvalOutputs(args.out_dir, "fusion", results.rows, title);
+  if (!results.open_set.empty()) {
+    std::string csv =
+        "fusion,train_views,run,known,unknown,threshold,known_top1,known_"
+        "coverage,unknown_rejected,unknown_named,auroc\n";
+    for (const OpenSetResult& r : results.open_set)
+      for (const OpenSetResult::AtThreshold& t : r.thresholds) {
+        char line[256];
+        std::snprintf(
+            line, sizeof line, ",%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+            r.train_views, r.run, r.known, r.unknown, t.threshold, t.known_top1,
+            t.known_coverage, t.unknown_rejected, t.unknown_named, r.auroc);
+        csv += "\"" + r.name + "\"" + line;
+      }
+    std::ofstream(args.out_dir + "/open_set.csv") << csv;
+    WriteImage(args.out_dir + "/roc.png", PlotRoc(results.open_set, title));
+  }
+  if (!results.cross_validation.empty()) {
+    std::string csv = "fusion,classifier,mean_f1,top1,train_s\n";
+    for (const CrossValidationRow& row : results.cross_validation) {
+      char line[128];
+      std::snprintf(line, sizeof line, ",%.4f,%.4f,%.2f\n", row.mean_f1,
+                    row.top1, row.train_s);
+      csv += "\"" + row.fusion + "\",\"" + row.classifier + "\"" + line;
+    }
+    std::ofstream(args.out_dir + "/cross_validation.csv") << csv;
+  }
+  std::printf(
+      "wrote %s/fusion.csv, fusion_runs.csv, fusion_top1.png, "
+      "fusion_f1.png%s%s\n",
+      args.out_dir.c_str(),
+      results.open_set.empty() ? "" : ", open_set.csv, roc.png",
+      results.cross_validation.empty() ? "" : ", cross_validation.csv");
+}
+
+}  // namespace
+
+void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
+  auto args = std::make_shared<EvalFusionArgs>();
+  auto* command = eval->add_subcommand(
+      "fusion",
+      "paper B's few-views protocol with paper A's learned score fusion: "
+      "every recognizer, their average and the fusion side by side");
+  command
+      ->add_option("--dataset", args->dataset,
+                   "folder of object images (COIL naming obj5__90.png or "
+                   "labels.csv) or RGB-D frames")
+      ->required();
+  auto* train_views =
+      command
+          ->add_option("--train-views", args->train_views,
+                       "numbers of random training views per object")
+          ->delimiter(',')
+          ->capture_default_str();
+  auto* fixed_views =
+      command
+          ->add_option("--fixed-views", args->fixed_views,
+                       "train on exactly these view names of every object "
+                       "(one run)")
+          ->delimiter(',');
+  train_views->excludes(fixed_views);
+  command->add_option("--runs", args->runs, "random draws per number of views")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  command->add_option("--seed", args->seed,
+                      "seed of the draws (default: the global --seed)");
+  command->add_option(
+      "--recognizer", args->recognizers,
+      "recognizer spec NAME[:key=value,...]; repeat for several (default: "
+      "hs_histogram, sift_match, bow_fused, shape; those that cannot learn "
+      "from the views are left out)");
+  command
+      ->add_option("--classifier", args->classifiers,
+                   "fusion classifiers: svm, tree, mlp (comma list)")
+      ->delimiter(',')
+      ->capture_default_str();
+  command
+      ->add_option("--features", args->features,
+                   "fusion features: object (object-centric, ours), rank "
+                   "(paper A) (comma list)")
+      ->delimiter(',')
+      ->capture_default_str();
+  command->add_flag("--per-object", args->per_object,
+                    "object features: one classifier per object instead of "
+                    "one shared");
+  command
+      ->add_option("--threshold", args->threshold,
+                   "reject hypotheses below this confidence (paper A: 0.02)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  command
+      ->add_option("--target-far", args->target_false_accept,
+                   "calibrate the threshold to this false-accept rate of "
+                   "unknown objects (0 = keep --threshold)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.99));
+  command
+      ->add_option("--folds", args->stacking.folds,
+                   "folds of the out-of-fold recognizer training")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20));
+  command
+      ->add_option("--augmentations", args->stacking.augmentations,
+                   "augmented copies scored per training view")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
+  command
+      ->add_option("--single-view-augmentations",
+                   args->stacking.single_view_augmentations,
+                   "augmented copies per view of an object with one view")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  command->add_flag("--grey", args->grey, "turn every image grey first");
+  command->add_flag("--rotate", args->rotate,
+                    "also test on in-plane rotated copies of the test images");
+  command
+      ->add_option("--unknown", args->unknown,
+                   "leave this fraction of the objects out of the gallery and "
+                   "report how their views are rejected (open set)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.9));
+  command
+      ->add_option("--cv", args->cv_folds,
+                   "also cross-validate each fusion with paper A's Table I "
+                   "classifier grid, this many folds (0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 50));
+  command->add_option("--objects", args->objects,
+                      "only these objects: labels and ranges first..last in "
+                      "natural order, comma-separated (obj2..obj50)");
+  command->add_option("--save-fusion", args->save_fusion,
+                      "write the first fusion trained on the last split here");
+  command->add_option("--fusion-model", args->fusion_model,
+                      "also test this trained fusion model, unchanged");
+  command
+      ->add_option("--mask_threshold", args->crop.mask_threshold,
+                   "object = max(B,G,R) above this (images without mask files)")
+      ->capture_default_str();
+  command->add_option("--out", args->out_dir,
+                      "write fusion.csv, fusion_runs.csv, plots, open_set.csv, "
+                      "roc.png and cross_validation.csv here");
+  command->callback([args, &global] {
+    ApplyGlobalOptions(global);
+    Run(*args, global);
+  });
+}
+
+}  // namespace objrec::cli

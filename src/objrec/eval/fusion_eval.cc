@@ -1,0 +1,446 @@
+#include "objrec/eval/fusion_eval.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <set>
+
+#include "objrec/core/error.h"
+#include "objrec/core/logging.h"
+#include "objrec/core/random.h"
+#include "objrec/fusion/cross_validation.h"
+#include "objrec/fusion/score_features.h"
+
+namespace objrec {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+constexpr uint64_t kUnknownSeed = 0x0bad;
+constexpr uint64_t kStackingSeed = 0x57ac;
+constexpr uint64_t kFusionSeed = 0xf05e;
+
+// The objects left out of the gallery in split `index`.
+std::set<ObjectId> UnknownObjects(const LabelSet& labels, double fraction,
+                                  uint64_t seed, int index) {
+  std::set<ObjectId> unknown;
+  if (fraction <= 0) return unknown;
+  const int count =
+      std::max(1, static_cast<int>(std::lround(fraction * labels.size())));
+  std::vector<ObjectId> ids(labels.size());
+  for (int i = 0; i < labels.size(); ++i) ids[i] = i;
+  std::mt19937_64 rng(MixSeed(seed, kUnknownSeed, index));
+  std::shuffle(ids.begin(), ids.end(), rng);
+  unknown.insert(ids.begin(), ids.begin() + std::min(count, labels.size() - 2));
+  return unknown;
+}
+
+// The scores of every test candidate by every recognizer, over `gallery`,
+// and the mean time per candidate of each recognizer.
+struct TestScores {
+  std::vector<std::vector<Scores>> scores;  // [test][recognizer]
+  std::vector<double> ms;                   // [recognizer]
+};
+
+TestScores ScoreTests(const std::vector<const Candidate*>& tests,
+                      const std::vector<std::unique_ptr<Recognizer>>& models,
+                      const LabelSet& gallery, ThreadPool& pool) {
+  TestScores out;
+  const int n = static_cast<int>(tests.size());
+  out.scores.assign(n, std::vector<Scores>(models.size()));
+  std::vector<std::vector<double>> ms(n, std::vector<double>(models.size()));
+  pool.ParallelFor(n, [&](int t) {
+    for (size_t r = 0; r < models.size(); ++r) {
+      const auto begin = Clock::now();
+      const Recognizer& model = *models[r];
+      out.scores[t][r] =
+          model.Labels().empty()
+              ? Scores::CannotScore(gallery.size(), Polarity::kSimilarity)
+              : MapScores(model.Score(*tests[t]), model.Labels(), gallery);
+      ms[t][r] = 1000.0 * Seconds(begin);
+    }
+  });
+  out.ms.assign(models.size(), 0.0);
+  for (const auto& row : ms)
+    for (size_t r = 0; r < row.size(); ++r) out.ms[r] += row[r] / n;
+  return out;
+}
+
+// (threshold, accept rate of knowns) points and the AUROC of best
+// confidences.
+std::vector<std::pair<double, double>> RocCurve(
+    const std::vector<double>& known, const std::vector<double>& unknown) {
+  std::vector<double> thresholds(known);
+  thresholds.insert(thresholds.end(), unknown.begin(), unknown.end());
+  std::sort(thresholds.begin(), thresholds.end(), std::greater<double>());
+  thresholds.erase(std::unique(thresholds.begin(), thresholds.end()),
+                   thresholds.end());
+  std::vector<std::pair<double, double>> roc = {{0.0, 0.0}};
+  for (double t : thresholds) {
+    const double fa = std::count_if(unknown.begin(), unknown.end(),
+                                    [&](double v) { return v >= t; }) /
+                      static_cast<double>(std::max<size_t>(1, unknown.size()));
+    const double ta = std::count_if(known.begin(), known.end(),
+                                    [&](double v) { return v >= t; }) /
+                      static_cast<double>(std::max<size_t>(1, known.size()));
+    roc.emplace_back(fa, ta);
+  }
+  roc.emplace_back(1.0, 1.0);
+  return roc;
+}
+
+}  // namespace
+
+std::vector<std::string> DefaultFusionRecognizers() {
+  return {"hs_histogram", "sift_match", "bow_fused", "shape"};
+}
+
+void FusionEvalOptions::Check() const {
+  protocol.Check();
+  stacking.Check();
+  if (fusions.empty() && !pretrained)
+    throw Error("fusion eval: no fusion to evaluate");
+  for (const FusionOptions& f : fusions) f.Check();
+  if (!(unknown_fraction >= 0 && unknown_fraction <= 0.9))
+    throw Error("fusion eval: the unknown fraction must be in [0, 0.9]");
+  if (cv_folds < 0 || cv_folds == 1 || cv_folds > 50)
+    throw Error("fusion eval: cross-validation folds must be 0 or in [2, 50]");
+  for (const ClassifierOptions& c : cv_grid) c.Check();
+}
+
+double Auroc(const std::vector<double>& known_scores,
+             const std::vector<double>& unknown_scores) {
+  if (known_scores.empty() || unknown_scores.empty()) return 0.0;
+  std::vector<double> unknown = unknown_scores;
+  std::sort(unknown.begin(), unknown.end());
+  double sum = 0;
+  for (double k : known_scores) {
+    const auto lower = std::lower_bound(unknown.begin(), unknown.end(), k);
+    const auto upper = std::upper_bound(unknown.begin(), unknown.end(), k);
+    sum += (lower - unknown.begin()) + 0.5 * (upper - lower);
+  }
+  return sum / (static_cast<double>(known_scores.size()) * unknown.size());
+}
+
+FusionEvalResults RunFusionEval(const std::vector<View>& views,
+                                const RecognizerRegistry& registry,
+                                const std::vector<std::string>& specs_in,
+                                const FusionEvalOptions& options,
+                                ThreadPool& pool) {
+  options.Check();
+  if (views.empty()) throw Error("fusion eval: no views");
+  const std::vector<std::string> specs =
+      specs_in.empty() ? DefaultFusionRecognizers() : specs_in;
+  for (const std::string& spec : specs) registry.Create(spec);
+  std::vector<std::string> names;
+  for (const View& v : views) names.push_back(v.label);
+  const LabelSet labels(names);
+  const std::vector<ViewsSplit> splits =
+      MakeViewsSplits(views, labels, options.protocol);
+  const std::vector<Candidate> rotated =
+      options.protocol.rotate ? RotatedTestCopies(views, options.protocol, pool)
+                              : std::vector<Candidate>();
+  std::optional<FusionModel> pretrained;
+  if (options.pretrained) {
+    pretrained.emplace();
+    pretrained->Load(*options.pretrained);
+  }
+
+  FusionEvalResults results;
+  for (size_t s = 0; s < splits.size(); ++s) {
+    const ViewsSplit& split = splits[s];
+    const uint64_t seed = options.protocol.seed;
+    const std::set<ObjectId> unknown = UnknownObjects(
+        labels, options.unknown_fraction, seed, static_cast<int>(s));
+    std::vector<View> train;
+    for (int i : split.train)
+      if (!unknown.count(labels.Id(views[i].label))) train.push_back(views[i]);
+    std::vector<int> known_tests, unknown_tests;
+    for (int i : split.test)
+      if (!unknown.count(labels.Id(views[i].label))) known_tests.push_back(i);
+    for (int i = 0; i < static_cast<int>(views.size()); ++i)
+      if (unknown.count(labels.Id(views[i].label))) unknown_tests.push_back(i);
+
+    // The recognizers that can learn from these views.
+    std::vector<std::unique_ptr<Recognizer>> models;
+    std::vector<std::string> used;
+    for (const std::string& spec : specs) {
+      std::unique_ptr<Recognizer> r = registry.Create(spec);
+      const bool can = std::any_of(train.begin(), train.end(), [&](auto& v) {
+        return CanLearnFrom(*r, v);
+      });
+      if (!can) {
+        if (s == 0)
+          OBJREC_LOG_INFO("{}: no training view has what it needs; left out",
+                          spec);
+        continue;
+      }
+      models.push_back(std::move(r));
+      used.push_back(spec);
+    }
+    if (models.empty())
+      throw Error("fusion eval: no recognizer can learn from these views");
+    results.recognizers = used;
+    if (pretrained && pretrained->recognizers() != used)
+      throw Error(
+          "the pretrained fusion model expects other recognizers than the "
+          "ones of this evaluation");
+
+    // Out-of-fold training, one recognizer at a time to time each.
+    const StackingSet set = MakeStackingSet(
+        train, options.stacking, MixSeed(seed, kStackingSeed, s), &pool);
+    const TrainingContext context{&pool, seed};
+    FusionSamples samples;
+    std::vector<double> train_s(models.size());
+    for (size_t r = 0; r < models.size(); ++r) {
+      const auto start = Clock::now();
+      FusionSamples one =
+          TrainOutOfFold({models[r].get()}, {used[r]}, set, context);
+      train_s[r] = Seconds(start);
+      OBJREC_LOG_INFO(
+          "{}: out-of-fold training on {} views ({} scored) in "
+          "{:.1f} s",
+          used[r], train.size(), one.scores.size(), train_s[r]);
+      if (r == 0) {
+        samples = std::move(one);
+        samples.recognizers = used;
+        continue;
+      }
+      for (size_t i = 0; i < samples.scores.size(); ++i)
+        samples.scores[i].push_back(std::move(one.scores[i][0]));
+    }
+    const LabelSet& gallery = samples.labels;
+    double all_train_s = 0;
+    for (double t : train_s) all_train_s += t;
+
+    std::vector<FusionModel> fusions;
+    std::vector<double> fusion_train_s;
+    for (size_t f = 0; f < options.fusions.size(); ++f) {
+      const auto start = Clock::now();
+      FusionModel model(options.fusions[f]);
+      model.Train(samples, context.Derive(kFusionSeed, f));
+      fusion_train_s.push_back(Seconds(start));
+      OBJREC_LOG_INFO(
+          "{}: trained on {} samples in {:.2f} s (threshold {:.4f})",
+          options.fusions[f].Name(), samples.scores.size(),
+          fusion_train_s.back(), model.threshold());
+      fusions.push_back(std::move(model));
+    }
+    if (options.cv_folds > 0 && s == 0) {
+      const std::vector<ClassifierOptions> grid =
+          options.cv_grid.empty() ? [] {
+            std::vector<ClassifierOptions> all;
+            for (ClassifierType t : {ClassifierType::kSvm,
+                                     ClassifierType::kTree,
+                                     ClassifierType::kMlp})
+              for (const ClassifierOptions& c : PaperAGrid(t)) all.push_back(c);
+            return all;
+          }()
+                                  : options.cv_grid;
+      for (const FusionOptions& base : options.fusions) {
+        for (const ClassifierOptions& c : grid) {
+          FusionOptions cv = base;
+          cv.classifier = c;
+          const auto start = Clock::now();
+          const CrossValidationResult r =
+              CrossValidate(samples, cv, options.cv_folds, context);
+          CrossValidationRow row{cv.Name(), c.ToString(), r.mean_f1, r.top1,
+                                 Seconds(start)};
+          OBJREC_LOG_INFO("cross-validation {} {}: mean F {:.4f}, top-1 {:.4f}",
+                          row.fusion, row.classifier, row.mean_f1, row.top1);
+          results.cross_validation.push_back(row);
+        }
+      }
+    }
+
+    for (int condition = 0; condition < (options.protocol.rotate ? 2 : 1);
+         ++condition) {
+      std::vector<const Candidate*> tests;
+      for (const std::vector<int>* list : {&known_tests, &unknown_tests})
+        for (int i : *list)
+          tests.push_back(condition == 0 ? &views[i].candidate : &rotated[i]);
+      const TestScores scored = ScoreTests(tests, models, gallery, pool);
+      const int known = static_cast<int>(known_tests.size());
+      std::vector<int> truth(known);
+      for (int t = 0; t < known; ++t)
+        truth[t] = labels.Id(views[known_tests[t]].label);
+      auto add_row = [&](const std::string& name,
+                         const std::vector<ObjectId>& named, double row_train_s,
+                         double score_ms) {
+        std::vector<int> predicted(known, -1);
+        for (int t = 0; t < known; ++t)
+          if (named[t] >= 0) predicted[t] = labels.Id(gallery.Label(named[t]));
+        ViewsEvalResult row;
+        row.recognizer = name;
+        row.condition = condition == 0 ? "upright" : "rotated";
+        row.train_views = split.train_views;
+        row.run = split.run;
+        row.metrics =
+            ComputeClassificationMetrics(truth, predicted, labels.size());
+        row.train_s = row_train_s;
+        row.score_ms = score_ms;
+        OBJREC_LOG_INFO(
+            "{} {} views {} run {}: top-1 {:.4f} F1 {:.4f} coverage {:.4f}",
+            name, row.condition, row.train_views, row.run, row.metrics.top1,
+            row.metrics.mean_f1, row.metrics.coverage);
+        results.rows.push_back(row);
+      };
+      double all_ms = 0;
+      for (size_t r = 0; r < models.size(); ++r) {
+        std::vector<ObjectId> named(known);
+        for (int t = 0; t < known; ++t) named[t] = scored.scores[t][r].Named();
+        add_row(used[r], named, train_s[r], scored.ms[r]);
+        all_ms += scored.ms[r];
+      }
+      {
+        std::vector<ObjectId> named(known);
+        for (int t = 0; t < known; ++t)
+          named[t] = AverageOfStandardizedScores(scored.scores[t]).Named();
+        add_row("average", named, all_train_s, all_ms);
+      }
+      std::vector<const FusionModel*> applied;
+      std::vector<std::string> applied_names;
+      std::vector<double> applied_train_s;
+      for (size_t f = 0; f < fusions.size(); ++f) {
+        applied.push_back(&fusions[f]);
+        applied_names.push_back(options.fusions[f].Name());
+        applied_train_s.push_back(all_train_s + fusion_train_s[f]);
+      }
+      if (pretrained) {
+        applied.push_back(&*pretrained);
+        applied_names.push_back(pretrained->options().Name() + " (pretrained)");
+        applied_train_s.push_back(all_train_s);
+      }
+      for (size_t f = 0; f < applied.size(); ++f) {
+        const int n = static_cast<int>(tests.size());
+        std::vector<std::vector<double>> confidences(n);
+        std::vector<double> ms(n);
+        pool.ParallelFor(n, [&](int t) {
+          const auto begin = Clock::now();
+          confidences[t] = applied[f]->Confidences(scored.scores[t]);
+          ms[t] = 1000.0 * Seconds(begin);
+        });
+        double fusion_ms = 0;
+        for (double m : ms) fusion_ms += m / std::max(1, n);
+        std::vector<ObjectId> named(known);
+        for (int t = 0; t < known; ++t)
+          named[t] =
+              FusionModel::DecideFrom(confidences[t], applied[f]->threshold())
+                  .object;
+        add_row(applied_names[f], named, applied_train_s[f],
+                all_ms + fusion_ms);
+        if (unknown_tests.empty()) continue;
+        OpenSetResult open;
+        open.name = applied_names[f];
+        open.train_views = split.train_views;
+        open.run = split.run;
+        open.known = known;
+        open.unknown = n - known;
+        std::vector<double> best(n);
+        for (int t = 0; t < n; ++t)
+          best[t] = confidences[t].empty()
+                        ? 0.0
+                        : *std::max_element(confidences[t].begin(),
+                                            confidences[t].end());
+        for (double threshold : {0.02, applied[f]->threshold()}) {
+          OpenSetResult::AtThreshold at;
+          at.threshold = threshold;
+          int right = 0, answered = 0, rejected = 0;
+          for (int t = 0; t < n; ++t) {
+            const ObjectId o =
+                FusionModel::DecideFrom(confidences[t], threshold).object;
+            if (t < known) {
+              answered += o >= 0;
+              right += o >= 0 && labels.Id(gallery.Label(o)) == truth[t];
+            } else {
+              rejected += o < 0;
+            }
+          }
+          at.known_top1 = static_cast<double>(right) / std::max(1, known);
+          at.known_coverage =
+              static_cast<double>(answered) / std::max(1, known);
+          at.unknown_rejected =
+              static_cast<double>(rejected) / std::max(1, n - known);
+          at.unknown_named = 1.0 - at.unknown_rejected;
+          open.thresholds.push_back(at);
+        }
+        const std::vector<double> known_best(best.begin(),
+                                             best.begin() + known),
+            unknown_best(best.begin() + known, best.end());
+        open.auroc = Auroc(known_best, unknown_best);
+        open.roc = RocCurve(known_best, unknown_best);
+        OBJREC_LOG_INFO(
+            "{} {}: open set, AUROC {:.4f}; at {:.3f} {:.3f} of unknowns "
+            "rejected, known top-1 {:.4f}",
+            open.name, condition == 0 ? "upright" : "rotated", open.auroc,
+            open.thresholds.back().threshold,
+            open.thresholds.back().unknown_rejected,
+            open.thresholds.back().known_top1);
+        if (condition == 0) results.open_set.push_back(open);
+      }
+    }
+    if (s + 1 == splits.size())
+      for (const FusionModel& model : fusions)
+        results.fusion_models.push_back(model.Save());
+  }
+  return results;
+}
+
+cv::Mat PlotRoc(const std::vector<OpenSetResult>& results,
+                const std::string& title) {
+  const int width = 760, height = 600, left = 70, right = 250, top = 50,
+            bottom = 60;
+  const int pw = width - left - right, ph = height - top - bottom;
+  cv::Mat plot(height, width, CV_8UC3, cv::Scalar::all(255));
+  const cv::Scalar black(0, 0, 0), grid(220, 220, 220);
+  auto px = [&](double x) { return left + static_cast<int>(x * pw); };
+  auto py = [&](double y) { return top + static_cast<int>((1 - y) * ph); };
+  for (int k = 0; k <= 10; ++k) {
+    const double v = k / 10.0;
+    cv::line(plot, {left, py(v)}, {left + pw, py(v)}, grid, 1);
+    cv::line(plot, {px(v), top}, {px(v), top + ph}, grid, 1);
+    char text[16];
+    std::snprintf(text, sizeof text, "%.1f", v);
+    cv::putText(plot, text, {left - 35, py(v) + 5}, cv::FONT_HERSHEY_SIMPLEX,
+                0.45, black, 1, cv::LINE_AA);
+    cv::putText(plot, text, {px(v) - 10, top + ph + 20},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1, cv::LINE_AA);
+  }
+  cv::rectangle(plot, {left, top}, {left + pw, top + ph}, black, 1);
+  cv::line(plot, {px(0), py(0)}, {px(1), py(1)}, grid, 1);
+  cv::putText(plot, "unknown views accepted (false-accept rate)",
+              {left + 40, height - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1,
+              cv::LINE_AA);
+  cv::putText(plot, title + ": known vs unknown", {left, 30},
+              cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
+  const cv::Scalar palette[] = {{180, 119, 31},
+                                {14, 127, 255},
+                                {44, 160, 44},
+                                {40, 39, 214},
+                                {189, 103, 148}};
+  std::set<std::string> drawn;
+  int legend_y = top + 10, colour = 0;
+  for (const OpenSetResult& r : results) {
+    if (!drawn.insert(r.name).second) continue;
+    const cv::Scalar c = palette[colour++ % 5];
+    for (size_t i = 1; i < r.roc.size(); ++i)
+      cv::line(plot, {px(r.roc[i - 1].first), py(r.roc[i - 1].second)},
+               {px(r.roc[i].first), py(r.roc[i].second)}, c, 2, cv::LINE_AA);
+    char label[160];
+    std::snprintf(label, sizeof label, "%s %.3f", r.name.c_str(), r.auroc);
+    cv::line(plot, {left + pw + 10, legend_y}, {left + pw + 35, legend_y}, c,
+             2);
+    cv::putText(plot, label, {left + pw + 40, legend_y + 4},
+                cv::FONT_HERSHEY_SIMPLEX, 0.38, black, 1, cv::LINE_AA);
+    legend_y += 20;
+  }
+  return plot;
+}
+
+}  // namespace objrec

@@ -1,0 +1,121 @@
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "objrec/core/candidate.h"
+#include "objrec/core/thread_pool.h"
+#include "objrec/eval/views_eval.h"
+#include "objrec/fusion/fusion_model.h"
+#include "objrec/fusion/stacking.h"
+#include "objrec/recognizers/registry.h"
+
+namespace objrec {
+
+// The recognizers objrec fuses when none are named: hs_histogram,
+// sift_match, bow_fused and shape (those that can learn from none of a
+// gallery's views are left out by the evaluation and the pipeline).
+std::vector<std::string> DefaultFusionRecognizers();
+
+// Paper B's few-views protocol with the fusion as the answer (objrec eval
+// fusion): per split, the recognizers are trained out of fold on the
+// training views (fusion/stacking.h), every fusion configuration learns
+// from those scores, and the test views are named by each recognizer
+// alone, by paper B's average of standardised scores and by each fusion.
+struct FusionEvalOptions {
+  ViewsProtocolOptions protocol;
+  StackingOptions stacking;
+  // The fusions to train and test on the same scores (default: one with
+  // FusionOptions' defaults).
+  std::vector<FusionOptions> fusions = {FusionOptions()};
+  // This fraction of the objects (at least one when > 0), drawn per split,
+  // is left out of the gallery: never trained on, all their views tested
+  // as "unknown" (open-set report). Default 0; at most 0.9.
+  double unknown_fraction = 0.0;
+  // A fusion model (FusionModel::Save blob) used unchanged in every split
+  // instead of training one (gallery independence), reported as one more
+  // fusion row named "<name> (pretrained)".
+  std::optional<std::vector<uint8_t>> pretrained;
+  // > 0: paper A's Table I for the first split: k-fold cross-validation of
+  // every fusion configuration with each classifier of cv_grid (default:
+  // PaperAGrid of svm, tree and mlp) on the out-of-fold samples.
+  int cv_folds = 0;
+  std::vector<ClassifierOptions> cv_grid;
+
+  // Throws objrec::Error when a value is out of range.
+  void Check() const;
+};
+
+// Open-set rejection of one fusion on one split (unknown_fraction > 0).
+struct OpenSetResult {
+  std::string name;  // The fusion row's name.
+  int train_views = 0, run = 0;
+  int known = 0, unknown = 0;  // Test views of each kind.
+  // Per threshold: (threshold, fraction of known views named right,
+  // fraction of known views answered, fraction of unknown views rejected,
+  // fraction of unknown views named as a gallery object). Row 0 is the
+  // default 0.02 (paper A), row 1 the model's own threshold (calibrated
+  // when it was trained with a target false-accept rate).
+  struct AtThreshold {
+    double threshold = 0;
+    double known_top1 = 0, known_coverage = 0;
+    double unknown_rejected = 0, unknown_named = 0;
+  };
+  std::vector<AtThreshold> thresholds;
+  // Area under the ROC curve of known-versus-unknown over the best
+  // confidence, and the curve (false-accept rate of unknowns, accept rate
+  // of knowns) at every distinct confidence.
+  double auroc = 0;
+  std::vector<std::pair<double, double>> roc;
+};
+
+// One row of paper A's Table I.
+struct CrossValidationRow {
+  std::string fusion;      // FusionOptions::Name().
+  std::string classifier;  // ClassifierOptions::ToString().
+  double mean_f1 = 0;      // Average per-object F-measure.
+  double top1 = 0;
+  double train_s = 0;  // Wall time of all folds.
+};
+
+struct FusionEvalResults {
+  // Per split and condition: one row per recognizer (its spec), "average",
+  // and each fusion (FusionOptions::Name()), in that order. train_s is the
+  // out-of-fold training time (recognizers: their own; fusions: all
+  // recognizers' plus the fusion's), score_ms per test image (fusions: all
+  // recognizers plus the fusion).
+  std::vector<ViewsEvalResult> rows;
+  std::vector<OpenSetResult> open_set;
+  std::vector<CrossValidationRow> cross_validation;
+  // Per fusion configuration: the model trained on the last split.
+  std::vector<std::vector<uint8_t>> fusion_models;
+  // The recognizers that took part (specs that could learn from the views).
+  std::vector<std::string> recognizers;
+};
+
+// Runs the protocol on `views` with the recognizers of `specs` (empty:
+// DefaultFusionRecognizers()) created from `registry`, on `pool`. Logs
+// progress. Throws objrec::Error for bad options, too few views, or a
+// pretrained model that does not fit the recognizers.
+FusionEvalResults RunFusionEval(const std::vector<View>& views,
+                                const RecognizerRegistry& registry,
+                                const std::vector<std::string>& specs,
+                                const FusionEvalOptions& options,
+                                ThreadPool& pool);
+
+// ROC curves of the open-set results (one per fusion, first run of each),
+// with the AUROC in the legend; drawn with OpenCV (CV_8UC3).
+cv::Mat PlotRoc(const std::vector<OpenSetResult>& results,
+                const std::string& title);
+
+// The area under a ROC curve of (false-accept, accept) points: the
+// probability that a random known view's score is above a random unknown
+// view's (ties count one half).
+double Auroc(const std::vector<double>& known_scores,
+             const std::vector<double>& unknown_scores);
+
+}  // namespace objrec
