@@ -1,6 +1,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <string>
 
 namespace objrec::cli {
@@ -11,6 +12,19 @@ struct GlobalOptions {
   std::string log_level = "info";  // --log-level.
   uint64_t seed = 1;  // --seed: every random choice derives from it.
 };
+
+// Thrown by a command that went through a batch of inputs, reported each
+// one that failed as an "objrec: error:" line on stderr and carried on with
+// the others: main() exits with status 1 without printing more.
+class FailuresReported : public std::exception {
+ public:
+  const char* what() const noexcept override {
+    return "some inputs failed (reported above)";
+  }
+};
+
+// Prints the one error line of a failed input of a batch, as main() would.
+void ReportInputFailure(const std::string& message);
 
 // Applies the global options (log level) at the start of a command.
 void ApplyGlobalOptions(const GlobalOptions& global);

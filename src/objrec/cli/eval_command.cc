@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -19,6 +18,7 @@
 #include "objrec/io/dataset.h"
 #include "objrec/io/frame_io.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/output.h"
 #include "objrec/recognizers/registry.h"
 #include "objrec/segmentation/segmenter.h"
 
@@ -37,14 +37,21 @@ struct EvalSegmentArgs {
 // Frames of an evaluation data set: the PCD files of a folder (mOSD's label
 // scheme) or its frame folders (objrec's synthetic scenes).
 std::vector<std::string> ListEvalFrames(const std::string& dir, bool& mosd) {
-  if (!fs::is_directory(dir)) throw Error(dir + ": not a folder");
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) throw Error(dir + ": not a folder");
   std::vector<std::string> pcds, folders;
-  for (const auto& entry : fs::directory_iterator(dir)) {
+  fs::directory_iterator it(dir, error);
+  for (; !error && it != fs::directory_iterator(); it.increment(error)) {
+    const fs::directory_entry& entry = *it;
+    std::error_code entry_error;
     if (entry.path().extension() == ".pcd")
       pcds.push_back(entry.path().string());
-    if (entry.is_directory() && fs::exists(entry.path() / "camera.json"))
+    if (entry.is_directory(entry_error) &&
+        fs::exists(entry.path() / "camera.json", entry_error))
       folders.push_back(entry.path().string());
   }
+  if (error)
+    throw Error(dir + ": cannot list the folder (" + error.message() + ")");
   mosd = !pcds.empty();
   auto& frames = mosd ? pcds : folders;
   if (frames.empty())
@@ -58,6 +65,8 @@ std::vector<std::string> ListEvalFrames(const std::string& dir, bool& mosd) {
 void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
   FinishSegmentationOptions(args.options, args.method);
   const Segmenter segmenter(args.options);
+  // Refuse an output folder that cannot be made before any work is done.
+  if (!args.out_dir.empty()) CreateOutputFolder(args.out_dir);
   bool mosd = false;
   const std::vector<std::string> frames = ListEvalFrames(args.dataset, mosd);
   OBJREC_LOG_INFO("evaluating {} on {} frames of {}", args.method,
@@ -149,14 +158,12 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
     }
   }
   if (!args.out_dir.empty()) {
-    fs::create_directories(args.out_dir);
     const std::string base = args.out_dir + "/segment_" + args.method;
-    std::ofstream(base + ".csv") << csv;
-    std::ofstream(base + ".json") << nlohmann::json{{"dataset", args.dataset},
-                                                    {"method", args.method},
-                                                    {"rows", rows}}
-                                         .dump(2)
-                                  << "\n";
+    WriteOutputFile(base + ".csv", csv);
+    WriteOutputFile(base + ".json",
+                    JsonText(nlohmann::json{{"dataset", args.dataset},
+                                            {"method", args.method},
+                                            {"rows", rows}}));
     std::printf("wrote %s.csv and %s.json\n", base.c_str(), base.c_str());
   }
 }
@@ -172,6 +179,7 @@ struct EvalViewsArgs {
   bool grey = false;
   std::string out_dir;
   CropOptions crop;
+  DatasetOptions dataset_options;
 };
 
 void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
@@ -184,10 +192,11 @@ void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
   options.rotate = args.rotate;
   options.Check();
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
-  // Fail on a bad spec before the data set is read.
+  // Fail on a bad spec or output folder before the data set is read.
   for (const std::string& spec : args.recognizers) registry.Create(spec);
+  if (!args.out_dir.empty()) CreateOutputFolder(args.out_dir);
 
-  const Dataset dataset = ReadDataset(args.dataset);
+  const Dataset dataset = ReadDataset(args.dataset, args.dataset_options);
   ThreadPool pool(global.threads);
   std::vector<View> views(dataset.entries.size());
   pool.ParallelFor(static_cast<int>(views.size()), [&](int i) {
@@ -218,8 +227,7 @@ void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
         s.recall_std, s.coverage_mean, s.train_s, s.score_ms);
   }
   if (!args.out_dir.empty()) {
-    fs::create_directories(args.out_dir);
-    std::ofstream(args.out_dir + "/views.csv") << ViewsEvalCsv(summary);
+    WriteOutputFile(args.out_dir + "/views.csv", ViewsEvalCsv(summary));
     std::string runs =
         "recognizer,condition,train_views,run,top1,f1,recall,coverage,test_"
         "images,train_s,score_ms\n";
@@ -232,7 +240,7 @@ void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
           r.metrics.num_test, r.train_s, r.score_ms);
       runs += "\"" + r.recognizer + "\"" + line;
     }
-    std::ofstream(args.out_dir + "/views_runs.csv") << runs;
+    WriteOutputFile(args.out_dir + "/views_runs.csv", runs);
     // "coil100_15deg/images" says more than "images".
     fs::path data_path = fs::path(args.dataset).lexically_normal();
     if (data_path.filename().empty()) data_path = data_path.parent_path();
@@ -313,6 +321,9 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
                   "also test on in-plane rotated copies (random angles) of the "
                   "test images");
   views->add_flag("--grey", views_args->grey, "turn every image grey first");
+  views->add_flag("--allow-paths-outside",
+                  views_args->dataset_options.allow_paths_outside,
+                  "let labels.csv name files outside the dataset folder");
   views
       ->add_option("--mask_threshold", views_args->crop.mask_threshold,
                    "object = max(B,G,R) above this (images without mask files)")

@@ -1,9 +1,12 @@
 #include "objrec/cli/options.h"
 
+#include <charconv>
+#include <cstdio>
 #include <filesystem>
 
 #include "objrec/cli/commands.h"
 #include "objrec/core/logging.h"
+#include "objrec/core/message.h"
 
 namespace objrec::cli {
 
@@ -66,11 +69,37 @@ void FinishSegmentationOptions(SegmentationOptions& options,
   options.Check();
 }
 
+CLI::Validator IntegerInRange(int64_t min, int64_t max,
+                              const std::string& meaning) {
+  const std::string range = "[" + std::to_string(min) + ", " +
+                            std::to_string(max) + "]" +
+                            (meaning.empty() ? "" : " (" + meaning + ")");
+  return CLI::Validator(
+      [min, max, range](const std::string& text) {
+        int64_t value = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+        if (text.empty() || ptr != end ||
+            (ec != std::errc() && ec != std::errc::result_out_of_range))
+          return "expects a whole number in " + range + ", got '" + text + "'";
+        if (ec == std::errc::result_out_of_range || value < min || value > max)
+          return "must be in " + range + ", got " + text;
+        return std::string();
+      },
+      "INT in " + range);
+}
+
+void ReportInputFailure(const std::string& message) {
+  std::fprintf(stderr, "objrec: error: %s\n",
+               PrintableMessage(message).c_str());
+}
+
 std::string FrameStem(const std::string& path) {
   std::filesystem::path p(path);
   while (!p.empty() && p.filename().empty())
     p = p.parent_path();  // Trailing '/'.
-  if (std::filesystem::is_directory(p)) return p.filename().string();
+  std::error_code error;
+  if (std::filesystem::is_directory(p, error)) return p.filename().string();
   return p.stem().string();
 }
 

@@ -1,8 +1,6 @@
 // objrec segment FRAME...: object candidates of each frame.
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "objrec/cli/commands.h"
@@ -11,6 +9,7 @@
 #include "objrec/io/annotate.h"
 #include "objrec/io/frame_io.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/output.h"
 #include "objrec/segmentation/segmenter.h"
 
 namespace objrec::cli {
@@ -27,65 +26,91 @@ struct SegmentArgs {
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// Prints the candidates of the frame at `path` and returns its JSON entry.
+nlohmann::json PrintResult(const std::string& path,
+                           const SegmentationResult& result,
+                           SegmentationMethod method) {
+  std::printf("%s: %zu candidates (%s, %.1f ms)%s\n", path.c_str(),
+              result.candidates.size(), SegmentationMethodName(method),
+              result.time_ms, result.plane ? "" : "; no support plane found");
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const Candidate& c : result.candidates) {
+    const Eigen::Vector3d centroid =
+        c.centroid.value_or(Eigen::Vector3d::Zero());
+    const Eigen::Vector3d extent = c.extent.value_or(Eigen::Vector3d::Zero());
+    std::printf(
+        "  %2d  box %4d %4d %4d %4d  centroid %7.3f %7.3f %7.3f m  %6zu "
+        "points\n",
+        c.id, c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height, centroid.x(),
+        centroid.y(), centroid.z(), c.points.size());
+    nlohmann::json cj = {
+        {"id", c.id},
+        {"bbox", {c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height}},
+        {"centroid_m", Vec(centroid)},
+        {"extent_m", Vec(extent)},
+        {"points", c.points.size()},
+        {"mask_area", c.MaskArea()}};
+    if (c.centroid_world) cj["centroid_world_m"] = Vec(*c.centroid_world);
+    candidates.push_back(cj);
+  }
+  nlohmann::json fj = {{"input", path},
+                       {"status", "ok"},
+                       {"candidates", candidates},
+                       {"time_ms", result.time_ms}};
+  if (result.plane) {
+    const Eigen::Vector4d& p = *result.plane;
+    fj["plane"] = {p[0], p[1], p[2], p[3]};
+  } else {
+    fj["plane"] = nullptr;
+  }
+  return fj;
+}
+
+void WriteImages(const std::string& path, const Frame& frame,
+                 const SegmentationResult& result, const SegmentArgs& args) {
+  const std::string stem = FrameStem(path);
+  if (!args.annotate_dir.empty())
+    WriteImage(args.annotate_dir + "/" + stem + ".png",
+               DrawCandidates(frame.color, result.candidates));
+  if (!args.labels_dir.empty()) {
+    cv::Mat labels16;
+    result.labels.convertTo(labels16, CV_16UC1);
+    WriteImage(args.labels_dir + "/" + stem + ".png", labels16);
+  }
+}
+
 void Run(SegmentArgs& args) {
   FinishSegmentationOptions(args.options, args.method);
   const Segmenter segmenter(args.options);
+  // Refuse an output folder that cannot be made before any work is done.
+  if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
+  if (!args.labels_dir.empty()) CreateOutputFolder(args.labels_dir);
   nlohmann::json frames_json = nlohmann::json::array();
+  int failures = 0;
   for (const std::string& path : args.frames) {
-    const Frame frame = ReadFrame(path);
-    const SegmentationResult result = segmenter.Segment(frame);
-    std::printf("%s: %zu candidates (%s, %.1f ms)%s\n", path.c_str(),
-                result.candidates.size(),
-                SegmentationMethodName(args.options.method), result.time_ms,
-                result.plane ? "" : "; no support plane found");
-    nlohmann::json candidates = nlohmann::json::array();
-    for (const Candidate& c : result.candidates) {
-      const Eigen::Vector3d centroid =
-          c.centroid.value_or(Eigen::Vector3d::Zero());
-      const Eigen::Vector3d extent = c.extent.value_or(Eigen::Vector3d::Zero());
-      std::printf(
-          "  %2d  box %4d %4d %4d %4d  centroid %7.3f %7.3f %7.3f m  %6zu "
-          "points\n",
-          c.id, c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height, centroid.x(),
-          centroid.y(), centroid.z(), c.points.size());
-      nlohmann::json cj = {
-          {"id", c.id},
-          {"bbox", {c.bbox.x, c.bbox.y, c.bbox.width, c.bbox.height}},
-          {"centroid_m", Vec(centroid)},
-          {"extent_m", Vec(extent)},
-          {"points", c.points.size()},
-          {"mask_area", c.MaskArea()}};
-      if (c.centroid_world) cj["centroid_world_m"] = Vec(*c.centroid_world);
-      candidates.push_back(cj);
+    Frame frame;
+    SegmentationResult result;
+    try {
+      frame = ReadFrame(path);
+      result = segmenter.Segment(frame);
+    } catch (const InternalError&) {
+      throw;  // A bug stops the batch.
+    } catch (const Error& e) {
+      // A bad input is reported and recorded; the others carry on. Output
+      // errors (below) stop the batch: they would hit every input.
+      ReportInputFailure(e.what());
+      frames_json.push_back(
+          {{"input", path}, {"status", "error"}, {"error", e.what()}});
+      ++failures;
+      continue;
     }
-    nlohmann::json fj = {{"input", path},
-                         {"candidates", candidates},
-                         {"time_ms", result.time_ms}};
-    if (result.plane) {
-      const Eigen::Vector4d& p = *result.plane;
-      fj["plane"] = {p[0], p[1], p[2], p[3]};
-    } else {
-      fj["plane"] = nullptr;
-    }
-    frames_json.push_back(fj);
-    const std::string stem = FrameStem(path);
-    if (!args.annotate_dir.empty()) {
-      std::filesystem::create_directories(args.annotate_dir);
-      WriteImage(args.annotate_dir + "/" + stem + ".png",
-                 DrawCandidates(frame.color, result.candidates));
-    }
-    if (!args.labels_dir.empty()) {
-      std::filesystem::create_directories(args.labels_dir);
-      cv::Mat labels16;
-      result.labels.convertTo(labels16, CV_16UC1);
-      WriteImage(args.labels_dir + "/" + stem + ".png", labels16);
-    }
+    frames_json.push_back(PrintResult(path, result, args.options.method));
+    WriteImages(path, frame, result, args);
   }
-  if (!args.json_path.empty()) {
-    std::ofstream out(args.json_path);
-    if (!out) throw Error(args.json_path + ": cannot write the JSON output");
-    out << nlohmann::json{{"frames", frames_json}}.dump(2) << "\n";
-  }
+  if (!args.json_path.empty())
+    WriteOutputFile(args.json_path,
+                    JsonText(nlohmann::json{{"frames", frames_json}}));
+  if (failures > 0) throw FailuresReported();
 }
 
 }  // namespace

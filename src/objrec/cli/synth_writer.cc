@@ -2,15 +2,16 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "objrec/cli/options.h"
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
 #include "objrec/io/dataset.h"
 #include "objrec/io/frame_io.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/output.h"
 
 namespace fs = std::filesystem;
 
@@ -25,9 +26,7 @@ nlohmann::json Matrix(const Eigen::Isometry3d& pose) {
 }
 
 void WriteJson(const std::string& path, const nlohmann::json& json) {
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot write");
-  out << json.dump(2) << "\n";
+  WriteOutputFile(path, JsonText(json));
 }
 
 cv::Mat To16U(const cv::Mat& labels) {
@@ -42,7 +41,7 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir,
                                       const SynthDatasetOptions& options) {
   if (options.scenes < 0 || options.objects < 1 || options.views < 0)
     throw Error("synth needs --scenes >= 0, --objects >= 1 and --views >= 0");
-  fs::create_directories(dir + "/scenes");
+  CreateOutputFolder(dir + "/scenes");
   SynthDatasetSummary summary;
   summary.catalog = MakeCatalog(options.objects, options.seed);
 
@@ -97,8 +96,8 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir,
   }
 
   if (options.views > 0) {
-    fs::create_directories(dir + "/views");
-    fs::create_directories(dir + "/view_frames");
+    CreateOutputFolder(dir + "/views");
+    CreateOutputFolder(dir + "/view_frames");
   }
   Dataset view_frames;
   view_frames.root = dir + "/view_frames";

@@ -8,7 +8,7 @@ void ThrowCheckFailure(const char* file, int line, const char* condition,
   out << "internal check failed at " << file << ":" << line << " (" << condition
       << ")";
   if (!message.empty()) out << ": " << message;
-  throw Error(out.str());
+  throw InternalError(out.str());
 }
 
 }  // namespace objrec::internal

@@ -14,6 +14,14 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
 
+// What OBJREC_CHECK throws: a broken precondition inside objrec, i.e. a bug
+// and not a problem with the user's input. An Error, so that callers that
+// catch Error still see it; the program reports it apart (exit status 2).
+class InternalError : public Error {
+ public:
+  explicit InternalError(const std::string& message) : Error(message) {}
+};
+
 namespace internal {
 [[noreturn]] void ThrowCheckFailure(const char* file, int line,
                                     const char* condition,
@@ -22,9 +30,9 @@ namespace internal {
 
 }  // namespace objrec
 
-// Throws objrec::Error with file:line when a precondition does not hold.
-// For broken contracts (a caller's bug); user errors get a plain
-// `throw objrec::Error("...")` with a message a user can act on.
+// Throws objrec::InternalError with file:line when a precondition does not
+// hold. For broken contracts (a caller's bug); user errors get a plain `throw
+// objrec::Error("...")` with a message a user can act on.
 #define OBJREC_CHECK(condition, message)                                    \
   do {                                                                      \
     if (!(condition)) {                                                     \

@@ -1,13 +1,27 @@
 #include "objrec/core/thread_pool.h"
 
+#include <algorithm>
 #include <atomic>
 #include <exception>
 #include <memory>
+#include <string>
+
+#include "objrec/core/error.h"
 
 namespace objrec {
 
+int ThreadPool::MaxThreads() {
+  const int cores = static_cast<int>(
+      std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+  return std::min(256, 4 * cores);
+}
+
 ThreadPool::ThreadPool(int num_threads) {
-  if (num_threads <= 0) {
+  if (num_threads < 0 || num_threads > MaxThreads())
+    throw Error("thread pool: " + std::to_string(num_threads) +
+                " threads requested; the range is 0 (one per core) to " +
+                std::to_string(MaxThreads()) + " (4 per core, at most 256)");
+  if (num_threads == 0) {
     num_threads = std::max(1u, std::thread::hardware_concurrency());
   }
   for (int i = 0; i < num_threads; ++i) {

@@ -14,7 +14,13 @@ namespace objrec {
 // should run in parallel; there is no global pool. Thread-safe.
 class ThreadPool {
  public:
-  // `num_threads` <= 0 means one per hardware thread.
+  // The most worker threads a pool may have: 4 per hardware thread, at most
+  // 256 (docs/limits.md). More would only add contention, and a typo such as
+  // 100000 would start thousands of threads.
+  static int MaxThreads();
+
+  // `num_threads` 0 means one per hardware thread. Throws objrec::Error when
+  // it is negative or above MaxThreads().
   explicit ThreadPool(int num_threads = 0);
   // Waits for queued work to finish, then joins the workers.
   ~ThreadPool();

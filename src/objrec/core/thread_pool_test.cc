@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "objrec/core/error.h"
+
 namespace objrec {
 namespace {
 
@@ -63,6 +65,16 @@ TEST(ThreadPoolTest, SubmitReturnsFuture) {
   int value = 0;
   pool.Submit([&] { value = 42; }).get();
   EXPECT_EQ(value, 42);
+}
+
+TEST(ThreadPoolTest, RefusesThreadCountsOutsideItsRange) {
+  const int max = ThreadPool::MaxThreads();
+  EXPECT_GE(max, 4);
+  EXPECT_LE(max, 256);
+  EXPECT_EQ(ThreadPool(max).NumThreads(), max);
+  EXPECT_THROW(ThreadPool(max + 1), Error);
+  EXPECT_THROW(ThreadPool(100000), Error);
+  EXPECT_THROW(ThreadPool(-1), Error);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "objrec/io/camera_json.h"
 
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -8,11 +9,27 @@
 
 #include "objrec/core/error.h"
 #include "objrec/io/file_internal.h"
+#include "objrec/io/limits.h"
+#include "objrec/io/output.h"
 
 namespace objrec {
 namespace {
 
 using nlohmann::json;
+
+// Bounds of the numbers in camera.json (docs/limits.md), so that every
+// projection and transform stays finite in single precision.
+constexpr double kMaxSidePx = 1e6;
+constexpr double kMaxPixelValue = 1e6;  // |fx|, |fy|, |cx|, |cy|, pixels.
+constexpr double kMaxDistortion = 1e6;
+constexpr double kMaxTranslationM = 1e4;  // Of each transform, metres.
+constexpr double kMaxDepthScaleM = 1.0;
+
+std::string ShortNumber(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
 
 // Reads the JSON fields of one camera.json, naming the file in every error.
 class CameraJsonReader {
@@ -34,9 +51,20 @@ class CameraJsonReader {
   int Size(const json& object, const std::string& key,
            const std::string& field) const {
     const double value = Number(object, key, field);
-    if (value != std::floor(value) || value <= 0 || value > 1e6)
-      Fail("field \"" + field + "\" must be a positive whole number of pixels");
+    if (value != std::floor(value) || value <= 0 || value > kMaxSidePx)
+      Fail("field \"" + field +
+           "\" must be a whole number of pixels in [1, 1000000]");
     return static_cast<int>(value);
+  }
+
+  // A number in [-limit, limit].
+  double Bounded(const json& object, const std::string& key,
+                 const std::string& field, double limit) const {
+    const double value = Number(object, key, field);
+    if (!(std::abs(value) <= limit))
+      Fail("field \"" + field + "\" must be in [-" + ShortNumber(limit) + ", " +
+           ShortNumber(limit) + "], got " + ShortNumber(value));
+    return value;
   }
 
   Camera ReadCamera(const json& object, const std::string& name) const {
@@ -47,12 +75,18 @@ class CameraJsonReader {
     Camera camera;
     camera.width = Size(object, "width", name + ".width");
     camera.height = Size(object, "height", name + ".height");
-    camera.fx = Number(object, "fx", name + ".fx");
-    camera.fy = Number(object, "fy", name + ".fy");
-    camera.cx = Number(object, "cx", name + ".cx");
-    camera.cy = Number(object, "cy", name + ".cy");
+    if (int64_t{camera.width} * camera.height > limits::kMaxImagePixels)
+      Fail("\"" + name + "\" is " + std::to_string(camera.width) + "x" +
+           std::to_string(camera.height) + " pixels, more than the limit of " +
+           std::to_string(limits::kMaxImagePixels) + " (docs/limits.md)");
+    camera.fx = Bounded(object, "fx", name + ".fx", kMaxPixelValue);
+    camera.fy = Bounded(object, "fy", name + ".fy", kMaxPixelValue);
+    camera.cx = Bounded(object, "cx", name + ".cx", kMaxPixelValue);
+    camera.cy = Bounded(object, "cy", name + ".cy", kMaxPixelValue);
     if (!(camera.fx > 0) || !(camera.fy > 0))
-      Fail("\"" + name + ".fx\" and \"" + name + ".fy\" must be positive");
+      Fail("\"" + name + ".fx\" and \"" + name +
+           ".fy\" must be positive (a negative focal length mirrors the "
+           "image)");
     const auto it = object.find("distortion");
     if (it != object.end() && !it->is_null()) {
       const std::string field = name + ".distortion";
@@ -65,7 +99,12 @@ class CameraJsonReader {
       for (const json& value : *it) {
         if (!value.is_number())
           Fail("field \"" + field + "\" must contain only numbers");
-        camera.distortion.push_back(value.get<double>());
+        const double k = value.get<double>();
+        if (!(std::abs(k) <= kMaxDistortion))
+          Fail("field \"" + field + "\" must contain numbers in [-" +
+               ShortNumber(kMaxDistortion) + ", " +
+               ShortNumber(kMaxDistortion) + "], got " + ShortNumber(k));
+        camera.distortion.push_back(k);
       }
     }
     return camera;
@@ -83,6 +122,10 @@ class CameraJsonReader {
       matrix(i / 4, i % 4) = value[i].get<double>();
     }
     if (!matrix.allFinite()) Fail("field \"" + field + "\" is not finite");
+    if (!(matrix.col(3).head<3>().cwiseAbs().maxCoeff() <= kMaxTranslationM))
+      Fail("field \"" + field + "\" has a translation beyond " +
+           ShortNumber(kMaxTranslationM) + " m (got " +
+           ShortNumber(matrix.col(3).head<3>().cwiseAbs().maxCoeff()) + ")");
     if (!matrix.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-9))
       Fail("field \"" + field + "\" must end with the row 0 0 0 1");
     const Eigen::Matrix3d rotation = matrix.topLeftCorner<3, 3>();
@@ -118,26 +161,37 @@ nlohmann::ordered_json TransformToJson(const Eigen::Isometry3d& transform) {
 }  // namespace
 
 void ReadCameraJson(const std::string& path, Frame& frame) {
-  const std::vector<uint8_t> bytes = io_internal::ReadFileBytes(path);
+  ParseCameraJson(io_internal::ReadFileBytes(path, limits::kMaxTextFileBytes),
+                  path, frame);
+}
+
+void ParseCameraJson(const std::vector<uint8_t>& bytes, const std::string& path,
+                     Frame& frame) {
   const CameraJsonReader reader(path);
   json root;
   try {
     root = json::parse(bytes.begin(), bytes.end());
-  } catch (const json::parse_error& e) {
-    // nlohmann's message starts with its own prefix; keep the position part.
+  } catch (const json::exception& e) {
+    // Syntax errors and numbers beyond double range (1e400); nlohmann's
+    // message starts with its own prefix and keeps the position.
     reader.Fail(std::string("invalid JSON (") + e.what() + ")");
   }
   if (!root.is_object()) reader.Fail("must contain a JSON object");
 
   if (const auto it = root.find("version"); it != root.end()) {
-    if (!it->is_number_integer() || it->get<int>() != 1)
-      reader.Fail("unsupported \"version\" (only 1 is known)");
+    if (!it->is_number_integer() || *it != 1)
+      reader.Fail("unsupported \"version\" " +
+                  it->dump(-1, ' ', false, json::error_handler_t::replace)
+                      .substr(0, 40) +
+                  " (only 1 is known)");
   }
   double depth_scale_m = 0.001;
   if (root.contains("depth_scale_m")) {
     depth_scale_m = reader.Number(root, "depth_scale_m", "depth_scale_m");
-    if (!(depth_scale_m > 0) || !std::isfinite(depth_scale_m))
-      reader.Fail("\"depth_scale_m\" must be positive metres per depth unit");
+    if (!(depth_scale_m > 0) || !(depth_scale_m <= kMaxDepthScaleM))
+      reader.Fail(
+          "\"depth_scale_m\" must be positive metres per depth unit, at "
+          "most 1");
   }
   if (!root.contains("color"))
     reader.Fail("missing required field \"color\" (the colour camera)");
@@ -173,7 +227,7 @@ void WriteCameraJson(const Frame& frame, const std::string& path) {
   root["color_from_depth"] = TransformToJson(frame.color_from_depth);
   if (frame.world_from_camera)
     root["world_from_camera"] = TransformToJson(*frame.world_from_camera);
-  io_internal::WriteTextFile(path, root.dump(2) + "\n");
+  WriteOutputFile(path, root.dump(2) + "\n");
 }
 
 }  // namespace objrec

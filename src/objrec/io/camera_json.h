@@ -1,6 +1,8 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "objrec/core/frame.h"
 
@@ -23,16 +25,25 @@ namespace objrec {
 //
 // width/height are pixels, fx/fy/cx/cy pixels with (0, 0) the centre of the
 // top-left pixel, distortion OpenCV's coefficients (4, 5, 8, 12 or 14).
-// Unknown keys are ignored.
+// Unknown keys are ignored. Bounds (docs/limits.md): width and height in
+// [1, 10^6] with width x height at most limits::kMaxImagePixels; fx, fy in
+// (0, 10^6]; |cx|, |cy| and each distortion coefficient at most 10^6;
+// depth_scale_m in (0, 1]; each translation component at most 10^4 m.
 
 // Reads camera.json at `path` into frame.color_camera, frame.depth_camera,
 // frame.depth_scale_m, frame.color_from_depth and frame.world_from_camera
 // (reset when absent); other members are untouched. Throws objrec::Error
 // naming the file and the field for invalid JSON, missing required fields
 // (width/height/fx/fy/cx/cy of "color" and of "depth" when given), wrong
-// types, non-positive sizes/focal lengths/scale, or a 4x4 matrix that is not
-// a rigid transform.
+// types, numbers out of the bounds above (1e400 included), a "version"
+// other than 1, or a 4x4 matrix that is not a rigid transform. The file may
+// hold at most limits::kMaxTextFileBytes bytes.
 void ReadCameraJson(const std::string& path, Frame& frame);
+
+// ReadCameraJson of the content `bytes` of a camera.json; `path` names it in
+// errors.
+void ParseCameraJson(const std::vector<uint8_t>& bytes, const std::string& path,
+                     Frame& frame);
 
 // Writes the cameras, depth scale and extrinsics of `frame` to `path` in the
 // format above; "depth" is written only when it differs from the colour

@@ -7,6 +7,8 @@
 
 #include "objrec/core/error.h"
 #include "objrec/io/file_internal.h"
+#include "objrec/io/limits.h"
+#include "objrec/io/output.h"
 
 namespace objrec {
 namespace {
@@ -37,10 +39,26 @@ std::string ToLower(std::string text) {
   return text;
 }
 
+// True when the relative path `entry`, normalized, stays inside its folder.
+bool StaysInside(const fs::path& entry) {
+  if (entry.is_absolute() || entry.has_root_name() ||
+      entry.has_root_directory())
+    return false;
+  const fs::path normal = entry.lexically_normal();
+  return normal.empty() || *normal.begin() != "..";
+}
+
 std::vector<DatasetEntry> ReadManifest(const fs::path& folder,
-                                       const fs::path& manifest) {
+                                       const fs::path& manifest,
+                                       const DatasetOptions& options) {
   const std::string name = manifest.string();
-  const std::vector<uint8_t> bytes = io_internal::ReadFileBytes(name);
+  const std::vector<uint8_t> bytes =
+      io_internal::ReadFileBytes(name, limits::kMaxTextFileBytes);
+  const auto nul = std::find(bytes.begin(), bytes.end(), uint8_t{0});
+  if (nul != bytes.end())
+    throw Error(name + ":" +
+                std::to_string(1 + std::count(bytes.begin(), nul, '\n')) +
+                ": contains a NUL byte (labels.csv must be text)");
   std::istringstream stream(std::string(bytes.begin(), bytes.end()));
   std::vector<DatasetEntry> entries;
   std::string line;
@@ -70,12 +88,24 @@ std::vector<DatasetEntry> ReadManifest(const fs::path& folder,
     if (fields[0].empty() || fields[1].empty() ||
         (columns == 3 && fields[2].empty()))
       throw Error(where + ": empty path, label or view");
+    if (!options.allow_paths_outside && !StaysInside(fields[0]))
+      throw Error(where + ": path '" + fields[0] +
+                  "' leads outside the dataset folder (paths are relative to "
+                  "the folder of labels.csv; allow others with "
+                  "--allow-paths-outside)");
     const fs::path file = (folder / fields[0]).lexically_normal();
     // A frame folder is a valid entry as well as an image or PCD file.
-    if (!fs::is_regular_file(file) && !fs::is_directory(file))
+    const io_internal::PathState state = io_internal::StatPath(file.string());
+    if (state.kind == io_internal::PathKind::kError)
+      throw Error(where + ": cannot access '" + fields[0] + "' (" +
+                  state.error + ")");
+    if (state.kind != io_internal::PathKind::kFile &&
+        state.kind != io_internal::PathKind::kFolder)
       throw Error(where + ": file '" + fields[0] +
-                  "' does not exist (paths "
-                  "are relative to the folder of labels.csv)");
+                  (state.kind == io_internal::PathKind::kOther
+                       ? "' is not a regular file or folder"
+                       : "' does not exist (paths are relative to the folder "
+                         "of labels.csv)"));
     DatasetEntry entry;
     entry.path = file.string();
     entry.label = fields[1];
@@ -88,8 +118,14 @@ std::vector<DatasetEntry> ReadManifest(const fs::path& folder,
 
 std::vector<DatasetEntry> ReadCoilNaming(const fs::path& folder) {
   std::vector<DatasetEntry> entries;
-  for (const fs::directory_entry& item : fs::directory_iterator(folder)) {
-    if (!item.is_regular_file()) continue;
+  std::error_code error;
+  fs::directory_iterator it(folder, error);
+  for (; !error && it != fs::directory_iterator(); it.increment(error)) {
+    const fs::directory_entry& item = *it;
+    // A link loop or a dangling link is not an image: skip it like any
+    // other file that does not match the naming.
+    std::error_code type_error;
+    if (!item.is_regular_file(type_error) || type_error) continue;
     const fs::path& file = item.path();
     const std::string file_name = file.filename().string();
     if (!io_internal::IsImageExtension(file_name)) continue;
@@ -104,6 +140,9 @@ std::vector<DatasetEntry> ReadCoilNaming(const fs::path& folder) {
     entry.view_name = stem.substr(split + 2);
     entries.push_back(std::move(entry));
   }
+  if (error)
+    throw Error(folder.string() + ": cannot list the folder (" +
+                error.message() + ")");
   return entries;
 }
 
@@ -143,18 +182,20 @@ LabelSet Dataset::Labels() const {
   return LabelSet(std::move(labels));
 }
 
-Dataset ReadDataset(const std::string& dir) {
+Dataset ReadDataset(const std::string& dir, const DatasetOptions& options) {
   const fs::path folder(dir);
-  std::error_code error;
-  if (!fs::is_directory(folder, error))
+  const io_internal::PathState state = io_internal::StatPath(dir);
+  if (state.kind == io_internal::PathKind::kError)
+    throw Error(dir + ": cannot access the folder (" + state.error + ")");
+  if (state.kind != io_internal::PathKind::kFolder)
     throw Error(dir +
                 ": not a folder (expected a dataset folder with "
                 "labels.csv or images named <label>__<view>.<ext>)");
   Dataset dataset;
   dataset.root = dir;
   const fs::path manifest = folder / "labels.csv";
-  if (fs::is_regular_file(manifest, error)) {
-    dataset.entries = ReadManifest(folder, manifest);
+  if (io_internal::PathExists(manifest.string())) {
+    dataset.entries = ReadManifest(folder, manifest, options);
     if (dataset.entries.empty())
       throw Error(manifest.string() + ": lists no images");
   } else {
@@ -175,10 +216,7 @@ Dataset ReadDataset(const std::string& dir) {
 }
 
 void WriteDatasetManifest(const Dataset& dataset, const std::string& dir) {
-  std::error_code error;
-  fs::create_directories(dir, error);
-  if (error || !fs::is_directory(dir))
-    throw Error(dir + ": cannot create the folder (" + error.message() + ")");
+  CreateOutputFolder(dir);
   const fs::path folder = fs::absolute(dir);
   const std::string manifest = (fs::path(dir) / "labels.csv").string();
   std::string text = "path,label,view\n";
@@ -196,7 +234,7 @@ void WriteDatasetManifest(const Dataset& dataset, const std::string& dir) {
     }
     text += path + "," + entry.label + "," + entry.view_name + "\n";
   }
-  io_internal::WriteTextFile(manifest, text);
+  WriteOutputFile(manifest, text);
 }
 
 }  // namespace objrec

@@ -9,6 +9,7 @@
 #include "objrec/io/camera_json.h"
 #include "objrec/io/file_internal.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/output.h"
 
 namespace objrec {
 namespace {
@@ -86,6 +87,15 @@ Camera FitOrganizedCamera(const PointCloudData& cloud,
                 ": too few finite points spread over the image to fit the "
                 "camera of the organized cloud");
   const double residual = std::max(residual_u, residual_v);
+  if (residual <= 0.5 && (camera.fx < 0 || camera.fy < 0))
+    throw Error(source + ": organized cloud is " +
+                (camera.fx < 0 && camera.fy < 0 ? "rotated by 180 degrees"
+                                                : "mirrored") +
+                ": its camera fit has a negative focal length (fx " +
+                std::to_string(camera.fx) + ", fy " +
+                std::to_string(camera.fy) +
+                " px); objrec needs x to grow to the right of the grid, y "
+                "downwards and z forward");
   if (!(camera.fx > 0) || !(camera.fy > 0) || residual > 0.5)
     throw Error(source +
                 ": organized cloud is not a pinhole projection of its grid "
@@ -132,6 +142,10 @@ std::vector<int> ProjectOntoGrid(const PointCloudData& cloud,
   return pixel_of_point;
 }
 
+bool Exists(const fs::path& path) {
+  return io_internal::PathExists(path.string());
+}
+
 Frame ReadFrameFolder(const std::string& dir) {
   const fs::path folder(dir);
   Frame frame;
@@ -139,8 +153,8 @@ Frame ReadFrameFolder(const std::string& dir) {
   ReadCameraJson((folder / "camera.json").string(), frame);
 
   fs::path color_path = folder / "color.png";
-  if (!fs::is_regular_file(color_path)) color_path = folder / "color.jpg";
-  if (!fs::is_regular_file(color_path))
+  if (!Exists(color_path)) color_path = folder / "color.jpg";
+  if (!Exists(color_path))
     throw Error(dir + ": no color.png or color.jpg (" +
                 std::string(kFrameFolderContents) + ")");
   frame.color = ReadColorImage(color_path.string());
@@ -152,7 +166,7 @@ Frame ReadFrameFolder(const std::string& dir) {
                 SizeText(frame.color_camera.width, frame.color_camera.height));
 
   const fs::path depth_path = folder / "depth.png";
-  if (!fs::is_regular_file(depth_path))
+  if (!Exists(depth_path))
     throw Error(dir + ": no depth.png (" + std::string(kFrameFolderContents) +
                 ")");
   frame.depth = ReadDepthImage(depth_path.string());
@@ -164,7 +178,7 @@ Frame ReadFrameFolder(const std::string& dir) {
                 SizeText(frame.depth_camera.width, frame.depth_camera.height));
 
   const fs::path labels_path = folder / "labels.png";
-  if (fs::is_regular_file(labels_path)) {
+  if (Exists(labels_path)) {
     frame.labels = ReadLabelImage(labels_path.string());
     if (frame.labels.size() != frame.depth.size())
       throw Error(labels_path.string() + ": label image is " +
@@ -179,22 +193,29 @@ Frame ReadFrameFolder(const std::string& dir) {
 }  // namespace
 
 InputKind DetectInputKind(const std::string& path) {
-  std::error_code error;
-  const fs::file_status status = fs::status(path, error);
-  if (!fs::exists(status))
+  const io_internal::PathState state = io_internal::StatPath(path);
+  if (state.kind == io_internal::PathKind::kMissing)
     throw Error(path +
                 ": no such file or folder (expected a frame folder, a "
                 ".pcd file or an image)");
-  if (fs::is_directory(status)) {
-    if (fs::is_regular_file(fs::path(path) / "camera.json"))
-      return InputKind::kFrameFolder;
-    if (fs::is_empty(path, error))
+  if (state.kind == io_internal::PathKind::kError)
+    throw Error(path + ": cannot access it (" + state.error + ")");
+  if (state.kind == io_internal::PathKind::kFolder) {
+    // camera.json marks a frame folder even when it is broken (a loop, a
+    // folder): ReadFrame then says what is wrong with it.
+    if (Exists(fs::path(path) / "camera.json")) return InputKind::kFrameFolder;
+    std::error_code error;
+    if (fs::is_empty(path, error) && !error)
       throw Error(path + ": empty folder (expected a frame folder: " +
                   kFrameFolderFiles + ")");
     throw Error(path +
                 ": folder has no camera.json (expected a frame folder: " +
                 kFrameFolderFiles + ")");
   }
+  if (state.kind == io_internal::PathKind::kOther)
+    throw Error(path +
+                ": is not a regular file (a device, FIFO or socket; expected "
+                "a frame folder, a .pcd file or an image)");
   if (io_internal::LowerExtension(path) == ".pcd") return InputKind::kPcd;
   if (io_internal::IsImageExtension(path)) return InputKind::kImage;
   throw Error(path +
@@ -219,10 +240,7 @@ void WriteFrameFolder(const Frame& frame, const std::string& dir) {
   frame.Check();
   if (!frame.HasDepth())
     throw Error(dir + ": cannot write a frame folder without a depth image");
-  std::error_code error;
-  fs::create_directories(dir, error);
-  if (error || !fs::is_directory(dir))
-    throw Error(dir + ": cannot create the folder (" + error.message() + ")");
+  CreateOutputFolder(dir);
   const fs::path folder(dir);
 
   Frame written = frame;

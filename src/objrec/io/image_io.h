@@ -1,11 +1,26 @@
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "objrec/core/candidate.h"
 
 namespace objrec {
+
+// Every reader below reads the image's size from its header first and
+// refuses an image of more than limits::kMaxImagePixels pixels or a file of
+// more than limits::kMaxImageFileBytes bytes (docs/limits.md) before
+// decoding it; only PNG, JPEG, BMP and TIFF content is decoded, whatever the
+// extension says.
+
+// The size an image file declares, read from its header without decoding:
+// PNG (IHDR), JPEG (the first frame header), BMP (the DIB header) or TIFF
+// (the first directory). Throws objrec::Error naming `path` for other
+// content, a corrupt header or more than limits::kMaxImagePixels pixels.
+cv::Size ReadImageSize(const std::vector<uint8_t>& bytes,
+                       const std::string& path);
 
 // Reads a colour image (.png, .jpg, .jpeg, .bmp, .tif, .tiff) as CV_8UC3 in
 // OpenCV's BGR order; grey images are expanded to 3 channels, an alpha
@@ -26,8 +41,8 @@ cv::Mat ReadLabelImage(const std::string& path);
 
 // Writes `image` to `path`; the format follows the extension (16-bit
 // single-channel images need .png or .tif). Throws objrec::Error naming the
-// file when OpenCV cannot write it (missing folder, unsupported extension or
-// pixel type).
+// file when OpenCV cannot encode it (unsupported extension or pixel type) or
+// the file cannot be written (missing folder, no permission, disk full).
 void WriteImage(const std::string& path, const cv::Mat& image);
 
 // How ReadCrop finds the object in an image without a mask file.
@@ -49,7 +64,7 @@ struct CropOptions {
   bool whole_image = false;
 
   // Throws objrec::Error when a field is out of range (threshold outside
-  // [0, 254], negative radius).
+  // [0, 254], radius outside [0, 100]).
   void Check() const;
 };
 

@@ -7,9 +7,12 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <string_view>
 
 #include "objrec/core/error.h"
 #include "objrec/io/file_internal.h"
+#include "objrec/io/limits.h"
+#include "objrec/io/output.h"
 
 namespace objrec {
 namespace {
@@ -154,21 +157,38 @@ PcdHeader ParseHeader(const std::vector<uint8_t>& bytes,
            std::to_string(counts[i]));
     field.count = static_cast<int>(counts[i]);
     field.offset = header.point_bytes;
+    // Each field is at most 8 x 100000 bytes, so the sum cannot overflow
+    // before it passes the limit.
     header.point_bytes += field.Bytes();
+    if (header.point_bytes > static_cast<size_t>(limits::kMaxPcdPointBytes))
+      fail("the FIELDS take more than " +
+           std::to_string(limits::kMaxPcdPointBytes) +
+           " bytes per point (the limit, docs/limits.md)");
     header.fields.push_back(field);
   }
   if (header.width < 0) fail("no WIDTH line");
   if (header.height < 0) header.height = 1;
   if (header.height == 0 && header.width > 0) fail("HEIGHT is 0");
-  if (header.width > std::numeric_limits<int>::max() ||
-      header.height > std::numeric_limits<int>::max() ||
-      header.width * header.height > (int64_t{1} << 32))
-    fail("WIDTH x HEIGHT is implausibly large");
+  // Both are below 2^63 (ParseInt), so compare before multiplying.
+  if (header.width > limits::kMaxPcdPoints ||
+      header.height > limits::kMaxPcdPoints ||
+      header.width * header.height > limits::kMaxPcdPoints)
+    fail("WIDTH x HEIGHT = " + std::to_string(header.width) + " x " +
+         std::to_string(header.height) + " is more than the limit of " +
+         std::to_string(limits::kMaxPcdPoints) + " points (docs/limits.md)");
   if (header.points < 0) header.points = header.width * header.height;
   if (header.points != header.width * header.height)
     fail("POINTS " + std::to_string(header.points) +
          " is not WIDTH x HEIGHT = " + std::to_string(header.width) + " x " +
          std::to_string(header.height));
+  // At most 2^26 points of 2^16 bytes: the product fits in 64 bits.
+  const uint64_t data_bytes =
+      static_cast<uint64_t>(header.points) * header.point_bytes;
+  if (data_bytes > static_cast<uint64_t>(limits::kMaxPcdDataBytes))
+    fail(std::to_string(header.points) + " points of " +
+         std::to_string(header.point_bytes) + " bytes are more than the " +
+         std::to_string(limits::kMaxPcdDataBytes) +
+         "-byte limit of a cloud's data (docs/limits.md)");
   return header;
 }
 
@@ -206,6 +226,10 @@ bool DecompressLzf(const uint8_t* in, size_t in_size, uint8_t* out,
   }
   return op == out_size;
 }
+
+// The most bytes LZF can unpack from one input byte: a back reference of 3
+// bytes (control, extra length 255, distance) yields 7 + 255 + 2 = 264.
+constexpr uint64_t kMaxLzfExpansion = 88;
 
 double ReadFloatValue(const uint8_t* p, int size) {
   if (size == 4) {
@@ -246,6 +270,66 @@ int64_t ReadIntegerValue(const uint8_t* p, const PcdField& field,
   }
 }
 
+// Parses one ascii value of an integer field (or of a packed rgb float
+// printed as the integer of its bits) into the field's `size` bytes, little
+// endian. Returns "" or what is wrong with the text.
+std::string ParseAsciiInteger(std::string_view text, const PcdField& field,
+                              uint8_t* out) {
+  bool negative = false;
+  if (!text.empty() && (text[0] == '+' || text[0] == '-')) {
+    negative = text[0] == '-';
+    text.remove_prefix(1);
+  }
+  if (text.empty() ||
+      text.find_first_not_of("0123456789") != std::string_view::npos)
+    return "is not an integer";
+  uint64_t magnitude = 0;
+  const auto [ptr, ec] =
+      std::from_chars(text.data(), text.data() + text.size(), magnitude);
+  if (ec != std::errc() || ptr != text.data() + text.size())
+    return "is out of range of a 64-bit integer";
+  const int bits = 8 * field.size;
+  // A packed rgb float may be printed signed or unsigned.
+  const bool is_signed = field.type == 'I' || field.type == 'F';
+  const uint64_t max_positive =
+      field.type == 'I'
+          ? (uint64_t{1} << (bits - 1)) - 1
+          : (bits == 64 ? ~uint64_t{0} : (uint64_t{1} << bits) - 1);
+  const uint64_t max_negative = is_signed ? uint64_t{1} << (bits - 1) : 0;
+  if (negative ? magnitude > max_negative : magnitude > max_positive)
+    return "does not fit in the field's " + std::to_string(field.size) +
+           "-byte " + (field.type == 'U' ? "unsigned" : "signed") + " type";
+  const uint64_t value = negative ? ~magnitude + 1 : magnitude;
+  std::memcpy(out, &value, field.size);  // Little-endian truncation.
+  return "";
+}
+
+// Parses one ascii value of a floating-point field ("nan" and "inf" are
+// valid: PCL writes them for invalid points). Returns "" or the problem.
+std::string ParseAsciiFloat(std::string_view text, const PcdField& field,
+                            uint8_t* out) {
+  // from_chars takes no '+'; PCD writers may print one.
+  if (text.size() > 1 && text[0] == '+' && text[1] != '-' && text[1] != '+')
+    text.remove_prefix(1);
+  double value = 0;
+  const auto [ptr, ec] =
+      std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec == std::errc::result_out_of_range)
+    return "is out of range of an 8-byte float";
+  if (ec != std::errc() || ptr != text.data() + text.size())
+    return "is not a number";
+  if (field.size == 4) {
+    if (std::isfinite(value) &&
+        std::abs(value) > std::numeric_limits<float>::max())
+      return "is out of range of a 4-byte float";
+    const float f = static_cast<float>(value);
+    std::memcpy(out, &f, 4);
+  } else {
+    std::memcpy(out, &value, 8);
+  }
+  return "";
+}
+
 // Converts the ascii data into the binary point-major layout.
 std::vector<uint8_t> AsciiToBinary(const std::vector<uint8_t>& bytes,
                                    const PcdHeader& header,
@@ -255,6 +339,7 @@ std::vector<uint8_t> AsciiToBinary(const std::vector<uint8_t>& bytes,
   for (const PcdField& field : header.fields) values_per_point += field.count;
   // Every value takes at least one character: reject truncated files before
   // allocating for a header that promises more points than the file holds.
+  // Both factors are bounded by the header's limits.
   if (bytes.size() - header.data_offset < num_points * values_per_point)
     throw Error(path + ": truncated ascii PCD data (too short for " +
                 std::to_string(num_points) + " points)");
@@ -262,13 +347,13 @@ std::vector<uint8_t> AsciiToBinary(const std::vector<uint8_t>& bytes,
   const char* p =
       reinterpret_cast<const char*>(bytes.data()) + header.data_offset;
   const char* end = reinterpret_cast<const char*>(bytes.data()) + bytes.size();
-  std::string token;
+  std::string_view token;
   const auto next_token = [&]() -> bool {
     while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
     if (p == end) return false;
     const char* start = p;
     while (p < end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
-    token.assign(start, p);
+    token = std::string_view(start, p - start);
     return true;
   };
   for (size_t i = 0; i < num_points; ++i) {
@@ -280,38 +365,19 @@ std::vector<uint8_t> AsciiToBinary(const std::vector<uint8_t>& bytes,
                       ")");
         uint8_t* out = data.data() + i * header.point_bytes + field.offset +
                        static_cast<size_t>(e) * field.size;
-        const bool is_integer_text =
-            token.find_first_not_of("+-0123456789") == std::string::npos;
-        if (field.type == 'F' && !(field.name == "rgb" && is_integer_text)) {
-          char* parse_end = nullptr;
-          const double value = std::strtod(token.c_str(), &parse_end);
-          if (parse_end != token.c_str() + token.size())
-            throw Error(path + ": bad ascii value '" + token + "' for field " +
-                        field.name + " at point " + std::to_string(i));
-          if (field.size == 4) {
-            const float f = static_cast<float>(value);
-            std::memcpy(out, &f, 4);
-          } else {
-            std::memcpy(out, &value, 8);
-          }
-        } else {
-          // Integers, and packed rgb floats some writers print as the
-          // integer of their bits.
-          int64_t value = 0;
-          uint64_t unsigned_value = 0;
-          const char* t = token.c_str();
-          const char* t_end = t + token.size();
-          if (*t == '+') ++t;
-          const bool ok =
-              token[0] == '-'
-                  ? std::from_chars(t, t_end, value).ptr == t_end
-                  : std::from_chars(t, t_end, unsigned_value).ptr == t_end;
-          if (!ok || !is_integer_text)
-            throw Error(path + ": bad ascii value '" + token + "' for field " +
-                        field.name + " at point " + std::to_string(i));
-          if (token[0] != '-') value = static_cast<int64_t>(unsigned_value);
-          std::memcpy(out, &value, field.size);  // Little-endian truncation.
-        }
+        // Some writers print a packed rgb float as the integer of its bits.
+        const bool integer_rgb =
+            field.type == 'F' && field.name == "rgb" && field.size == 4 &&
+            token.find_first_not_of("+-0123456789") == std::string_view::npos;
+        const std::string problem = field.type == 'F' && !integer_rgb
+                                        ? ParseAsciiFloat(token, field, out)
+                                        : ParseAsciiInteger(token, field, out);
+        if (!problem.empty())
+          throw Error(
+              path + ": bad ascii value '" + std::string(token.substr(0, 40)) +
+              (token.size() > 40 ? "..." : "") + "' for field " + field.name +
+              " (TYPE " + field.type + ", SIZE " + std::to_string(field.size) +
+              ") at point " + std::to_string(i) + ": " + problem);
       }
     }
   }
@@ -321,7 +387,12 @@ std::vector<uint8_t> AsciiToBinary(const std::vector<uint8_t>& bytes,
 }  // namespace
 
 PointCloudData ReadPcd(const std::string& path) {
-  const std::vector<uint8_t> bytes = io_internal::ReadFileBytes(path);
+  return DecodePcd(io_internal::ReadFileBytes(path, limits::kMaxPcdFileBytes),
+                   path);
+}
+
+PointCloudData DecodePcd(const std::vector<uint8_t>& bytes,
+                         const std::string& path) {
   const PcdHeader header = ParseHeader(bytes, path);
   const size_t num_points = static_cast<size_t>(header.points);
   const size_t data_bytes = num_points * header.point_bytes;
@@ -359,6 +430,12 @@ PointCloudData ReadPcd(const std::string& path) {
         throw Error(path + ": truncated compressed PCD data (" +
                     std::to_string(bytes.size() - header.data_offset - 8) +
                     " of " + std::to_string(compressed_size) + " bytes)");
+      // Refuse a size the stream cannot unpack to before allocating for it.
+      if (uncompressed_size > kMaxLzfExpansion * compressed_size)
+        throw Error(path + ": corrupt compressed PCD data (" +
+                    std::to_string(compressed_size) +
+                    " compressed bytes cannot unpack to " +
+                    std::to_string(uncompressed_size) + ")");
       owned.resize(data_bytes);
       if (data_bytes > 0 &&
           !DecompressLzf(bytes.data() + header.data_offset + 8, compressed_size,
@@ -495,7 +572,7 @@ void WritePcd(const PointCloudData& cloud, const std::string& path) {
       out += 4;
     }
   }
-  io_internal::WriteTextFile(path, header.str() + data);
+  WriteOutputFile(path, header.str() + data);
 }
 
 }  // namespace objrec

@@ -31,9 +31,19 @@ struct PointCloudData {
 // or 8) are required; colour comes from `rgb` (packed float or U32) or `rgba`
 // (U32), both 0xAARRGGBB; `label` may be U or I of size 1, 2, 4 or 8 and must
 // fit in int32; other fields (normals, curvature, padding "_") are skipped.
+// Ascii values must be numbers that fit their field's TYPE and SIZE ("nan"
+// and "inf" are valid floats). Sizes are bounded before anything is
+// allocated (io/limits.h, docs/limits.md): at most kMaxPcdPoints points,
+// kMaxPcdPointBytes bytes per point, kMaxPcdDataBytes of unpacked data and
+// a kMaxPcdFileBytes file.
 // Throws objrec::Error naming the file for a corrupt or inconsistent header,
-// a missing x/y/z field, truncated data or corrupt compressed data.
+// a header beyond the limits, a missing x/y/z field, a bad ascii value,
+// truncated data or corrupt compressed data.
 PointCloudData ReadPcd(const std::string& path);
+
+// ReadPcd of the content `bytes` of a PCD file; `path` names it in errors.
+PointCloudData DecodePcd(const std::vector<uint8_t>& bytes,
+                         const std::string& path);
 
 // Writes `cloud` as a binary (uncompressed) PCD v0.7 with fields x y z (F4),
 // rgba (U4, alpha 255) when the cloud has colour, and label (I4) when it has

@@ -1,0 +1,20 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "objrec/io/limits.h"
+
+namespace objrec {
+
+// The content of the text file at `path`: a regular file of at most
+// `max_bytes` bytes holding UTF-8 text without NUL or other control
+// characters than tab, line feed and carriage return; a leading UTF-8 byte
+// order mark is dropped. Throws objrec::Error naming the file when it is
+// missing, not a regular file (a folder, /dev/zero, a FIFO), larger than
+// `max_bytes`, unreadable, or not such text (naming the offset of the first
+// offending byte).
+std::string ReadTextFile(const std::string& path,
+                         int64_t max_bytes = limits::kMaxTextFileBytes);
+
+}  // namespace objrec
