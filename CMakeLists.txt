@@ -12,6 +12,7 @@ endif()
 option(OBJREC_BUILD_TESTS "Build the unit and integration tests" ON)
 option(OBJREC_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(OBJREC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OBJREC_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang; see make fuzz)" OFF)
 # Module libraries are shared so that PCL and libsvm stay private link
 # dependencies: a project using objrec never has to find them.
 option(BUILD_SHARED_LIBS "Build the module libraries as shared libraries" ON)
@@ -27,6 +28,18 @@ if(OBJREC_SANITIZE)
   # the (uninstrumented) PCL libraries use malloc: memory that one side
   # allocates and the other frees inline would not match. Malloc is 16-byte
   # aligned on x86-64 with or without ASan, so keep Eigen on malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(OBJREC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "OBJREC_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for libFuzzer in every library, plus both sanitizers; the
+  # harnesses add -fsanitize=fuzzer (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -61,6 +74,9 @@ include(ObjrecHelpers)
 add_subdirectory(src/objrec)
 if(OBJREC_BUILD_TESTS)
   add_subdirectory(tests/integration)
+endif()
+if(OBJREC_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(OBJREC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

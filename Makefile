@@ -6,7 +6,10 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 OBJREC := $(BUILD_DIR)/src/objrec/cli/objrec
 
-.PHONY: all deps configure build test demo bench format format-check install clean
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+
+.PHONY: all deps configure build test demo bench fuzz fuzz-build format format-check install clean
 
 all: build
 
@@ -35,6 +38,21 @@ demo: build
 bench: build
 	@echo "==> benchmarks (bench/run.sh; results go to bench/results.md by hand)"
 	@bash bench/run.sh $(BUILD_DIR)
+
+# libFuzzer harnesses (fuzz/) in their own clang + ASan + UBSan build; each
+# runs for FUZZ_SECONDS (FUZZ=fuzz_pcd for one of them).
+fuzz-build: deps
+	@if [ ! -f $(FUZZ_DIR)/build.ninja ]; then \
+	  echo "==> configuring $(FUZZ_DIR) (clang, libFuzzer, ASan, UBSan)"; \
+	  cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DOBJREC_FUZZ=ON \
+	    -DOBJREC_BUILD_TESTS=OFF -DOBJREC_BUILD_BENCHMARKS=OFF -DBUILD_SHARED_LIBS=OFF; \
+	fi
+	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzzers
+
+fuzz: fuzz-build
+	@echo "==> fuzzing, $(FUZZ_SECONDS) s per harness"
+	@bash scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZ)
 
 install: build
 	@cmake --install $(BUILD_DIR) $(if $(PREFIX),--prefix $(PREFIX),)

@@ -1,7 +1,13 @@
+# The checked --config reader and the option helpers it uses, apart so that
+# the config fuzz harness links them without the commands.
+add_library(objrec_cli_config STATIC config_file.cc option_checks.cc)
+target_include_directories(objrec_cli_config PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(objrec_cli_config PUBLIC objrec_io CLI11::CLI11)
+
 add_executable(objrec
-  main.cc config_file.cc options.cc synth_writer.cc info_command.cc synth_command.cc demo_command.cc
+  main.cc options.cc synth_writer.cc info_command.cc synth_command.cc demo_command.cc
   segment_command.cc eval_command.cc recognize_command.cc)
-target_link_libraries(objrec PRIVATE
+target_link_libraries(objrec PRIVATE objrec_cli_config
   objrec_core objrec_io objrec_synth objrec_segmentation objrec_eval objrec_pipeline objrec_recognizers
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS objrec RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -50,9 +50,9 @@ class CheckedConfig : public CLI::ConfigTOML {
 
   std::vector<CLI::ConfigItem> from_config(std::istream&) const override {
     std::istringstream text(text_);
+    CheckNoKeyTwice();
     std::vector<CLI::ConfigItem> items = CLI::ConfigTOML::from_config(text);
-    std::set<std::string> seen;
-    for (const CLI::ConfigItem& item : items) Check(item, seen);
+    for (const CLI::ConfigItem& item : items) Check(item);
     return items;
   }
 
@@ -77,12 +77,33 @@ class CheckedConfig : public CLI::ConfigTOML {
     return command;
   }
 
-  void Check(const CLI::ConfigItem& item, std::set<std::string>& seen) const {
+  // CLI11 merges a repeated key into an array; find it in the text first.
+  void CheckNoKeyTwice() const {
+    std::set<std::string> seen;
+    std::istringstream lines(text_);
+    std::string line, section;
+    while (std::getline(lines, line)) {
+      line = CLI::detail::trim_copy(line);
+      if (line.empty() || line[0] == '#' || line[0] == ';') continue;
+      if (line.front() == '[' && line.back() == ']') {
+        section = CLI::detail::trim_copy(line, "[]");
+        if (CLI::detail::to_lower(section) == "default") section.clear();
+        continue;
+      }
+      const size_t equals = line.find('=');
+      if (equals == std::string::npos) continue;
+      std::string key = CLI::detail::trim_copy(line.substr(0, equals));
+      CLI::detail::remove_quotes(key);
+      const std::string full = section.empty() ? key : section + "." + key;
+      if (!seen.insert(full).second) Fail("key '" + full + "' is given twice");
+    }
+  }
+
+  void Check(const CLI::ConfigItem& item) const {
     CLI::App* command = Command(item);
     // "++" and "--" open and close a [section].
     if (item.name == "++" || item.name == "--") return;
     const std::string key = KeyName(item);
-    if (!seen.insert(key).second) Fail("key '" + key + "' is given twice");
     CLI::Option* option = command->get_option_no_throw("--" + item.name);
     if (option == nullptr && item.name.size() == 1)
       option = command->get_option_no_throw("-" + item.name);

@@ -11,7 +11,7 @@
 
 #include "objrec/cli/commands.h"
 #include "objrec/cli/config_file.h"
-#include "objrec/cli/options.h"
+#include "objrec/cli/option_checks.h"
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
 #include "objrec/core/message.h"

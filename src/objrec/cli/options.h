@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "objrec/cli/option_checks.h"
 #include "objrec/segmentation/segmenter.h"
 
 namespace objrec::cli {
@@ -15,13 +16,6 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& options,
 // Applies --method to the options and checks them.
 void FinishSegmentationOptions(SegmentationOptions& options,
                                const std::string& method);
-
-// A CLI11 check that the value is a whole number in [min, max]; its message
-// names the range and `meaning` ("0 = one per core"), and, unlike CLI11's
-// own range checks, holds no 309-digit bound and refuses huge values with
-// the same message instead of a conversion error.
-CLI::Validator IntegerInRange(int64_t min, int64_t max,
-                              const std::string& meaning = "");
 
 // The JSON text of `root` (2-space indent, newline at the end). Invalid
 // UTF-8 in strings (a file name or label in another encoding) becomes

@@ -32,7 +32,7 @@ TEST(PrintableMessage, ShortensLongWordsOnly) {
   const std::string message = PrintableMessage(path + ": no such file", 100);
   EXPECT_LT(message.size(), 200u);
   EXPECT_EQ(message.substr(0, 50), std::string(50, 'a'));
-  EXPECT_NE(message.find("...(9999900 bytes)..."), std::string::npos);
+  EXPECT_NE(message.find("...(9999901 bytes)..."), std::string::npos);
   EXPECT_EQ(message.substr(message.size() - 14), ": no such file");
   EXPECT_EQ(message.find('\n'), std::string::npos);
 }

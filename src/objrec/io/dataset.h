@@ -67,7 +67,8 @@ Dataset ReadDataset(const std::string& dir, const DatasetOptions& options = {});
 
 // Writes `dataset` as `dir`/labels.csv (header `path,label,view`, paths
 // relative to `dir`), creating `dir` when missing, so that ReadDataset(dir)
-// gives the same entries. Throws objrec::Error when a field contains a comma
+// gives the same entries (with allow_paths_outside when some lie outside
+// `dir`). Throws objrec::Error when a field contains a comma
 // or line break, or the file cannot be written.
 void WriteDatasetManifest(const Dataset& dataset, const std::string& dir);
 

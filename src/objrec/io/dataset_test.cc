@@ -104,7 +104,9 @@ TEST(DatasetTest, ManifestRoundTrip) {
   // The manifest may live in another folder than the images.
   const std::string manifest_dir = FreshDir("round_trip_manifest");
   WriteDatasetManifest(dataset, manifest_dir);
-  const Dataset read = ReadDataset(manifest_dir);
+  // The images lie beside the manifest's folder, not in it.
+  EXPECT_THROW(ReadDataset(manifest_dir), Error);
+  const Dataset read = ReadDataset(manifest_dir, {.allow_paths_outside = true});
   ASSERT_EQ(read.entries.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
     EXPECT_TRUE(fs::equivalent(read.entries[i].path, dataset.entries[i].path));

@@ -119,15 +119,18 @@ TEST(ImageIoTest, UnreadableFilesNameTheFile) {
             }).find("absent.png: no such file"),
             std::string::npos);
   const std::string text = WriteBytes("text.png", "this is not an image");
-  EXPECT_NE(
-      ErrorOf([&] { ReadColorImage(text); }).find("text.png: cannot decode"),
-      std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              ReadColorImage(text);
+            }).find("text.png: not a PNG, JPEG, BMP or TIFF image"),
+            std::string::npos);
   const std::string empty = WriteBytes("empty.png", "");
   EXPECT_NE(ErrorOf([&] { ReadColorImage(empty); }).find("empty file"),
             std::string::npos);
   const std::string message = ErrorOf(
       [&] { WriteImage(TmpPath("no_such_folder/x.png"), NoisyImage(2, 2)); });
-  EXPECT_NE(message.find("x.png: cannot write the image"), std::string::npos)
+  EXPECT_NE(message.find("x.png: cannot open the file for writing (No such "
+                         "file or directory)"),
+            std::string::npos)
       << message;
 }
 

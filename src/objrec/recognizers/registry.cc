@@ -34,7 +34,10 @@ RecognizerSpec ParseRecognizerSpec(const std::string& text) {
     if (eq == std::string::npos || eq == 0)
       throw Error("recognizer spec '" + text + "': expected key=value, got '" +
                   item + "'");
-    spec.options[item.substr(0, eq)] = item.substr(eq + 1);
+    const std::string key = item.substr(0, eq);
+    if (!spec.options.emplace(key, item.substr(eq + 1)).second)
+      throw Error("recognizer spec '" + text + "': key '" + key +
+                  "' is given twice");
     if (comma == std::string::npos) break;
     start = comma + 1;
   }

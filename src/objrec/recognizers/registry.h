@@ -21,7 +21,8 @@ struct RecognizerSpec {
   std::string ToString() const;
 };
 
-// Parses NAME[:key=value,...]. Throws objrec::Error on malformed text.
+// Parses NAME[:key=value,...]. Throws objrec::Error on malformed text and
+// on a key given twice (h_bins=5,h_bins=6).
 RecognizerSpec ParseRecognizerSpec(const std::string& text);
 
 // Reads typed values out of a RecognizerOptionMap for one recognizer's

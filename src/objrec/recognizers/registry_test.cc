@@ -65,6 +65,17 @@ TEST(RecognizerSpecTest, ParsesNameAndOptions) {
   EXPECT_THROW(ParseRecognizerSpec(":a=1"), Error);
 }
 
+TEST(RecognizerSpecTest, RefusesAKeyGivenTwice) {
+  try {
+    ParseRecognizerSpec("hs_histogram:h_bins=5,h_bins=6");
+    FAIL() << "a repeated key was accepted";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "recognizer spec 'hs_histogram:h_bins=5,h_bins=6': key "
+                 "'h_bins' is given twice");
+  }
+}
+
 TEST(RecognizerRegistryTest, CreatesWithOptions) {
   const RecognizerRegistry registry = TestRegistry();
   auto recognizer = registry.Create("constant:value=2.5");
