@@ -34,16 +34,19 @@ std::string ReadAll(const fs::path& path) {
 
 class Corpus {
  public:
-  Corpus(const fs::path& root, const std::string& harness)
-      : dir_(root / harness) {
+  // `tag` keeps the seeds of several Corpus objects of one harness apart.
+  Corpus(const fs::path& root, const std::string& harness,
+         const std::string& tag = "seed")
+      : dir_(root / harness), tag_(tag) {
     fs::create_directories(dir_);
   }
   void Add(std::string_view bytes) {
-    WriteFile(dir_ / ("seed_" + std::to_string(count_++)), bytes);
+    WriteFile(dir_ / (tag_ + "_" + std::to_string(count_++)), bytes);
   }
 
  private:
   fs::path dir_;
+  std::string tag_;
   int count_ = 0;
 };
 
@@ -262,11 +265,12 @@ void ModelSeeds(const fs::path& root) {
       {"hs_histogram", "hs_histogram"},
       {"sift_match", "sift_match"},
       {"shape", "shape"},
-      {"bow", "bow:words=8,d_step=8,threads=1"},
-      {"bow", "bow:classifier=nbnn,d_step=8,threads=1"},
-      {"fused", "fused:words=8,d_step=8,threads=1"}};
+      {"bow", "bow:words=8,d_step=16,threads=1"},
+      {"fused", "fused:words=8,d_step=16,threads=1"}};
+  int tag = 0;
   for (const auto& [name, spec] : kModels) {
-    Corpus corpus(root, std::string("load_") + name);
+    Corpus corpus(root, std::string("load_") + name,
+                  "seed" + std::to_string(tag++));
     std::unique_ptr<Recognizer> recognizer = registry.Create(spec);
     try {
       recognizer->Train(views);

@@ -6,6 +6,8 @@
 # log to BUILD_DIR/fuzz/logs/<harness>.log, and gets one summary line:
 # executions, executions per second, coverage (cov) and features (ft).
 # Exits 1 when a harness found a crash, a leak, a timeout or ran out of memory.
+# FUZZ_RUNS=N stops a harness after N executions (if that comes before
+# SECONDS). Scratch files go to a fresh folder in /dev/shm when it exists.
 set -uo pipefail
 build=$1 seconds=$2
 shift 2
@@ -24,10 +26,14 @@ for h in "${harnesses[@]}"; do
   log=$dir/logs/$h.log
   mkdir -p "$corpus"
   # Scratch files of the harnesses go to a private folder, removed after.
-  scratch=$(mktemp -d)
+  if [ -d /dev/shm ] && [ -w /dev/shm ]; then
+    scratch=$(mktemp -d /dev/shm/objrec_fuzz.XXXXXX)
+  else
+    scratch=$(mktemp -d)
+  fi
   TMPDIR=$scratch ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 \
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-    "$dir/$h" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2560 \
+    "$dir/$h" -max_total_time="$seconds" ${FUZZ_RUNS:+-runs=$FUZZ_RUNS} -timeout=20 -rss_limit_mb=2560 \
     -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$dir/crashes/$h-" \
     "$corpus" "$seeds" >"$log" 2>&1
   status=$?

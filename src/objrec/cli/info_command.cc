@@ -5,6 +5,7 @@
 #include <set>
 
 #include "objrec/cli/commands.h"
+#include "objrec/core/error.h"
 #include "objrec/core/logging.h"
 #include "objrec/io/frame_io.h"
 
@@ -78,7 +79,19 @@ void AddInfoCommand(CLI::App& app, const GlobalOptions& global) {
       ->required();
   command->callback([paths, &global] {
     ApplyGlobalOptions(global);
-    for (const auto& path : *paths) PrintFrame(path);
+    // A bad frame is reported and the others are still described.
+    int failures = 0;
+    for (const auto& path : *paths) {
+      try {
+        PrintFrame(path);
+      } catch (const InternalError&) {
+        throw;
+      } catch (const Error& e) {
+        ReportInputFailure(e.what());
+        ++failures;
+      }
+    }
+    if (failures > 0) throw FailuresReported();
   });
 }
 

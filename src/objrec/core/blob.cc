@@ -77,7 +77,15 @@ std::vector<std::string> BlobReader::ReadStrings() {
 cv::Mat BlobReader::ReadMat() {
   const int rows = Read<int32_t>(), cols = Read<int32_t>(),
             type = Read<int32_t>();
-  if (rows < 0 || cols < 0) throw Error(kind_ + " model: corrupt matrix");
+  if (rows < 0 || cols < 0 || (type & ~CV_MAT_TYPE_MASK) != 0 ||
+      CV_MAT_DEPTH(type) > CV_16F)
+    throw Error(kind_ + " model: corrupt matrix");
+  // Check the size against the bytes left before allocating for it.
+  const uint64_t element_bytes = CV_ELEM_SIZE(type);
+  if (rows > 0 && cols > 0 &&
+      uint64_t(rows) * uint64_t(cols) >
+          (bytes_.size() - offset_) / element_bytes)
+    Truncated();
   cv::Mat mat(rows, cols, type);
   const size_t n = mat.total() * mat.elemSize();
   if (n) std::memcpy(mat.data, Take(n), n);

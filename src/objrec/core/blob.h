@@ -62,7 +62,7 @@ class BlobReader {
   template <typename T>
   std::vector<T> ReadVector() {
     const uint64_t n = Read<uint64_t>();
-    if (n > bytes_.size()) Truncated();
+    if (n > (bytes_.size() - offset_) / sizeof(T)) Truncated();
     std::vector<T> values(n);
     if (n) std::memcpy(values.data(), Take(n * sizeof(T)), n * sizeof(T));
     return values;

@@ -107,6 +107,14 @@ class CameraJsonReader {
         camera.distortion.push_back(k);
       }
     }
+    // Every pixel must unproject to a finite ray; the rational model's
+    // denominator can vanish inside the image.
+    for (const double u : {0.0, camera.width - 1.0})
+      for (const double v : {0.0, camera.height - 1.0})
+        if (!camera.Unproject(u, v, 1.0).allFinite())
+          Fail("camera \"" + name +
+               "\" does not map its image corners to finite rays (check "
+               "fx, fy, cx, cy and distortion)");
     return camera;
   }
 

@@ -172,5 +172,60 @@ TEST(CameraJsonTest, BadValuesAreRejected) {
             std::string::npos);
 }
 
+TEST(CameraJsonTest, NumbersBeyondTheirBoundsAreRejected) {
+  const auto error = [](const std::string& name, const std::string& json) {
+    return ErrorOf([&] {
+      Frame frame;
+      ReadCameraJson(WriteText(name, json), frame);
+    });
+  };
+  const std::string color =
+      R"("color": {"width": 4, "height": 3, "fx": 5, "fy": 5, "cx": 1, "cy": 1})";
+  // Beyond double range: nlohmann's out_of_range, now with the file name.
+  EXPECT_NE(error("big.json",
+                  R"({"color": {"width": 4, "height": 3, "fx": 1e400,
+                      "fy": 5, "cx": 1, "cy": 1}})")
+                .find("big.json: invalid JSON ("),
+            std::string::npos);
+  EXPECT_NE(error("version.json", "{\"version\": 4294967297, " + color + "}")
+                .find("version.json: unsupported \"version\" 4294967297"),
+            std::string::npos);
+  EXPECT_NE(error("version2.json", "{\"version\": 1.0, " + color + "}")
+                .find("unsupported \"version\""),
+            std::string::npos);
+  EXPECT_NE(error("far.json", "{" + color +
+                                  R"(, "color_from_depth": [1, 0, 0, 1e300,
+                      0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]})")
+                .find("far.json: field \"color_from_depth\" has a translation "
+                      "beyond 10000 m"),
+            std::string::npos);
+  EXPECT_NE(error("focal.json",
+                  R"({"color": {"width": 4, "height": 3, "fx": 1e300,
+                      "fy": 5, "cx": 1, "cy": 1}})")
+                .find("focal.json: field \"color.fx\" must be in [-1e+06, "
+                      "1e+06]"),
+            std::string::npos);
+  EXPECT_NE(error("mirror.json",
+                  R"({"color": {"width": 4, "height": 3, "fx": -5,
+                      "fy": 5, "cx": 1, "cy": 1}})")
+                .find("must be positive (a negative focal length mirrors"),
+            std::string::npos);
+  EXPECT_NE(error("pixels.json",
+                  R"({"color": {"width": 100000, "height": 100000, "fx": 5,
+                      "fy": 5, "cx": 1, "cy": 1}})")
+                .find("is 100000x100000 pixels, more than the limit"),
+            std::string::npos);
+  EXPECT_NE(error("rational.json",
+                  R"({"color": {"width": 4, "height": 3, "fx": 1e6, "fy": 1,
+                      "cx": -1e6, "cy": 0,
+                      "distortion": [0, 0, 0, 0, 0, 0, 0, 1]}})")
+                .find("rational.json: camera \"color\" does not map its image "
+                      "corners to finite rays"),
+            std::string::npos);
+  EXPECT_NE(error("scale.json", "{\"depth_scale_m\": 1e300, " + color + "}")
+                .find("\"depth_scale_m\" must be positive"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace objrec

@@ -172,5 +172,53 @@ TEST(DatasetTest, Coil100) {
   EXPECT_EQ(image.size(), cv::Size(128, 128));
 }
 
+TEST(DatasetTest, PathsOutsideTheFolderNeedTheOptIn) {
+  const std::string root = FreshDir("outside");
+  const std::string dir = root + "/set";
+  fs::create_directories(dir + "/sub");
+  Touch(root + "/x.png");
+  Touch(dir + "/sub/y.png");
+  const auto write = [&](const std::string& rows) {
+    std::ofstream(dir + "/labels.csv") << "path,label\n" << rows;
+  };
+  for (const std::string path :
+       {"../x.png", "sub/../../x.png", root + "/x.png"}) {
+    write(path + ",a\n");
+    EXPECT_NE(ErrorOf([&] { ReadDataset(dir); })
+                  .find("labels.csv:2: path '" + path +
+                        "' leads outside the dataset folder"),
+              std::string::npos)
+        << path;
+    EXPECT_EQ(ReadDataset(dir, {.allow_paths_outside = true}).entries.size(),
+              1u)
+        << path;
+  }
+  write("sub/../sub/y.png,a\n");
+  EXPECT_EQ(ReadDataset(dir).entries.size(), 1u);
+}
+
+TEST(DatasetTest, NulBytesAndLinkLoopsAreErrors) {
+  const std::string dir = FreshDir("nul");
+  Touch(dir + "/a.png");
+  std::ofstream(dir + "/labels.csv")
+      << std::string("path,label\na.png,x\nb\0.png,y\n", 27);
+  EXPECT_EQ(ErrorOf([&] { ReadDataset(dir); }),
+            dir +
+                "/labels.csv:3: contains a NUL byte (labels.csv must be "
+                "text)");
+  std::ofstream(dir + "/labels.csv") << "path,label\na.png,x\nloop.png,y\n";
+  fs::create_symlink("loop.png", dir + "/loop.png");
+  EXPECT_EQ(ErrorOf([&] { ReadDataset(dir); }),
+            dir +
+                "/labels.csv:3: cannot access 'loop.png' (Too many levels "
+                "of symbolic links)");
+  // Without labels.csv a loop is skipped like any file not named
+  // <label>__<view>.
+  fs::remove(dir + "/labels.csv");
+  fs::create_symlink("obj1__0.png", dir + "/obj1__0.png");
+  Touch(dir + "/obj2__0.png");
+  EXPECT_EQ(ReadDataset(dir).entries.size(), 1u);
+}
+
 }  // namespace
 }  // namespace objrec

@@ -424,5 +424,49 @@ TEST(FrameIoTest, AllMosdScenesLoad) {
   EXPECT_EQ(unorganized, 3);
 }
 
+TEST(FrameIoTest, LinkLoopsAreErrorsNamingTheFile) {
+  const Frame frame = TwoCameraFrame();
+  for (const char* name :
+       {"camera.json", "color.png", "depth.png", "labels.png"}) {
+    const std::string dir = FreshDir(std::string("loop_") + name);
+    WriteFrameFolder(frame, dir);
+    const fs::path file = fs::path(dir) / name;
+    fs::remove(file);
+    fs::create_symlink(name, file);
+    const std::string message = ErrorOf([&] { ReadFrame(dir); });
+    EXPECT_EQ(message, file.string() +
+                           ": cannot access the file (Too many levels of "
+                           "symbolic links)")
+        << name;
+  }
+  const std::string loop = FreshDir("loop_input") + "/x.pcd";
+  fs::create_symlink("x.pcd", loop);
+  EXPECT_EQ(ErrorOf([&] { ReadFrame(loop); }),
+            loop + ": cannot access it (Too many levels of symbolic links)");
+}
+
+TEST(FrameIoTest, MirroredOrganizedCloudIsNamedSo) {
+  PointCloudData cloud;
+  cloud.width = 8;
+  cloud.height = 6;
+  cloud.organized = true;
+  for (int v = 0; v < 6; ++v) {
+    for (int u = 0; u < 8; ++u) {
+      cloud.x.push_back(-(u - 3.5f) / 525.f);
+      cloud.y.push_back((v - 2.5f) / 525.f);
+      cloud.z.push_back(1.f);
+    }
+  }
+  EXPECT_NE(ErrorOf([&] { FrameFromPointCloud(cloud, "m.pcd"); })
+                .find("m.pcd: organized cloud is mirrored: its camera fit has "
+                      "a negative focal length (fx -525"),
+            std::string::npos);
+  for (float& y : cloud.y) y = -y;
+  EXPECT_NE(ErrorOf([&] {
+              FrameFromPointCloud(cloud, "r.pcd");
+            }).find("r.pcd: organized cloud is rotated by 180 degrees"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace objrec

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "objrec/core/error.h"
@@ -239,6 +240,87 @@ TEST(ImageIoTest, CoilCropsHavePlausibleMasks) {
     ++checked;
   }
   EXPECT_EQ(checked, 24);
+}
+
+TEST(ImageIoTest, HeaderSizeOfEveryFormat) {
+  const cv::Mat image = NoisyImage(37, 23);
+  for (const char* ext : {".png", ".jpg", ".bmp", ".tif"}) {
+    std::vector<uint8_t> bytes;
+    ASSERT_TRUE(cv::imencode(ext, image, bytes)) << ext;
+    EXPECT_EQ(ReadImageSize(bytes, ext), cv::Size(37, 23)) << ext;
+  }
+  const std::string pgm = "P5\n2 2\n255\nabcd";
+  EXPECT_EQ(ErrorOf([&] {
+              ReadImageSize(std::vector<uint8_t>(pgm.begin(), pgm.end()),
+                            "x.png");
+            }),
+            "x.png: not a PNG, JPEG, BMP or TIFF image");
+}
+
+// A PNG whose header declares width x height, with a tiny IDAT.
+std::string DeclaredPng(uint32_t width, uint32_t height) {
+  std::vector<uint8_t> bytes;
+  EXPECT_TRUE(cv::imencode(".png", NoisyImage(4, 4), bytes));
+  for (int i = 0; i < 4; ++i) {
+    bytes[16 + i] = static_cast<uint8_t>(width >> (24 - 8 * i));
+    bytes[20 + i] = static_cast<uint8_t>(height >> (24 - 8 * i));
+  }
+  return std::string(bytes.begin(), bytes.end());
+}
+
+TEST(ImageIoTest, ImagesBeyondThePixelLimitAreRefusedBeforeDecoding) {
+  const std::string huge = WriteBytes("huge.png", DeclaredPng(18000, 18000));
+  EXPECT_EQ(ErrorOf([&] { ReadColorImage(huge); }),
+            huge +
+                ": image is 18000x18000, more than the limit of 33554432 "
+                "pixels (docs/limits.md)");
+  EXPECT_NE(ErrorOf([&] { ReadCrop(huge); }).find("more than the limit"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadDepthImage(huge); }).find("more than the limit"),
+            std::string::npos);
+  // A mask beside a small image is checked the same way.
+  const std::string small = TmpPath("small.png");
+  WriteImage(small, NoisyImage(4, 4));
+  WriteBytes("small_mask.png", DeclaredPng(1 << 20, 1 << 10));
+  EXPECT_NE(ErrorOf([&] {
+              ReadCrop(small);
+            }).find("small_mask.png: image is 1048576x1024"),
+            std::string::npos);
+  const std::string zero = WriteBytes("zero.png", DeclaredPng(0, 5));
+  EXPECT_NE(ErrorOf([&] {
+              ReadColorImage(zero);
+            }).find("zero.png: corrupt PNG header (size 0x5)"),
+            std::string::npos);
+}
+
+TEST(ImageIoTest, JpegAndTiffHeadersAreRead) {
+  std::vector<uint8_t> jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", NoisyImage(8, 8), jpeg));
+  // Patch the frame header's size to 60000 x 60000.
+  for (size_t i = 2; i + 9 < jpeg.size(); ++i) {
+    if (jpeg[i] == 0xFF && jpeg[i + 1] == 0xC0) {
+      jpeg[i + 5] = jpeg[i + 7] = 0xEA;
+      jpeg[i + 6] = jpeg[i + 8] = 0x60;
+      break;
+    }
+  }
+  EXPECT_NE(ErrorOf([&] {
+              ReadImageSize(jpeg, "j.jpg");
+            }).find("j.jpg: image is 60000x60000"),
+            std::string::npos);
+  std::vector<uint8_t> tiff;
+  ASSERT_TRUE(cv::imencode(".tif", NoisyImage(8, 8), tiff));
+  tiff.resize(8);  // The first directory now lies past the end.
+  EXPECT_NE(ErrorOf([&] {
+              ReadImageSize(tiff, "t.tif");
+            }).find("t.tif: corrupt TIFF header"),
+            std::string::npos);
+}
+
+TEST(ImageIoTest, CropOptionsAreBounded) {
+  CropOptions options;
+  options.clean_up_radius_px = 1000000000;
+  EXPECT_THROW(options.Check(), Error);
 }
 
 }  // namespace

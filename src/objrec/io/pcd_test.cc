@@ -295,5 +295,114 @@ TEST(PcdTest, ReadsRealCompressedCloud) {
   EXPECT_EQ(labelled, finite);
 }
 
+// A PCD header followed by `data`, for the hostile headers below.
+std::string PcdText(const std::string& fields, const std::string& sizes,
+                    const std::string& types, const std::string& counts,
+                    int64_t width, int64_t height, const std::string& kind) {
+  return "VERSION 0.7\nFIELDS " + fields + "\nSIZE " + sizes + "\nTYPE " +
+         types + "\nCOUNT " + counts + "\nWIDTH " + std::to_string(width) +
+         "\nHEIGHT " + std::to_string(height) + "\nPOINTS " +
+         std::to_string(width * height) + "\nDATA " + kind + "\n";
+}
+
+std::string DecodeError(const std::string& bytes) {
+  return ErrorOf([&] {
+    DecodePcd(std::vector<uint8_t>(bytes.begin(), bytes.end()), "h.pcd");
+  });
+}
+
+TEST(PcdHardeningTest, SizesOfTheHeaderAreBoundedBeforeAllocating) {
+  // 64 fields of 800000 bytes: bytes per point x points was 2^64 = 0.
+  std::string fields = "x y z", sizes = "4 4 4", types = "F F F",
+              counts = "1 1 1";
+  for (int i = 0; i < 64; ++i) {
+    fields += " f" + std::to_string(i);
+    sizes += " 8";
+    types += " F";
+    counts += " 100000";
+  }
+  for (const char* kind : {"binary", "binary_compressed"})
+    EXPECT_NE(
+        DecodeError(PcdText(fields, sizes, types, counts, 2147483647, 2, kind) +
+                    std::string(64, '\0'))
+            .find("h.pcd: corrupt PCD header: the FIELDS take more than "
+                  "65536 bytes per point"),
+        std::string::npos)
+        << kind;
+  EXPECT_NE(DecodeError(PcdText("x y z", "4 4 4", "F F F", "1 1 1", 2147483647,
+                                2147483647, "binary"))
+                .find("is more than the limit of 67108864 points"),
+            std::string::npos);
+  // 2^26 points of 64 bytes: within both limits alone, 4 GiB together.
+  EXPECT_NE(DecodeError(PcdText("x y z p", "4 4 4 4", "F F F F", "1 1 1 13",
+                                1 << 13, 1 << 13, "binary"))
+                .find("67108864 points of 64 bytes are more than the "
+                      "1073741824-byte limit"),
+            std::string::npos);
+}
+
+TEST(PcdHardeningTest, CompressedSizeIsCheckedAgainstTheStream) {
+  const std::string header = PcdText("x y z _", "4 4 4 4", "F F F F", "1 1 1 1",
+                                     1 << 24, 1, "binary_compressed");
+  std::string bytes = header;
+  Append<uint32_t>(bytes, 20);
+  Append<uint32_t>(bytes, 1u << 28);
+  bytes += std::string(20, '\0');
+  EXPECT_EQ(DecodeError(bytes),
+            "h.pcd: corrupt compressed PCD data (20 compressed bytes cannot "
+            "unpack to 268435456)");
+  // A declared size that does not match the header.
+  std::string wrong = header;
+  Append<uint32_t>(wrong, 20);
+  Append<uint32_t>(wrong, 0xFFFFFFF0u);
+  EXPECT_NE(DecodeError(wrong + std::string(20, '\0'))
+                .find("compressed PCD data unpacks to 4294967280 bytes"),
+            std::string::npos);
+}
+
+TEST(PcdHardeningTest, AsciiValuesMustFitTheirField) {
+  const auto error = [](const std::string& sizes, const std::string& types,
+                        const std::string& point) {
+    return DecodeError(
+        PcdText("x y z label", sizes, types, "1 1 1 1", 1, 1, "ascii") + point +
+        "\n");
+  };
+  const std::string f = "4 4 4 ", t = "F F F ";
+  EXPECT_NE(error(f + "4", t + "I", "+ 0 1 1").find("'+' for field x"),
+            std::string::npos);
+  EXPECT_NE(error(f + "4", t + "I", "0 - 1 1").find("'-' for field y"),
+            std::string::npos);
+  EXPECT_NE(error(f + "4", t + "I", "0 0 1e39 1")
+                .find("is out of range of a 4-byte float"),
+            std::string::npos);
+  EXPECT_NE(error(f + "4", t + "I", "0 0 1e400 1")
+                .find("is out of range of an 8-byte float"),
+            std::string::npos);
+  EXPECT_NE(error(f + "8", t + "U", "0 0 1 18446744073709551616")
+                .find("is out of range of a 64-bit integer"),
+            std::string::npos);
+  EXPECT_NE(error(f + "1", t + "U", "0 0 1 300")
+                .find("does not fit in the field's 1-byte unsigned type"),
+            std::string::npos);
+  EXPECT_NE(error(f + "1", t + "I", "0 0 1 -129")
+                .find("does not fit in the field's 1-byte signed type"),
+            std::string::npos);
+  EXPECT_NE(error(f + "2", t + "U", "0 0 1 -1").find("unsigned"),
+            std::string::npos);
+  EXPECT_NE(error(f + "4", t + "I", "0 0 1 +").find("is not an integer"),
+            std::string::npos);
+  // Within range, with the signs and the special floats PCD writers print.
+  const std::string ok =
+      PcdText("x y z label", "4 4 8 1", "F F F I", "1 1 1 1", 2, 1, "ascii") +
+      "+0.5 nan -inf -128\n-1e-3 2 +1e300 +127\n";
+  const PointCloudData cloud =
+      DecodePcd(std::vector<uint8_t>(ok.begin(), ok.end()), "ok.pcd");
+  EXPECT_FLOAT_EQ(cloud.x[0], 0.5f);
+  EXPECT_TRUE(std::isnan(cloud.y[0]));
+  EXPECT_EQ(cloud.label[0], -128);
+  EXPECT_EQ(cloud.label[1], 127);
+  EXPECT_TRUE(std::isinf(cloud.z[1]));  // 1e300 fits F8, not this float.
+}
+
 }  // namespace
 }  // namespace objrec

@@ -138,7 +138,10 @@ class BowModel {
       soft_words = reader.Read<int32_t>();
       sigma2 = reader.Read<double>();
       svm_cost = reader.Read<double>();
-      vocabulary = Vocabulary(reader.ReadMat());
+      cv::Mat centers = reader.ReadMat();
+      if (centers.type() != CV_32FC1)
+        throw Error("bow model: corrupt vocabulary");
+      vocabulary = Vocabulary(std::move(centers));
       svm.Load(reader);
       const uint64_t n = reader.Read<uint64_t>();
       train_histograms.clear();
