@@ -11,12 +11,14 @@ if [ ! -d "$data" ]; then
   echo "skipping: $data is absent"
   exit 0
 fi
-mkdir -p "$out/train"
+rm -rf "$out/train" && mkdir -p "$out/train"
+# labels.csv paths stay inside the dataset folder: link the images there.
 {
   echo "path,label,view"
   for f in "$data"/*__0.png "$data"/*__90.png "$data"/*__180.png "$data"/*__270.png; do
     name=$(basename "$f" .png)
-    echo "$f,${name%__*},${name##*__}"
+    ln -s "$f" "$out/train/$name.png"
+    echo "$name.png,${name%__*},${name##*__}"
   done
 } > "$out/train/labels.csv"
 mapfile -t tests < <(ls "$data"/*.png | grep -Ev '__(0|90|180|270)\.png$')

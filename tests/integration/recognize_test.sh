@@ -58,7 +58,9 @@ PY
 box=$data/feature_matching/box
 if [ -d "$box" ]; then
   mkdir -p "$tmp/box_train"
-  printf 'path,label\n%s,box\n' "$box/box.png" > "$tmp/box_train/labels.csv"
+  # labels.csv paths stay inside the dataset folder: link the image there.
+  ln -sf "$box/box.png" "$tmp/box_train/box.png"
+  printf 'path,label\nbox.png,box\n' > "$tmp/box_train/labels.csv"
   expect_ok "sift_match finds the box" "box_in_scene.png: box" "$objrec" --log-level warn \
     recognize --recognizer sift_match --whole_image --train "$tmp/box_train" \
     --json "$tmp/box.json" "$box/box_in_scene.png"

@@ -182,7 +182,8 @@ TEST(DatasetTest, PathsOutsideTheFolderNeedTheOptIn) {
     std::ofstream(dir + "/labels.csv") << "path,label\n" << rows;
   };
   for (const std::string path :
-       {"../x.png", "sub/../../x.png", root + "/x.png"}) {
+       {std::string("../x.png"), std::string("sub/../../x.png"),
+        root + "/x.png"}) {
     write(path + ",a\n");
     EXPECT_NE(ErrorOf([&] { ReadDataset(dir); })
                   .find("labels.csv:2: path '" + path +

@@ -447,6 +447,8 @@ PointCloudData DecodePcd(const std::vector<uint8_t>& bytes,
     }
   }
   const auto base = [&](const PcdField& field) {
+    // An empty cloud has no data to point into.
+    if (num_points == 0) return data;
     return data + (field_major ? num_points * field.offset : field.offset);
   };
   const auto stride = [&](const PcdField& field) {

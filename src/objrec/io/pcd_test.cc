@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "objrec/core/error.h"
+#include "objrec/io/frame_io.h"
 
 namespace objrec {
 namespace {
@@ -339,6 +340,18 @@ TEST(PcdHardeningTest, SizesOfTheHeaderAreBoundedBeforeAllocating) {
                 .find("67108864 points of 64 bytes are more than the "
                       "1073741824-byte limit"),
             std::string::npos);
+}
+
+TEST(PcdHardeningTest, AnEmptyCloudReadsAsEmpty) {
+  for (const char* kind : {"ascii", "binary"}) {
+    const std::string text =
+        PcdText("x y z rgb", "4 4 4 4", "F F F F", "1 1 1 1", 0, 2, kind);
+    const PointCloudData cloud =
+        DecodePcd(std::vector<uint8_t>(text.begin(), text.end()), "e.pcd");
+    EXPECT_EQ(cloud.size(), 0u) << kind;
+    EXPECT_EQ(ErrorOf([&] { FrameFromPointCloud(cloud, "e.pcd"); }),
+              "e.pcd: point cloud has no finite points");
+  }
 }
 
 TEST(PcdHardeningTest, CompressedSizeIsCheckedAgainstTheStream) {
