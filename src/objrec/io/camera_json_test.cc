@@ -7,31 +7,16 @@
 #include <functional>
 
 #include "objrec/core/error.h"
+#include "objrec/io/io_test_util.h"
 
 namespace objrec {
 namespace {
 
+using test::ErrorOf;
+using test::TestPath;
+using test::WriteTestFile;
+
 namespace fs = std::filesystem;
-
-std::string TmpPath(const std::string& name) {
-  fs::create_directories(OBJREC_TEST_TMP_DIR);
-  return (fs::path(OBJREC_TEST_TMP_DIR) / name).string();
-}
-
-std::string WriteText(const std::string& name, const std::string& text) {
-  const std::string path = TmpPath(name);
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string ErrorOf(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 Frame FrameWithCameras() {
   Frame frame;
@@ -55,7 +40,7 @@ Frame FrameWithCameras() {
 
 TEST(CameraJsonTest, RoundTripIsExact) {
   const Frame frame = FrameWithCameras();
-  const std::string path = TmpPath("round_trip.json");
+  const std::string path = TestPath("round_trip.json");
   WriteCameraJson(frame, path);
   Frame read;
   ReadCameraJson(path, read);
@@ -69,9 +54,9 @@ TEST(CameraJsonTest, RoundTripIsExact) {
 }
 
 TEST(CameraJsonTest, DefaultsForOptionalFields) {
-  const std::string path =
-      WriteText("minimal.json",
-                R"({"color": {"width": 640, "height": 480, "fx": 525, "fy": 525,
+  const std::string path = WriteTestFile(
+      "minimal.json",
+      R"({"color": {"width": 640, "height": 480, "fx": 525, "fy": 525,
                     "cx": 319.5, "cy": 239.5}})");
   Frame frame;
   frame.world_from_camera = Eigen::Isometry3d::Identity();
@@ -90,7 +75,7 @@ TEST(CameraJsonTest, DefaultsForOptionalFields) {
 TEST(CameraJsonTest, RegisteredFrameOmitsDepthCamera) {
   Frame frame;
   frame.color_camera = frame.depth_camera = {64, 48, 50, 50, 31.5, 23.5, {}};
-  const std::string path = TmpPath("registered.json");
+  const std::string path = TestPath("registered.json");
   WriteCameraJson(frame, path);
   std::ifstream stream(path);
   const std::string text((std::istreambuf_iterator<char>(stream)),
@@ -102,7 +87,7 @@ TEST(CameraJsonTest, RegisteredFrameOmitsDepthCamera) {
 }
 
 TEST(CameraJsonTest, MissingFieldNamesFieldAndFile) {
-  const std::string path = WriteText(
+  const std::string path = WriteTestFile(
       "no_fy.json",
       R"({"version": 1, "color": {"width": 640, "height": 480, "fx": 525,
                                   "cx": 319.5, "cy": 239.5}})");
@@ -113,13 +98,14 @@ TEST(CameraJsonTest, MissingFieldNamesFieldAndFile) {
             std::string::npos)
       << message;
 
-  const std::string no_color = WriteText("no_color.json", R"({"version": 1})");
+  const std::string no_color =
+      WriteTestFile("no_color.json", R"({"version": 1})");
   EXPECT_NE(ErrorOf([&] {
               ReadCameraJson(no_color, frame);
             }).find("missing required field \"color\""),
             std::string::npos);
 
-  const std::string depth_width = WriteText(
+  const std::string depth_width = WriteTestFile(
       "depth_no_width.json",
       R"({"color": {"width": 4, "height": 3, "fx": 2, "fy": 2, "cx": 1, "cy": 1},
           "depth": {"height": 3, "fx": 2, "fy": 2, "cx": 1, "cy": 1}})");
@@ -131,12 +117,12 @@ TEST(CameraJsonTest, MissingFieldNamesFieldAndFile) {
 
 TEST(CameraJsonTest, BadValuesAreRejected) {
   Frame frame;
-  const std::string broken = WriteText("broken.json", R"({"color": {)");
+  const std::string broken = WriteTestFile("broken.json", R"({"color": {)");
   EXPECT_NE(ErrorOf([&] {
               ReadCameraJson(broken, frame);
             }).find("broken.json: invalid JSON"),
             std::string::npos);
-  const std::string text_width = WriteText(
+  const std::string text_width = WriteTestFile(
       "text_width.json",
       R"({"color": {"width": "640", "height": 480, "fx": 525, "fy": 525,
                     "cx": 319.5, "cy": 239.5}})");
@@ -144,7 +130,7 @@ TEST(CameraJsonTest, BadValuesAreRejected) {
               ReadCameraJson(text_width, frame);
             }).find("\"color.width\" must be a number"),
             std::string::npos);
-  const std::string not_rigid = WriteText(
+  const std::string not_rigid = WriteTestFile(
       "not_rigid.json",
       R"({"color": {"width": 4, "height": 3, "fx": 2, "fy": 2, "cx": 1, "cy": 1},
           "color_from_depth": [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})");
@@ -152,7 +138,7 @@ TEST(CameraJsonTest, BadValuesAreRejected) {
               ReadCameraJson(not_rigid, frame);
             }).find("not a rigid transform"),
             std::string::npos);
-  const std::string short_matrix = WriteText(
+  const std::string short_matrix = WriteTestFile(
       "short_matrix.json",
       R"({"color": {"width": 4, "height": 3, "fx": 2, "fy": 2, "cx": 1, "cy": 1},
           "world_from_camera": [1, 0, 0]})");
@@ -160,14 +146,14 @@ TEST(CameraJsonTest, BadValuesAreRejected) {
               ReadCameraJson(short_matrix, frame);
             }).find("\"world_from_camera\" must be an array of 16 numbers"),
             std::string::npos);
-  const std::string bad_scale = WriteText("bad_scale.json",
-                                          R"({"depth_scale_m": 0,
+  const std::string bad_scale = WriteTestFile("bad_scale.json",
+                                              R"({"depth_scale_m": 0,
           "color": {"width": 4, "height": 3, "fx": 2, "fy": 2, "cx": 1, "cy": 1}})");
   EXPECT_NE(
       ErrorOf([&] { ReadCameraJson(bad_scale, frame); }).find("depth_scale_m"),
       std::string::npos);
   EXPECT_NE(ErrorOf([&] {
-              ReadCameraJson(TmpPath("absent.json"), frame);
+              ReadCameraJson(TestPath("absent.json"), frame);
             }).find("absent.json: no such file"),
             std::string::npos);
 }
@@ -176,7 +162,7 @@ TEST(CameraJsonTest, NumbersBeyondTheirBoundsAreRejected) {
   const auto error = [](const std::string& name, const std::string& json) {
     return ErrorOf([&] {
       Frame frame;
-      ReadCameraJson(WriteText(name, json), frame);
+      ReadCameraJson(WriteTestFile(name, json), frame);
     });
   };
   const std::string color =

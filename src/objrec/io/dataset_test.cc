@@ -8,36 +8,24 @@
 
 #include "objrec/core/error.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/io_test_util.h"
 
 namespace objrec {
 namespace {
 
+using test::ErrorOf;
+using test::FreshTestDir;
+
 namespace fs = std::filesystem;
 
 // A fresh folder under the test's scratch directory.
-std::string FreshDir(const std::string& name) {
-  const fs::path dir = fs::path(OBJREC_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
-
 void Touch(const std::string& path) {
   fs::create_directories(fs::path(path).parent_path());
   std::ofstream(path) << "x";
 }
 
-std::string ErrorOf(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 TEST(DatasetTest, CoilNamingSortsNumerically) {
-  const std::string dir = FreshDir("coil");
+  const std::string dir = FreshTestDir("coil");
   for (const char* name :
        {"obj10__5.png", "obj10__100.png", "obj10__20.png", "obj2__0.jpg",
         "mug__front_2.PNG", "mug__front_10.png", "obj2__0_mask.png",
@@ -60,7 +48,7 @@ TEST(DatasetTest, CoilNamingSortsNumerically) {
 }
 
 TEST(DatasetTest, ManifestWithAndWithoutViews) {
-  const std::string dir = FreshDir("manifest");
+  const std::string dir = FreshTestDir("manifest");
   Touch(dir + "/a/one.png");
   Touch(dir + "/b/two.jpg");
   Touch(dir + "/b/three.jpg");
@@ -92,7 +80,7 @@ TEST(DatasetTest, ManifestWithAndWithoutViews) {
 }
 
 TEST(DatasetTest, ManifestRoundTrip) {
-  const std::string images = FreshDir("round_trip_images");
+  const std::string images = FreshTestDir("round_trip_images");
   Dataset dataset;
   dataset.root = images;
   for (const char* name : {"cat/x.png", "dog/y.png", "dog/z.png"}) {
@@ -102,7 +90,7 @@ TEST(DatasetTest, ManifestRoundTrip) {
                      {images + "/dog/y.png", "dog", "2"},
                      {images + "/dog/z.png", "dog", "10"}};
   // The manifest may live in another folder than the images.
-  const std::string manifest_dir = FreshDir("round_trip_manifest");
+  const std::string manifest_dir = FreshTestDir("round_trip_manifest");
   WriteDatasetManifest(dataset, manifest_dir);
   // The images lie beside the manifest's folder, not in it.
   EXPECT_THROW(ReadDataset(manifest_dir), Error);
@@ -121,7 +109,7 @@ TEST(DatasetTest, ManifestRoundTrip) {
 }
 
 TEST(DatasetTest, ManifestErrorsGiveLineNumbers) {
-  const std::string dir = FreshDir("bad_manifest");
+  const std::string dir = FreshTestDir("bad_manifest");
   Touch(dir + "/one.png");
   std::ofstream(dir + "/labels.csv")
       << "path,label\none.png,cup\n\nmissing.png,cup\n";
@@ -144,7 +132,7 @@ TEST(DatasetTest, ManifestErrorsGiveLineNumbers) {
 }
 
 TEST(DatasetTest, FolderWithoutLabelsOrNaming) {
-  const std::string dir = FreshDir("unnamed");
+  const std::string dir = FreshTestDir("unnamed");
   Touch(dir + "/photo.png");
   const std::string message = ErrorOf([&] { ReadDataset(dir); });
   EXPECT_NE(message.find("no labels.csv and no files named "
@@ -173,7 +161,7 @@ TEST(DatasetTest, Coil100) {
 }
 
 TEST(DatasetTest, PathsOutsideTheFolderNeedTheOptIn) {
-  const std::string root = FreshDir("outside");
+  const std::string root = FreshTestDir("outside");
   const std::string dir = root + "/set";
   fs::create_directories(dir + "/sub");
   Touch(root + "/x.png");
@@ -199,7 +187,7 @@ TEST(DatasetTest, PathsOutsideTheFolderNeedTheOptIn) {
 }
 
 TEST(DatasetTest, NulBytesAndLinkLoopsAreErrors) {
-  const std::string dir = FreshDir("nul");
+  const std::string dir = FreshTestDir("nul");
   Touch(dir + "/a.png");
   std::ofstream(dir + "/labels.csv")
       << std::string("path,label\na.png,x\nb\0.png,y\n", 27);

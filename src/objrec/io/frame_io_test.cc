@@ -14,31 +14,19 @@
 #include "objrec/core/error.h"
 #include "objrec/io/camera_json.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/io_test_util.h"
 
 namespace objrec {
 namespace {
+
+using test::ErrorOf;
+using test::FreshTestDir;
 
 namespace fs = std::filesystem;
 
 const float kNan = std::numeric_limits<float>::quiet_NaN();
 
 // A fresh folder under the test's scratch directory.
-std::string FreshDir(const std::string& name) {
-  const fs::path dir = fs::path(OBJREC_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
-
-std::string ErrorOf(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
@@ -67,7 +55,7 @@ Frame TwoCameraFrame() {
 
 TEST(FrameIoTest, FrameFolderRoundTripIsExact) {
   const Frame frame = TwoCameraFrame();
-  const std::string dir = FreshDir("round_trip") + "/frame";
+  const std::string dir = FreshTestDir("round_trip") + "/frame";
   WriteFrameFolder(frame, dir);
   EXPECT_EQ(DetectInputKind(dir), InputKind::kFrameFolder);
   const Frame read = ReadFrame(dir);
@@ -97,7 +85,7 @@ TEST(FrameIoTest, FloatDepthIsQuantised) {
   frame.depth.at<float>(0, 1) = kNan;
   frame.depth.at<float>(0, 2) = 0.00001f;  // Rounds to 0 units: kept valid.
   frame.depth_scale_m = 1.0;
-  const std::string near_dir = FreshDir("float_near");
+  const std::string near_dir = FreshTestDir("float_near");
   WriteFrameFolder(frame, near_dir);
   Frame read = ReadFrame(near_dir);
   EXPECT_EQ(read.depth_scale_m, 0.0001);
@@ -110,7 +98,7 @@ TEST(FrameIoTest, FloatDepthIsQuantised) {
   EXPECT_EQ(read.depth.at<uint16_t>(0, 2), 1);
 
   frame.depth.at<float>(3, 3) = 12.3456f;
-  const std::string far_dir = FreshDir("float_far");
+  const std::string far_dir = FreshTestDir("float_far");
   WriteFrameFolder(frame, far_dir);
   read = ReadFrame(far_dir);
   EXPECT_EQ(read.depth_scale_m, 0.001);
@@ -118,7 +106,7 @@ TEST(FrameIoTest, FloatDepthIsQuantised) {
 }
 
 TEST(FrameIoTest, DetectInputKind) {
-  const std::string dir = FreshDir("detect");
+  const std::string dir = FreshTestDir("detect");
   std::ofstream(dir + "/cloud.pcd") << "";
   std::ofstream(dir + "/photo.JPEG") << "";
   std::ofstream(dir + "/scan.tiff") << "";
@@ -132,7 +120,7 @@ TEST(FrameIoTest, DetectInputKind) {
                        "folder has no camera.json (expected a frame folder"));
   EXPECT_TRUE(Contains(ErrorOf([&] { DetectInputKind(dir + "/absent"); }),
                        "absent: no such file or folder"));
-  const std::string empty = FreshDir("empty");
+  const std::string empty = FreshTestDir("empty");
   const std::string message = ErrorOf([&] { ReadFrame(empty); });
   EXPECT_TRUE(Contains(message, "empty: empty folder (expected a frame folder"))
       << message;
@@ -144,7 +132,7 @@ TEST(FrameIoTest, FrameFolderErrorsNameTheFiles) {
       frame.depth_camera = {640, 480, 525, 525, 319.5, 239.5, {}};
   frame.color = cv::Mat(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
   frame.depth = cv::Mat(480, 640, CV_16UC1, cv::Scalar(0));
-  const std::string dir = FreshDir("wrong_size");
+  const std::string dir = FreshTestDir("wrong_size");
   WriteFrameFolder(frame, dir);
   WriteImage(dir + "/depth.png", cv::Mat(240, 320, CV_16UC1, cv::Scalar(1)));
   std::string message = ErrorOf([&] { ReadFrame(dir); });
@@ -164,13 +152,13 @@ TEST(FrameIoTest, FrameFolderErrorsNameTheFiles) {
   message = ErrorOf([&] { ReadFrame(dir); });
   EXPECT_TRUE(Contains(message, "no color.png or color.jpg")) << message;
 
-  const std::string no_depth = FreshDir("no_depth");
+  const std::string no_depth = FreshTestDir("no_depth");
   WriteFrameFolder(frame, no_depth);
   fs::remove(no_depth + "/depth.png");
   message = ErrorOf([&] { ReadFrame(no_depth); });
   EXPECT_TRUE(Contains(message, "no_depth: no depth.png")) << message;
 
-  const std::string image = FreshDir("image") + "/photo.png";
+  const std::string image = FreshTestDir("image") + "/photo.png";
   WriteImage(image, frame.color);
   message = ErrorOf([&] { ReadFrame(image); });
   EXPECT_TRUE(Contains(message, "photo.png: is an image, not an RGB-D frame"))
@@ -298,7 +286,7 @@ TEST(FrameIoTest, UnorganizedRandomCloudIsRejected) {
   }
   cloud.width = 1000;
   cloud.height = 1;
-  const std::string path = FreshDir("random") + "/random.pcd";
+  const std::string path = FreshTestDir("random") + "/random.pcd";
   WritePcd(cloud, path);
   EXPECT_EQ(DetectInputKind(path), InputKind::kPcd);
   const std::string message = ErrorOf([&] { ReadFrame(path); });
@@ -310,13 +298,13 @@ TEST(FrameIoTest, UnorganizedRandomCloudIsRejected) {
 
 TEST(FrameIoTest, PcdFileReadsAsFrame) {
   const Camera truth{40, 30, 52.5, 53.0, 19.25, 15.75, {}};
-  const std::string path = FreshDir("pcd") + "/cloud.pcd";
+  const std::string path = FreshTestDir("pcd") + "/cloud.pcd";
   WritePcd(SyntheticCloud(truth), path);
   const Frame frame = ReadFrame(path);
   EXPECT_EQ(frame.source, path);
   EXPECT_NEAR(frame.depth_camera.fx, truth.fx, 1e-4);
   // A PCD frame can be saved as a frame folder and read back.
-  const std::string dir = FreshDir("pcd_folder");
+  const std::string dir = FreshTestDir("pcd_folder");
   WriteFrameFolder(frame, dir);
   const Frame again = ReadFrame(dir);
   EXPECT_EQ(again.depth_scale_m, 0.0001);
@@ -428,7 +416,7 @@ TEST(FrameIoTest, LinkLoopsAreErrorsNamingTheFile) {
   const Frame frame = TwoCameraFrame();
   for (const char* name :
        {"camera.json", "color.png", "depth.png", "labels.png"}) {
-    const std::string dir = FreshDir(std::string("loop_") + name);
+    const std::string dir = FreshTestDir(std::string("loop_") + name);
     WriteFrameFolder(frame, dir);
     const fs::path file = fs::path(dir) / name;
     fs::remove(file);
@@ -439,7 +427,7 @@ TEST(FrameIoTest, LinkLoopsAreErrorsNamingTheFile) {
                            "symbolic links)")
         << name;
   }
-  const std::string loop = FreshDir("loop_input") + "/x.pcd";
+  const std::string loop = FreshTestDir("loop_input") + "/x.pcd";
   fs::create_symlink("x.pcd", loop);
   EXPECT_EQ(ErrorOf([&] { ReadFrame(loop); }),
             loop + ": cannot access it (Too many levels of symbolic links)");

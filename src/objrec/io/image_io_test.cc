@@ -9,36 +9,21 @@
 #include <opencv2/imgproc.hpp>
 
 #include "objrec/core/error.h"
+#include "objrec/io/io_test_util.h"
 
 namespace objrec {
 namespace {
 
-namespace fs = std::filesystem;
+using test::ErrorOf;
+using test::TestPath;
+using test::WriteTestFile;
 
-std::string TmpPath(const std::string& name) {
-  fs::create_directories(OBJREC_TEST_TMP_DIR);
-  return (fs::path(OBJREC_TEST_TMP_DIR) / name).string();
-}
+namespace fs = std::filesystem;
 
 std::string ReadBytes(const std::string& path) {
   std::ifstream stream(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(stream),
           std::istreambuf_iterator<char>()};
-}
-
-std::string WriteBytes(const std::string& name, const std::string& bytes) {
-  const std::string path = TmpPath(name);
-  std::ofstream(path, std::ios::binary) << bytes;
-  return path;
-}
-
-std::string ErrorOf(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 // A noisy colour image, so that PNG and JPEG files are not tiny.
@@ -51,7 +36,7 @@ cv::Mat NoisyImage(int width, int height) {
 
 TEST(ImageIoTest, ColourPngRoundTripIsExact) {
   const cv::Mat image = NoisyImage(37, 23);
-  const std::string path = TmpPath("colour.png");
+  const std::string path = TestPath("colour.png");
   WriteImage(path, image);
   const cv::Mat read = ReadColorImage(path);
   ASSERT_EQ(read.type(), CV_8UC3);
@@ -60,7 +45,7 @@ TEST(ImageIoTest, ColourPngRoundTripIsExact) {
 
 TEST(ImageIoTest, GreyImageIsExpandedToBgr) {
   cv::Mat grey(5, 6, CV_8UC1, cv::Scalar(77));
-  const std::string path = TmpPath("grey.png");
+  const std::string path = TestPath("grey.png");
   WriteImage(path, grey);
   const cv::Mat read = ReadColorImage(path);
   ASSERT_EQ(read.type(), CV_8UC3);
@@ -70,13 +55,13 @@ TEST(ImageIoTest, GreyImageIsExpandedToBgr) {
 TEST(ImageIoTest, DepthPngRoundTripIsExact) {
   cv::Mat depth(20, 30, CV_16UC1);
   cv::RNG(3).fill(depth, cv::RNG::UNIFORM, 0, 65536);
-  const std::string path = TmpPath("depth.png");
+  const std::string path = TestPath("depth.png");
   WriteImage(path, depth);
   const cv::Mat read = ReadDepthImage(path);
   ASSERT_EQ(read.type(), CV_16UC1);
   EXPECT_EQ(cv::norm(read, depth, cv::NORM_INF), 0.0);
 
-  const std::string colour = TmpPath("not_depth.png");
+  const std::string colour = TestPath("not_depth.png");
   WriteImage(colour, NoisyImage(4, 4));
   EXPECT_NE(ErrorOf([&] { ReadDepthImage(colour); })
                 .find("depth image must be 16-bit single-channel, got 8-bit "
@@ -85,17 +70,17 @@ TEST(ImageIoTest, DepthPngRoundTripIsExact) {
 }
 
 TEST(ImageIoTest, TruncatedPngIsAnError) {
-  const std::string path = TmpPath("whole.png");
+  const std::string path = TestPath("whole.png");
   WriteImage(path, NoisyImage(64, 64));
   const std::string bytes = ReadBytes(path);
   const std::string cut =
-      WriteBytes("half.png", bytes.substr(0, bytes.size() / 2));
+      WriteTestFile("half.png", bytes.substr(0, bytes.size() / 2));
   const std::string message = ErrorOf([&] { ReadColorImage(cut); });
   EXPECT_NE(message.find("half.png: truncated PNG file"), std::string::npos)
       << message;
   // Only the IEND chunk missing.
   const std::string no_end =
-      WriteBytes("no_end.png", bytes.substr(0, bytes.size() - 12));
+      WriteTestFile("no_end.png", bytes.substr(0, bytes.size() - 12));
   EXPECT_NE(ErrorOf([&] { ReadColorImage(no_end); }).find("truncated PNG"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { ReadDepthImage(cut); }).find("truncated PNG"),
@@ -103,12 +88,12 @@ TEST(ImageIoTest, TruncatedPngIsAnError) {
 }
 
 TEST(ImageIoTest, TruncatedJpegIsAnError) {
-  const std::string path = TmpPath("whole.jpg");
+  const std::string path = TestPath("whole.jpg");
   WriteImage(path, NoisyImage(64, 64));
   EXPECT_NO_THROW(ReadColorImage(path));
   const std::string bytes = ReadBytes(path);
   const std::string cut =
-      WriteBytes("half.jpg", bytes.substr(0, bytes.size() / 2));
+      WriteTestFile("half.jpg", bytes.substr(0, bytes.size() / 2));
   const std::string message = ErrorOf([&] { ReadColorImage(cut); });
   EXPECT_NE(message.find("half.jpg: truncated JPEG file"), std::string::npos)
       << message;
@@ -116,19 +101,19 @@ TEST(ImageIoTest, TruncatedJpegIsAnError) {
 
 TEST(ImageIoTest, UnreadableFilesNameTheFile) {
   EXPECT_NE(ErrorOf([&] {
-              ReadColorImage(TmpPath("absent.png"));
+              ReadColorImage(TestPath("absent.png"));
             }).find("absent.png: no such file"),
             std::string::npos);
-  const std::string text = WriteBytes("text.png", "this is not an image");
+  const std::string text = WriteTestFile("text.png", "this is not an image");
   EXPECT_NE(ErrorOf([&] {
               ReadColorImage(text);
             }).find("text.png: not a PNG, JPEG, BMP or TIFF image"),
             std::string::npos);
-  const std::string empty = WriteBytes("empty.png", "");
+  const std::string empty = WriteTestFile("empty.png", "");
   EXPECT_NE(ErrorOf([&] { ReadColorImage(empty); }).find("empty file"),
             std::string::npos);
   const std::string message = ErrorOf(
-      [&] { WriteImage(TmpPath("no_such_folder/x.png"), NoisyImage(2, 2)); });
+      [&] { WriteImage(TestPath("no_such_folder/x.png"), NoisyImage(2, 2)); });
   EXPECT_NE(message.find("x.png: cannot open the file for writing (No such "
                          "file or directory)"),
             std::string::npos)
@@ -138,7 +123,7 @@ TEST(ImageIoTest, UnreadableFilesNameTheFile) {
 TEST(ImageIoTest, LabelImageIsReadAs32Bit) {
   cv::Mat labels(3, 4, CV_16UC1, cv::Scalar(0));
   labels.at<uint16_t>(1, 2) = 40000;
-  const std::string path = TmpPath("labels.png");
+  const std::string path = TestPath("labels.png");
   WriteImage(path, labels);
   const cv::Mat read = ReadLabelImage(path);
   ASSERT_EQ(read.type(), CV_32SC1);
@@ -158,7 +143,7 @@ cv::Mat SceneWithObject() {
 }
 
 TEST(ImageIoTest, CropByThreshold) {
-  const std::string path = TmpPath("scene.png");
+  const std::string path = TestPath("scene.png");
   WriteImage(path, SceneWithObject());
   const Candidate crop = ReadCrop(path);
   EXPECT_EQ(crop.bbox, cv::Rect(20, 10, 30, 25));
@@ -187,12 +172,12 @@ TEST(ImageIoTest, CropByThreshold) {
 }
 
 TEST(ImageIoTest, CropWithMaskFile) {
-  fs::create_directories(TmpPath("masked"));
-  const std::string path = TmpPath("masked/cup.png");
+  fs::create_directories(TestPath("masked"));
+  const std::string path = TestPath("masked/cup.png");
   WriteImage(path, SceneWithObject());
   cv::Mat mask(60, 80, CV_8UC1, cv::Scalar(0));
   cv::circle(mask, cv::Point(60, 40), 8, cv::Scalar(1), cv::FILLED);
-  WriteImage(TmpPath("masked/cup_mask.png"), mask);
+  WriteImage(TestPath("masked/cup_mask.png"), mask);
   const Candidate crop = ReadCrop(path);
   EXPECT_EQ(crop.bbox, cv::Rect(52, 32, 17, 17));
   EXPECT_EQ(crop.MaskArea(), cv::countNonZero(mask));
@@ -200,14 +185,14 @@ TEST(ImageIoTest, CropWithMaskFile) {
   EXPECT_EQ(crop.mask.at<uint8_t>(8, 8), 255);
   EXPECT_EQ(crop.mask.at<uint8_t>(0, 0), 0);
 
-  WriteImage(TmpPath("masked/cup_mask.png"),
+  WriteImage(TestPath("masked/cup_mask.png"),
              cv::Mat(30, 40, CV_8UC1, cv::Scalar(255)));
   std::string message = ErrorOf([&] { ReadCrop(path); });
   EXPECT_NE(message.find("cup_mask.png: mask is 40x30 but cup.png is 80x60"),
             std::string::npos)
       << message;
 
-  WriteImage(TmpPath("masked/cup_mask.png"),
+  WriteImage(TestPath("masked/cup_mask.png"),
              cv::Mat(60, 80, CV_8UC1, cv::Scalar(0)));
   message = ErrorOf([&] { ReadCrop(path); });
   EXPECT_NE(message.find("cup.png: no object pixels"), std::string::npos)
@@ -215,7 +200,7 @@ TEST(ImageIoTest, CropWithMaskFile) {
 }
 
 TEST(ImageIoTest, DarkImageHasNoObjectPixels) {
-  const std::string path = TmpPath("dark.png");
+  const std::string path = TestPath("dark.png");
   WriteImage(path, cv::Mat(10, 10, CV_8UC3, cv::Scalar(20, 25, 30)));
   EXPECT_NE(ErrorOf([&] { ReadCrop(path); }).find("no object pixels"),
             std::string::npos);
@@ -269,7 +254,7 @@ std::string DeclaredPng(uint32_t width, uint32_t height) {
 }
 
 TEST(ImageIoTest, ImagesBeyondThePixelLimitAreRefusedBeforeDecoding) {
-  const std::string huge = WriteBytes("huge.png", DeclaredPng(18000, 18000));
+  const std::string huge = WriteTestFile("huge.png", DeclaredPng(18000, 18000));
   EXPECT_EQ(ErrorOf([&] { ReadColorImage(huge); }),
             huge +
                 ": image is 18000x18000, more than the limit of 33554432 "
@@ -279,14 +264,14 @@ TEST(ImageIoTest, ImagesBeyondThePixelLimitAreRefusedBeforeDecoding) {
   EXPECT_NE(ErrorOf([&] { ReadDepthImage(huge); }).find("more than the limit"),
             std::string::npos);
   // A mask beside a small image is checked the same way.
-  const std::string small = TmpPath("small.png");
+  const std::string small = TestPath("small.png");
   WriteImage(small, NoisyImage(4, 4));
-  WriteBytes("small_mask.png", DeclaredPng(1 << 20, 1 << 10));
+  WriteTestFile("small_mask.png", DeclaredPng(1 << 20, 1 << 10));
   EXPECT_NE(ErrorOf([&] {
               ReadCrop(small);
             }).find("small_mask.png: image is 1048576x1024"),
             std::string::npos);
-  const std::string zero = WriteBytes("zero.png", DeclaredPng(0, 5));
+  const std::string zero = WriteTestFile("zero.png", DeclaredPng(0, 5));
   EXPECT_NE(ErrorOf([&] {
               ReadColorImage(zero);
             }).find("zero.png: corrupt PNG header (size 0x5)"),

@@ -5,31 +5,19 @@
 
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iterator>
 
 #include "objrec/core/error.h"
+#include "objrec/io/io_test_util.h"
 
 namespace objrec {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path TmpDir(const std::string& name) {
-  const fs::path dir = fs::path(OBJREC_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using test::ErrorOf;
 
-std::string ErrorOf(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+fs::path TmpDir(const std::string& name) { return test::FreshTestDir(name); }
 
 TEST(CreateOutputFolder, CreatesMissingParentsAndAcceptsAnExistingFolder) {
   const fs::path dir = TmpDir("create") / "a" / "b";

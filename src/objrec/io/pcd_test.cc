@@ -12,38 +12,23 @@
 
 #include "objrec/core/error.h"
 #include "objrec/io/frame_io.h"
+#include "objrec/io/io_test_util.h"
 
 namespace objrec {
 namespace {
+
+using test::ErrorOf;
+using test::TestPath;
+using test::WriteTestFile;
 
 namespace fs = std::filesystem;
 
 const float kNan = std::numeric_limits<float>::quiet_NaN();
 
-std::string TmpPath(const std::string& name) {
-  fs::create_directories(OBJREC_TEST_TMP_DIR);
-  return (fs::path(OBJREC_TEST_TMP_DIR) / name).string();
-}
-
-std::string WriteBytes(const std::string& name, const std::string& bytes) {
-  const std::string path = TmpPath(name);
-  std::ofstream(path, std::ios::binary) << bytes;
-  return path;
-}
-
 std::string ReadBytes(const std::string& path) {
   std::ifstream stream(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(stream),
           std::istreambuf_iterator<char>()};
-}
-
-std::string ErrorOf(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 template <typename T>
@@ -80,7 +65,7 @@ void ExpectSameFloats(const std::vector<float>& a,
 
 TEST(PcdTest, WriteReadRoundTrip) {
   const PointCloudData cloud = SmallCloud();
-  const std::string path = TmpPath("round_trip.pcd");
+  const std::string path = TestPath("round_trip.pcd");
   WritePcd(cloud, path);
   const PointCloudData read = ReadPcd(path);
   EXPECT_EQ(read.width, 3);
@@ -104,7 +89,7 @@ TEST(PcdTest, RoundTripWithoutColourOrLabels) {
   cloud.width = 6;
   cloud.height = 1;
   cloud.organized = false;
-  const std::string path = TmpPath("xyz_only.pcd");
+  const std::string path = TestPath("xyz_only.pcd");
   WritePcd(cloud, path);
   const PointCloudData read = ReadPcd(path);
   EXPECT_FALSE(read.organized);
@@ -129,7 +114,7 @@ TEST(PcdTest, ReadsAsciiWithSkippedFieldsAndPackedRgb) {
           "2\nDATA ascii\n") +
       "1.5 -2 3 0 0 1 " + rgb_text + " 0.5 42\n" +
       "nan nan nan 0 0 0 4278190335 0.1 65535\n";
-  const PointCloudData cloud = ReadPcd(WriteBytes("ascii.pcd", text));
+  const PointCloudData cloud = ReadPcd(WriteTestFile("ascii.pcd", text));
   ASSERT_EQ(cloud.size(), 2u);
   EXPECT_EQ(cloud.x[0], 1.5f);
   EXPECT_EQ(cloud.y[0], -2.f);
@@ -179,7 +164,7 @@ TEST(PcdTest, ReadsBinaryCompressed) {
   Append(file, static_cast<uint32_t>(lzf.size()));
   Append(file, static_cast<uint32_t>(raw.size()));
   file += lzf;
-  const PointCloudData cloud = ReadPcd(WriteBytes("compressed.pcd", file));
+  const PointCloudData cloud = ReadPcd(WriteTestFile("compressed.pcd", file));
   EXPECT_EQ(cloud.x, x);
   EXPECT_EQ(cloud.y, y);
   EXPECT_EQ(cloud.z, z);
@@ -191,13 +176,13 @@ TEST(PcdTest, ReadsBinaryCompressed) {
   std::string corrupt = file;
   corrupt[corrupt.size() - lzf.size()] = static_cast<char>((1 << 5) | 1);
   EXPECT_NE(ErrorOf([&] {
-              ReadPcd(WriteBytes("corrupt_lzf.pcd", corrupt));
+              ReadPcd(WriteTestFile("corrupt_lzf.pcd", corrupt));
             }).find("corrupt LZF-compressed PCD data"),
             std::string::npos);
   // Cut inside the compressed block.
   const std::string cut = file.substr(0, file.size() - 5);
   const std::string message =
-      ErrorOf([&] { ReadPcd(WriteBytes("cut_lzf.pcd", cut)); });
+      ErrorOf([&] { ReadPcd(WriteTestFile("cut_lzf.pcd", cut)); });
   EXPECT_NE(message.find("cut_lzf.pcd: truncated compressed PCD data"),
             std::string::npos)
       << message;
@@ -208,20 +193,21 @@ TEST(PcdTest, CorruptHeaderNamesFileAndProblem) {
       "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT "
       "1\nPOINTS 1\nDATA ascii\n1 2 3\n";
   std::string message =
-      ErrorOf([&] { ReadPcd(WriteBytes("bad_size.pcd", header)); });
+      ErrorOf([&] { ReadPcd(WriteTestFile("bad_size.pcd", header)); });
   EXPECT_NE(message.find("bad_size.pcd: corrupt PCD header: SIZE has 2 values "
                          "for 3 FIELDS"),
             std::string::npos)
       << message;
 
   message = ErrorOf([&] {
-    ReadPcd(WriteBytes("garbage.pcd", std::string("\x89PNG\r\n\x1a\n...", 11)));
+    ReadPcd(
+        WriteTestFile("garbage.pcd", std::string("\x89PNG\r\n\x1a\n...", 11)));
   });
   EXPECT_NE(message.find("garbage.pcd: corrupt PCD header"), std::string::npos)
       << message;
 
   message = ErrorOf([&] {
-    ReadPcd(WriteBytes(
+    ReadPcd(WriteTestFile(
         "points.pcd",
         "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 2\nPOINTS "
         "5\nDATA binary\n"));
@@ -231,25 +217,27 @@ TEST(PcdTest, CorruptHeaderNamesFileAndProblem) {
 
   message = ErrorOf([&] {
     ReadPcd(
-        WriteBytes("no_z.pcd",
-                   "FIELDS x y rgb\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
-                   "1\nDATA ascii\n1 2 3\n"));
+        WriteTestFile("no_z.pcd",
+                      "FIELDS x y rgb\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
+                      "1\nDATA ascii\n1 2 3\n"));
   });
   EXPECT_NE(message.find("no_z.pcd: PCD has no 'z' field"), std::string::npos)
       << message;
 
   message = ErrorOf([&] {
-    ReadPcd(WriteBytes("bad_data.pcd",
-                       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
-                       "1\nDATA zipped\n"));
+    ReadPcd(
+        WriteTestFile("bad_data.pcd",
+                      "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
+                      "1\nDATA zipped\n"));
   });
   EXPECT_NE(message.find("unknown DATA 'zipped'"), std::string::npos)
       << message;
 
   message = ErrorOf([&] {
-    ReadPcd(WriteBytes("bad_ascii.pcd",
-                       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
-                       "1\nDATA ascii\n1 two 3\n"));
+    ReadPcd(
+        WriteTestFile("bad_ascii.pcd",
+                      "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
+                      "1\nDATA ascii\n1 two 3\n"));
   });
   EXPECT_NE(message.find("bad ascii value 'two' for field y"),
             std::string::npos)
@@ -257,11 +245,11 @@ TEST(PcdTest, CorruptHeaderNamesFileAndProblem) {
 }
 
 TEST(PcdTest, TruncatedBinaryData) {
-  const std::string path = TmpPath("full.pcd");
+  const std::string path = TestPath("full.pcd");
   WritePcd(SmallCloud(), path);
   const std::string bytes = ReadBytes(path);
   const std::string message = ErrorOf([&] {
-    ReadPcd(WriteBytes("truncated.pcd", bytes.substr(0, bytes.size() - 3)));
+    ReadPcd(WriteTestFile("truncated.pcd", bytes.substr(0, bytes.size() - 3)));
   });
   EXPECT_NE(message.find("truncated.pcd: truncated binary PCD data"),
             std::string::npos)
@@ -271,7 +259,7 @@ TEST(PcdTest, TruncatedBinaryData) {
 TEST(PcdTest, WriteRejectsInconsistentArrays) {
   PointCloudData cloud = SmallCloud();
   cloud.label.pop_back();
-  EXPECT_THROW(WritePcd(cloud, TmpPath("bad.pcd")), Error);
+  EXPECT_THROW(WritePcd(cloud, TestPath("bad.pcd")), Error);
 }
 
 TEST(PcdTest, ReadsRealCompressedCloud) {

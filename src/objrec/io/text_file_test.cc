@@ -4,47 +4,37 @@
 
 #include <filesystem>
 #include <fstream>
-#include <functional>
 
 #include "objrec/core/error.h"
+#include "objrec/io/io_test_util.h"
 
 namespace objrec {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string Write(const std::string& name, const std::string& bytes) {
-  fs::create_directories(OBJREC_TEST_TMP_DIR);
-  const std::string path = (fs::path(OBJREC_TEST_TMP_DIR) / name).string();
-  std::ofstream(path, std::ios::binary) << bytes;
-  return path;
-}
-
-std::string ErrorOf(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
+using test::WriteTestFile;
 
 TEST(ReadTextFile, ReadsUtf8TextAndDropsTheByteOrderMark) {
-  EXPECT_EQ(ReadTextFile(Write("ok.toml", "a = 1\r\n\tb = \"caf\xC3\xA9\"\n")),
+  EXPECT_EQ(ReadTextFile(
+                WriteTestFile("ok.toml", "a = 1\r\n\tb = \"caf\xC3\xA9\"\n")),
             "a = 1\r\n\tb = \"caf\xC3\xA9\"\n");
-  EXPECT_EQ(ReadTextFile(Write("bom.toml", "\xEF\xBB\xBFx = 1\n")), "x = 1\n");
-  EXPECT_EQ(ReadTextFile(Write("empty.toml", "")), "");
+  EXPECT_EQ(ReadTextFile(WriteTestFile("bom.toml", "\xEF\xBB\xBFx = 1\n")),
+            "x = 1\n");
+  EXPECT_EQ(ReadTextFile(WriteTestFile("empty.toml", "")), "");
 }
 
 TEST(ReadTextFile, RefusesBinaryContent) {
-  const std::string nul = Write("nul.toml", std::string("a = 1\n\0", 7));
+  const std::string nul =
+      WriteTestFile("nul.toml", std::string("a = 1\n\0", 7));
   EXPECT_EQ(ErrorOf([&] { ReadTextFile(nul); }),
             nul + ": not a text file (control character 0x00 at byte 6)");
-  const std::string latin1 = Write("latin1.toml", "a = \"caf\xE9\"\n");
+  const std::string latin1 = WriteTestFile("latin1.toml", "a = \"caf\xE9\"\n");
   EXPECT_EQ(ErrorOf([&] { ReadTextFile(latin1); }),
             latin1 + ": not a text file (invalid UTF-8 byte 0xE9 at byte 8)");
   EXPECT_NE(ErrorOf([&] {
-              ReadTextFile(Write("esc.toml", "\x1B[2J"));
+              ReadTextFile(WriteTestFile("esc.toml", "\x1B[2J"));
             }).find("control character 0x1B at byte 0"),
             std::string::npos);
 }
@@ -62,7 +52,7 @@ TEST(ReadTextFile, RefusesWhatIsNotARegularFileOfBoundedSize) {
   EXPECT_NE(
       ErrorOf([] { ReadTextFile("/dev/zero"); }).find("not a regular file"),
       std::string::npos);
-  const std::string big = Write("big.toml", std::string(2000, 'a'));
+  const std::string big = WriteTestFile("big.toml", std::string(2000, 'a'));
   EXPECT_EQ(ErrorOf([&] { ReadTextFile(big, 1000); }),
             big +
                 ": file is larger than the limit of 1000 bytes "
