@@ -33,8 +33,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (name.empty() || name.find('/') != std::string::npos ||
           name.find('\0') != std::string::npos || name == "." || name == "..")
         continue;
+      // Not over the links (a loop cannot be opened) or earlier files.
       std::error_code error;
-      if (!std::filesystem::exists(dir / name, error))
+      if (std::filesystem::symlink_status(dir / name, error).type() ==
+          std::filesystem::file_type::not_found)
         objrec::fuzz::WriteFile(dir / name, "x");
     }
   } else {

@@ -244,8 +244,8 @@ void TextSeeds(const fs::path& root) {
         "sift_match:ratio=0.8,min_inliers=8,ransac_threshold_px=4",
         "shape:descriptor=cvfh,normal_radius_m=0.01",
         "bow:descriptor=gray,orientation=radial,d_step=4,words=50",
-        "bow:classifier=nbnn,nbnn_neighbors=5,root_sift=true,threads=2",
-        "fused:orientation=local,soft_words=3,soft_sigma=0.5", "shape"})
+        "bow:classifier=nbnn,nbnn_neighbors=5,root_sift=true",
+        "bow_fused:orientation=local,soft_words=3,soft_sigma=0.5", "shape"})
     spec.Add(text);
 
   Corpus config(root, "config");
@@ -265,8 +265,8 @@ void ModelSeeds(const fs::path& root) {
       {"hs_histogram", "hs_histogram"},
       {"sift_match", "sift_match"},
       {"shape", "shape"},
-      {"bow", "bow:words=8,d_step=16,threads=1"},
-      {"fused", "fused:words=8,d_step=16,threads=1"}};
+      {"bow", "bow:words=8,d_step=16"},
+      {"bow_fused", "bow_fused:words=8,d_step=16"}};
   int tag = 0;
   for (const auto& [name, spec] : kModels) {
     Corpus corpus(root, std::string("load_") + name,
