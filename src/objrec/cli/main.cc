@@ -55,8 +55,8 @@ int RunApp(CLI::App& app, int argc, char** argv) {
   } catch (const nlohmann::json::exception& e) {
     return Report("error", e.what(), 1);
   } catch (const cv::Exception& e) {
-    // e.what() spans several lines; e.msg is OpenCV's message alone.
-    return Report("error", "OpenCV: " + e.msg + " (in " + e.func + ")", 1);
+    // e.what() and e.msg span lines; e.err is OpenCV's description alone.
+    return Report("error", "OpenCV error in " + e.func + ": " + e.err, 1);
   } catch (const std::exception& e) {
     return Report("unexpected error (a bug in objrec, please report it)",
                   e.what(), 2);
