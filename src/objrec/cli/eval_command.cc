@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -19,6 +18,7 @@
 #include "objrec/io/dataset.h"
 #include "objrec/io/frame_io.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/output.h"
 #include "objrec/pipeline/views.h"
 #include "objrec/recognizers/registry.h"
 #include "objrec/segmentation/segmenter.h"
@@ -38,14 +38,21 @@ struct EvalSegmentArgs {
 // Frames of an evaluation data set: the PCD files of a folder (mOSD's label
 // scheme) or its frame folders (objrec's synthetic scenes).
 std::vector<std::string> ListEvalFrames(const std::string& dir, bool& mosd) {
-  if (!fs::is_directory(dir)) throw Error(dir + ": not a folder");
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) throw Error(dir + ": not a folder");
   std::vector<std::string> pcds, folders;
-  for (const auto& entry : fs::directory_iterator(dir)) {
+  fs::directory_iterator it(dir, error);
+  for (; !error && it != fs::directory_iterator(); it.increment(error)) {
+    const fs::directory_entry& entry = *it;
+    std::error_code entry_error;
     if (entry.path().extension() == ".pcd")
       pcds.push_back(entry.path().string());
-    if (entry.is_directory() && fs::exists(entry.path() / "camera.json"))
+    if (entry.is_directory(entry_error) &&
+        fs::exists(entry.path() / "camera.json", entry_error))
       folders.push_back(entry.path().string());
   }
+  if (error)
+    throw Error(dir + ": cannot list the folder (" + error.message() + ")");
   mosd = !pcds.empty();
   auto& frames = mosd ? pcds : folders;
   if (frames.empty())
@@ -59,6 +66,8 @@ std::vector<std::string> ListEvalFrames(const std::string& dir, bool& mosd) {
 void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
   FinishSegmentationOptions(args.options, args.method);
   const Segmenter segmenter(args.options);
+  // Refuse an output folder that cannot be made before any work is done.
+  if (!args.out_dir.empty()) CreateOutputFolder(args.out_dir);
   bool mosd = false;
   const std::vector<std::string> frames = ListEvalFrames(args.dataset, mosd);
   OBJREC_LOG_INFO("evaluating {} on {} frames of {}", args.method,
@@ -150,14 +159,12 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
     }
   }
   if (!args.out_dir.empty()) {
-    fs::create_directories(args.out_dir);
     const std::string base = args.out_dir + "/segment_" + args.method;
-    std::ofstream(base + ".csv") << csv;
-    std::ofstream(base + ".json") << nlohmann::json{{"dataset", args.dataset},
-                                                    {"method", args.method},
-                                                    {"rows", rows}}
-                                         .dump(2)
-                                  << "\n";
+    WriteOutputFile(base + ".csv", csv);
+    WriteOutputFile(base + ".json",
+                    JsonText(nlohmann::json{{"dataset", args.dataset},
+                                            {"method", args.method},
+                                            {"rows", rows}}));
     std::printf("wrote %s.csv and %s.json\n", base.c_str(), base.c_str());
   }
 }
@@ -173,6 +180,7 @@ struct EvalViewsArgs {
   bool grey = false;
   std::string out_dir;
   CropOptions crop;
+  DatasetOptions dataset_options;
 };
 
 void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
@@ -185,14 +193,15 @@ void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
   options.rotate = args.rotate;
   options.Check();
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
-  // Fail on a bad spec before the data set is read.
+  // Fail on a bad spec or output folder before the data set is read.
   for (const std::string& spec : args.recognizers) registry.Create(spec);
+  if (!args.out_dir.empty()) CreateOutputFolder(args.out_dir);
 
   ThreadPool pool(global.threads);
   ViewLoadOptions load;
   load.crop = args.crop;
-  const std::vector<View> views =
-      LoadProtocolViews(args.dataset, load, args.grey, "", pool);
+  const std::vector<View> views = LoadProtocolViews(
+      args.dataset, args.dataset_options, load, args.grey, "", pool);
 
   const std::vector<ViewsEvalResult> results =
       RunViewsEval(views, registry, args.recognizers, options, pool);
@@ -272,6 +281,9 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
                   "also test on in-plane rotated copies (random angles) of the "
                   "test images");
   views->add_flag("--grey", views_args->grey, "turn every image grey first");
+  views->add_flag("--allow-paths-outside",
+                  views_args->dataset_options.allow_paths_outside,
+                  "let labels.csv name files outside the dataset folder");
   views
       ->add_option("--mask_threshold", views_args->crop.mask_threshold,
                    "object = max(B,G,R) above this (images without mask files)")

@@ -3,8 +3,6 @@
 // average (eval/fusion_eval.h does the work).
 
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <optional>
 
 #include "objrec/cli/commands.h"
@@ -13,6 +11,8 @@
 #include "objrec/eval/fusion_eval.h"
 #include "objrec/eval/views_eval.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/output.h"
+#include "objrec/io/text_file.h"
 
 namespace objrec::cli {
 namespace {
@@ -39,23 +39,8 @@ struct EvalFusionArgs {
   std::string fusion_model;
   std::string out_dir;
   CropOptions crop;
+  DatasetOptions dataset_options;
 };
-
-std::vector<uint8_t> ReadBlob(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot read the fusion model");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
-  return bytes;
-}
-
-void WriteBlob(const std::string& path, const std::vector<uint8_t>& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(bytes.data()),
-            static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw Error(path + ": cannot write the fusion model");
-}
 
 void PrintOpenSet(const std::vector<OpenSetResult>& results) {
   std::printf("\nopen set (unknown objects left out of the gallery):\n");
@@ -92,15 +77,16 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
       options.fusions.push_back(fusion);
     }
   if (!args.fusion_model.empty())
-    options.pretrained = ReadBlob(args.fusion_model);
+    options.pretrained = ReadBinaryFile(args.fusion_model);
   options.Check();
   args.crop.Check();
+  if (!args.out_dir.empty()) CreateOutputFolder(args.out_dir);
 
   ThreadPool pool(global.threads);
   ViewLoadOptions load;
   load.crop = args.crop;
-  const std::vector<View> views =
-      LoadProtocolViews(args.dataset, load, args.grey, args.objects, pool);
+  const std::vector<View> views = LoadProtocolViews(
+      args.dataset, args.dataset_options, load, args.grey, args.objects, pool);
   const FusionEvalResults results = RunFusionEval(
       views, DefaultRecognizerRegistry(), args.recognizers, options, pool);
 
@@ -117,7 +103,11 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   if (!args.save_fusion.empty()) {
     if (results.fusion_models.empty())
       throw Error("--save-fusion: no fusion was trained");
-    WriteBlob(args.save_fusion, results.fusion_models.front());
+    const std::vector<uint8_t>& model = results.fusion_models.front();
+    WriteOutputFile(
+        args.save_fusion,
+        std::string_view(reinterpret_cast<const char*>(model.data()),
+                         model.size()));
     std::printf("wrote the fusion model %s\n", args.save_fusion.c_str());
   }
   if (args.out_dir.empty()) return;
@@ -137,7 +127,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
             t.known_coverage, t.unknown_rejected, t.unknown_named, r.auroc);
         csv += "\"" + r.name + "\"" + line;
       }
-    std::ofstream(args.out_dir + "/open_set.csv") << csv;
+    WriteOutputFile(args.out_dir + "/open_set.csv", csv);
     WriteImage(args.out_dir + "/roc.png", PlotRoc(results.open_set, title));
   }
   if (!results.cross_validation.empty()) {
@@ -148,7 +138,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
                     row.top1, row.train_s);
       csv += "\"" + row.fusion + "\",\"" + row.classifier + "\"" + line;
     }
-    std::ofstream(args.out_dir + "/cross_validation.csv") << csv;
+    WriteOutputFile(args.out_dir + "/cross_validation.csv", csv);
   }
   std::printf(
       "wrote %s/fusion.csv, fusion_runs.csv, fusion_top1.png, "
@@ -257,6 +247,9 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                       "write the first fusion trained on the last split here");
   command->add_option("--fusion-model", args->fusion_model,
                       "also test this trained fusion model, unchanged");
+  command->add_flag("--allow-paths-outside",
+                    args->dataset_options.allow_paths_outside,
+                    "let labels.csv name images outside the dataset folder");
   command
       ->add_option("--mask_threshold", args->crop.mask_threshold,
                    "object = max(B,G,R) above this (images without mask files)")

@@ -1,9 +1,11 @@
 #include "objrec/cli/options.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "objrec/cli/commands.h"
 #include "objrec/core/logging.h"
+#include "objrec/core/message.h"
 
 namespace objrec::cli {
 
@@ -66,11 +68,17 @@ void FinishSegmentationOptions(SegmentationOptions& options,
   options.Check();
 }
 
+void ReportInputFailure(const std::string& message) {
+  std::fprintf(stderr, "objrec: error: %s\n",
+               PrintableMessage(message).c_str());
+}
+
 std::string FrameStem(const std::string& path) {
   std::filesystem::path p(path);
   while (!p.empty() && p.filename().empty())
     p = p.parent_path();  // Trailing '/'.
-  if (std::filesystem::is_directory(p)) return p.filename().string();
+  std::error_code error;
+  if (std::filesystem::is_directory(p, error)) return p.filename().string();
   return p.stem().string();
 }
 

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -16,6 +15,7 @@
 #include "objrec/features/image_rotation.h"
 #include "objrec/io/dataset.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/output.h"
 
 namespace objrec {
 namespace {
@@ -348,30 +348,15 @@ std::string ProtocolTitle(const std::string& dataset_dir, bool grey,
   return name + (grey ? " grey" : "") + (fixed_views ? " fixed views" : "");
 }
 
-namespace {
-
-// TODO(issue 12): io's checked output writer once it lands.
-void WriteTextFile(const std::string& path, const std::string& text) {
-  std::ofstream stream(path, std::ios::binary | std::ios::trunc);
-  stream << text;
-  stream.close();
-  if (!stream) throw Error(path + ": cannot write the file");
-}
-
-}  // namespace
-
 void WriteViewsEvalOutputs(const std::string& out_dir,
                            const std::string& prefix,
                            const std::vector<ViewsEvalResult>& results,
                            const std::string& title) {
-  std::error_code error;
-  std::filesystem::create_directories(out_dir, error);
-  if (error)
-    throw Error(out_dir + ": cannot create the folder: " + error.message());
+  CreateOutputFolder(out_dir);
   const std::vector<ViewsEvalSummary> summary = SummarizeViewsEval(results);
-  WriteTextFile(out_dir + "/" + prefix + ".csv", ViewsEvalCsv(summary));
-  WriteTextFile(out_dir + "/" + prefix + "_runs.csv",
-                ViewsEvalRunsCsv(results));
+  WriteOutputFile(out_dir + "/" + prefix + ".csv", ViewsEvalCsv(summary));
+  WriteOutputFile(out_dir + "/" + prefix + "_runs.csv",
+                  ViewsEvalRunsCsv(results));
   for (const std::string metric : {"top1", "f1"})
     WriteImage(out_dir + "/" + prefix + "_" + metric + ".png",
                PlotViewsEval(summary, metric, title));
@@ -500,12 +485,14 @@ cv::Mat PlotViewsEval(const std::vector<ViewsEvalSummary>& summary,
 }
 
 std::vector<View> LoadProtocolViews(const std::string& dataset_dir,
+                                    const DatasetOptions& dataset,
                                     const ViewLoadOptions& load, bool grey,
                                     const std::string& objects,
                                     ThreadPool& pool) {
   ViewLoadOptions options = load;
   options.log_every_views = 0;
-  std::vector<View> views = LoadViews(ReadDataset(dataset_dir), options, &pool);
+  std::vector<View> views =
+      LoadViews(ReadDataset(dataset_dir, dataset), options, &pool);
   if (!objects.empty()) views = SelectObjects(views, objects);
   if (grey)
     for (View& view : views) MakeGrey(view.candidate);

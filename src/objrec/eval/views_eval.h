@@ -156,6 +156,7 @@ cv::Mat PlotViewsEval(const std::vector<ViewsEvalSummary>& summary,
 // all), made grey when `grey` (the classic grey COIL-100 protocol). Throws
 // objrec::Error like ReadDataset and LoadViews.
 std::vector<View> LoadProtocolViews(const std::string& dataset_dir,
+                                    const DatasetOptions& dataset,
                                     const ViewLoadOptions& load, bool grey,
                                     const std::string& objects,
                                     ThreadPool& pool);

@@ -11,38 +11,24 @@
 #include <limits>
 
 #include "objrec/core/error.h"
+#include "objrec/io/frame_io.h"
+#include "objrec/io/io_test_util.h"
 
 namespace objrec {
 namespace {
+
+using test::ErrorOf;
+using test::TestPath;
+using test::WriteTestFile;
 
 namespace fs = std::filesystem;
 
 const float kNan = std::numeric_limits<float>::quiet_NaN();
 
-std::string TmpPath(const std::string& name) {
-  fs::create_directories(OBJREC_TEST_TMP_DIR);
-  return (fs::path(OBJREC_TEST_TMP_DIR) / name).string();
-}
-
-std::string WriteBytes(const std::string& name, const std::string& bytes) {
-  const std::string path = TmpPath(name);
-  std::ofstream(path, std::ios::binary) << bytes;
-  return path;
-}
-
 std::string ReadBytes(const std::string& path) {
   std::ifstream stream(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(stream),
           std::istreambuf_iterator<char>()};
-}
-
-std::string ErrorOf(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 template <typename T>
@@ -79,7 +65,7 @@ void ExpectSameFloats(const std::vector<float>& a,
 
 TEST(PcdTest, WriteReadRoundTrip) {
   const PointCloudData cloud = SmallCloud();
-  const std::string path = TmpPath("round_trip.pcd");
+  const std::string path = TestPath("round_trip.pcd");
   WritePcd(cloud, path);
   const PointCloudData read = ReadPcd(path);
   EXPECT_EQ(read.width, 3);
@@ -103,7 +89,7 @@ TEST(PcdTest, RoundTripWithoutColourOrLabels) {
   cloud.width = 6;
   cloud.height = 1;
   cloud.organized = false;
-  const std::string path = TmpPath("xyz_only.pcd");
+  const std::string path = TestPath("xyz_only.pcd");
   WritePcd(cloud, path);
   const PointCloudData read = ReadPcd(path);
   EXPECT_FALSE(read.organized);
@@ -128,7 +114,7 @@ TEST(PcdTest, ReadsAsciiWithSkippedFieldsAndPackedRgb) {
           "2\nDATA ascii\n") +
       "1.5 -2 3 0 0 1 " + rgb_text + " 0.5 42\n" +
       "nan nan nan 0 0 0 4278190335 0.1 65535\n";
-  const PointCloudData cloud = ReadPcd(WriteBytes("ascii.pcd", text));
+  const PointCloudData cloud = ReadPcd(WriteTestFile("ascii.pcd", text));
   ASSERT_EQ(cloud.size(), 2u);
   EXPECT_EQ(cloud.x[0], 1.5f);
   EXPECT_EQ(cloud.y[0], -2.f);
@@ -178,7 +164,7 @@ TEST(PcdTest, ReadsBinaryCompressed) {
   Append(file, static_cast<uint32_t>(lzf.size()));
   Append(file, static_cast<uint32_t>(raw.size()));
   file += lzf;
-  const PointCloudData cloud = ReadPcd(WriteBytes("compressed.pcd", file));
+  const PointCloudData cloud = ReadPcd(WriteTestFile("compressed.pcd", file));
   EXPECT_EQ(cloud.x, x);
   EXPECT_EQ(cloud.y, y);
   EXPECT_EQ(cloud.z, z);
@@ -190,13 +176,13 @@ TEST(PcdTest, ReadsBinaryCompressed) {
   std::string corrupt = file;
   corrupt[corrupt.size() - lzf.size()] = static_cast<char>((1 << 5) | 1);
   EXPECT_NE(ErrorOf([&] {
-              ReadPcd(WriteBytes("corrupt_lzf.pcd", corrupt));
+              ReadPcd(WriteTestFile("corrupt_lzf.pcd", corrupt));
             }).find("corrupt LZF-compressed PCD data"),
             std::string::npos);
   // Cut inside the compressed block.
   const std::string cut = file.substr(0, file.size() - 5);
   const std::string message =
-      ErrorOf([&] { ReadPcd(WriteBytes("cut_lzf.pcd", cut)); });
+      ErrorOf([&] { ReadPcd(WriteTestFile("cut_lzf.pcd", cut)); });
   EXPECT_NE(message.find("cut_lzf.pcd: truncated compressed PCD data"),
             std::string::npos)
       << message;
@@ -207,20 +193,21 @@ TEST(PcdTest, CorruptHeaderNamesFileAndProblem) {
       "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT "
       "1\nPOINTS 1\nDATA ascii\n1 2 3\n";
   std::string message =
-      ErrorOf([&] { ReadPcd(WriteBytes("bad_size.pcd", header)); });
+      ErrorOf([&] { ReadPcd(WriteTestFile("bad_size.pcd", header)); });
   EXPECT_NE(message.find("bad_size.pcd: corrupt PCD header: SIZE has 2 values "
                          "for 3 FIELDS"),
             std::string::npos)
       << message;
 
   message = ErrorOf([&] {
-    ReadPcd(WriteBytes("garbage.pcd", std::string("\x89PNG\r\n\x1a\n...", 11)));
+    ReadPcd(
+        WriteTestFile("garbage.pcd", std::string("\x89PNG\r\n\x1a\n...", 11)));
   });
   EXPECT_NE(message.find("garbage.pcd: corrupt PCD header"), std::string::npos)
       << message;
 
   message = ErrorOf([&] {
-    ReadPcd(WriteBytes(
+    ReadPcd(WriteTestFile(
         "points.pcd",
         "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 2\nPOINTS "
         "5\nDATA binary\n"));
@@ -230,25 +217,27 @@ TEST(PcdTest, CorruptHeaderNamesFileAndProblem) {
 
   message = ErrorOf([&] {
     ReadPcd(
-        WriteBytes("no_z.pcd",
-                   "FIELDS x y rgb\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
-                   "1\nDATA ascii\n1 2 3\n"));
+        WriteTestFile("no_z.pcd",
+                      "FIELDS x y rgb\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
+                      "1\nDATA ascii\n1 2 3\n"));
   });
   EXPECT_NE(message.find("no_z.pcd: PCD has no 'z' field"), std::string::npos)
       << message;
 
   message = ErrorOf([&] {
-    ReadPcd(WriteBytes("bad_data.pcd",
-                       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
-                       "1\nDATA zipped\n"));
+    ReadPcd(
+        WriteTestFile("bad_data.pcd",
+                      "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
+                      "1\nDATA zipped\n"));
   });
   EXPECT_NE(message.find("unknown DATA 'zipped'"), std::string::npos)
       << message;
 
   message = ErrorOf([&] {
-    ReadPcd(WriteBytes("bad_ascii.pcd",
-                       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
-                       "1\nDATA ascii\n1 two 3\n"));
+    ReadPcd(
+        WriteTestFile("bad_ascii.pcd",
+                      "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS "
+                      "1\nDATA ascii\n1 two 3\n"));
   });
   EXPECT_NE(message.find("bad ascii value 'two' for field y"),
             std::string::npos)
@@ -256,11 +245,11 @@ TEST(PcdTest, CorruptHeaderNamesFileAndProblem) {
 }
 
 TEST(PcdTest, TruncatedBinaryData) {
-  const std::string path = TmpPath("full.pcd");
+  const std::string path = TestPath("full.pcd");
   WritePcd(SmallCloud(), path);
   const std::string bytes = ReadBytes(path);
   const std::string message = ErrorOf([&] {
-    ReadPcd(WriteBytes("truncated.pcd", bytes.substr(0, bytes.size() - 3)));
+    ReadPcd(WriteTestFile("truncated.pcd", bytes.substr(0, bytes.size() - 3)));
   });
   EXPECT_NE(message.find("truncated.pcd: truncated binary PCD data"),
             std::string::npos)
@@ -270,7 +259,7 @@ TEST(PcdTest, TruncatedBinaryData) {
 TEST(PcdTest, WriteRejectsInconsistentArrays) {
   PointCloudData cloud = SmallCloud();
   cloud.label.pop_back();
-  EXPECT_THROW(WritePcd(cloud, TmpPath("bad.pcd")), Error);
+  EXPECT_THROW(WritePcd(cloud, TestPath("bad.pcd")), Error);
 }
 
 TEST(PcdTest, ReadsRealCompressedCloud) {
@@ -293,6 +282,127 @@ TEST(PcdTest, ReadsRealCompressedCloud) {
   }
   EXPECT_GT(finite, 10000u);
   EXPECT_EQ(labelled, finite);
+}
+
+// A PCD header followed by `data`, for the hostile headers below.
+std::string PcdText(const std::string& fields, const std::string& sizes,
+                    const std::string& types, const std::string& counts,
+                    int64_t width, int64_t height, const std::string& kind) {
+  return "VERSION 0.7\nFIELDS " + fields + "\nSIZE " + sizes + "\nTYPE " +
+         types + "\nCOUNT " + counts + "\nWIDTH " + std::to_string(width) +
+         "\nHEIGHT " + std::to_string(height) + "\nPOINTS " +
+         std::to_string(width * height) + "\nDATA " + kind + "\n";
+}
+
+std::string DecodeError(const std::string& bytes) {
+  return ErrorOf([&] {
+    DecodePcd(std::vector<uint8_t>(bytes.begin(), bytes.end()), "h.pcd");
+  });
+}
+
+TEST(PcdHardeningTest, SizesOfTheHeaderAreBoundedBeforeAllocating) {
+  // 64 fields of 800000 bytes: bytes per point x points was 2^64 = 0.
+  std::string fields = "x y z", sizes = "4 4 4", types = "F F F",
+              counts = "1 1 1";
+  for (int i = 0; i < 64; ++i) {
+    fields += " f" + std::to_string(i);
+    sizes += " 8";
+    types += " F";
+    counts += " 100000";
+  }
+  for (const char* kind : {"binary", "binary_compressed"})
+    EXPECT_NE(
+        DecodeError(PcdText(fields, sizes, types, counts, 2147483647, 2, kind) +
+                    std::string(64, '\0'))
+            .find("h.pcd: corrupt PCD header: the FIELDS take more than "
+                  "65536 bytes per point"),
+        std::string::npos)
+        << kind;
+  EXPECT_NE(DecodeError(PcdText("x y z", "4 4 4", "F F F", "1 1 1", 2147483647,
+                                2147483647, "binary"))
+                .find("is more than the limit of 67108864 points"),
+            std::string::npos);
+  // 2^26 points of 64 bytes: within both limits alone, 4 GiB together.
+  EXPECT_NE(DecodeError(PcdText("x y z p", "4 4 4 4", "F F F F", "1 1 1 13",
+                                1 << 13, 1 << 13, "binary"))
+                .find("67108864 points of 64 bytes are more than the "
+                      "1073741824-byte limit"),
+            std::string::npos);
+}
+
+TEST(PcdHardeningTest, AnEmptyCloudReadsAsEmpty) {
+  for (const char* kind : {"ascii", "binary"}) {
+    const std::string text =
+        PcdText("x y z rgb", "4 4 4 4", "F F F F", "1 1 1 1", 0, 2, kind);
+    const PointCloudData cloud =
+        DecodePcd(std::vector<uint8_t>(text.begin(), text.end()), "e.pcd");
+    EXPECT_EQ(cloud.size(), 0u) << kind;
+    EXPECT_EQ(ErrorOf([&] { FrameFromPointCloud(cloud, "e.pcd"); }),
+              "e.pcd: point cloud has no finite points");
+  }
+}
+
+TEST(PcdHardeningTest, CompressedSizeIsCheckedAgainstTheStream) {
+  const std::string header = PcdText("x y z _", "4 4 4 4", "F F F F", "1 1 1 1",
+                                     1 << 24, 1, "binary_compressed");
+  std::string bytes = header;
+  Append<uint32_t>(bytes, 20);
+  Append<uint32_t>(bytes, 1u << 28);
+  bytes += std::string(20, '\0');
+  EXPECT_EQ(DecodeError(bytes),
+            "h.pcd: corrupt compressed PCD data (20 compressed bytes cannot "
+            "unpack to 268435456)");
+  // A declared size that does not match the header.
+  std::string wrong = header;
+  Append<uint32_t>(wrong, 20);
+  Append<uint32_t>(wrong, 0xFFFFFFF0u);
+  EXPECT_NE(DecodeError(wrong + std::string(20, '\0'))
+                .find("compressed PCD data unpacks to 4294967280 bytes"),
+            std::string::npos);
+}
+
+TEST(PcdHardeningTest, AsciiValuesMustFitTheirField) {
+  const auto error = [](const std::string& sizes, const std::string& types,
+                        const std::string& point) {
+    return DecodeError(
+        PcdText("x y z label", sizes, types, "1 1 1 1", 1, 1, "ascii") + point +
+        "\n");
+  };
+  const std::string f = "4 4 4 ", t = "F F F ";
+  EXPECT_NE(error(f + "4", t + "I", "+ 0 1 1").find("'+' for field x"),
+            std::string::npos);
+  EXPECT_NE(error(f + "4", t + "I", "0 - 1 1").find("'-' for field y"),
+            std::string::npos);
+  EXPECT_NE(error(f + "4", t + "I", "0 0 1e39 1")
+                .find("is out of range of a 4-byte float"),
+            std::string::npos);
+  EXPECT_NE(error(f + "4", t + "I", "0 0 1e400 1")
+                .find("is out of range of an 8-byte float"),
+            std::string::npos);
+  EXPECT_NE(error(f + "8", t + "U", "0 0 1 18446744073709551616")
+                .find("is out of range of a 64-bit integer"),
+            std::string::npos);
+  EXPECT_NE(error(f + "1", t + "U", "0 0 1 300")
+                .find("does not fit in the field's 1-byte unsigned type"),
+            std::string::npos);
+  EXPECT_NE(error(f + "1", t + "I", "0 0 1 -129")
+                .find("does not fit in the field's 1-byte signed type"),
+            std::string::npos);
+  EXPECT_NE(error(f + "2", t + "U", "0 0 1 -1").find("unsigned"),
+            std::string::npos);
+  EXPECT_NE(error(f + "4", t + "I", "0 0 1 +").find("is not an integer"),
+            std::string::npos);
+  // Within range, with the signs and the special floats PCD writers print.
+  const std::string ok =
+      PcdText("x y z label", "4 4 8 1", "F F F I", "1 1 1 1", 2, 1, "ascii") +
+      "+0.5 nan -inf -128\n-1e-3 2 +1e300 +127\n";
+  const PointCloudData cloud =
+      DecodePcd(std::vector<uint8_t>(ok.begin(), ok.end()), "ok.pcd");
+  EXPECT_FLOAT_EQ(cloud.x[0], 0.5f);
+  EXPECT_TRUE(std::isnan(cloud.y[0]));
+  EXPECT_EQ(cloud.label[0], -128);
+  EXPECT_EQ(cloud.label[1], 127);
+  EXPECT_TRUE(std::isinf(cloud.z[1]));  // 1e300 fits F8, not this float.
 }
 
 }  // namespace
