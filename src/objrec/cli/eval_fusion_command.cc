@@ -182,8 +182,8 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
   command->add_option(
       "--recognizer", args->recognizers,
       "recognizer spec NAME[:key=value,...]; repeat for several (default: "
-      "hs_histogram, sift_match, bow_fused, shape; those that cannot learn "
-      "from the views are left out)");
+      "hs_histogram, sift_match, bow_fused, silhouette, shape; those that "
+      "cannot learn from the views are left out)");
   command
       ->add_option("--classifier", args->classifiers,
                    "fusion classifiers: svm, tree, mlp (comma list)")

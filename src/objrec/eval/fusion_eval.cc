@@ -98,7 +98,7 @@ std::vector<std::pair<double, double>> RocCurve(
 }  // namespace
 
 std::vector<std::string> DefaultFusionRecognizers() {
-  return {"hs_histogram", "sift_match", "bow_fused", "shape"};
+  return {"hs_histogram", "sift_match", "bow_fused", "silhouette", "shape"};
 }
 
 void FusionEvalOptions::Check() const {

@@ -17,8 +17,9 @@
 namespace objrec {
 
 // The recognizers objrec fuses when none are named: hs_histogram,
-// sift_match, bow_fused and shape (those that can learn from none of a
-// gallery's views are left out by the evaluation and the pipeline).
+// sift_match, bow_fused, silhouette and shape (those that can learn from
+// none of a gallery's views, such as shape on images without depth, are
+// left out by the evaluation and the pipeline).
 std::vector<std::string> DefaultFusionRecognizers();
 
 // Paper B's few-views protocol with the fusion as the answer (objrec eval

@@ -9,3 +9,5 @@ objrec_add_test(score_features_test SRCS score_features_test.cc LINK objrec_fusi
 objrec_add_test(classifier_test SRCS classifier_test.cc LINK objrec_fusion)
 objrec_add_test(fusion_model_test SRCS fusion_model_test.cc LINK objrec_fusion)
 objrec_add_test(stacking_test SRCS stacking_test.cc LINK objrec_fusion)
+objrec_add_test(fusion_synthetic_test SRCS fusion_synthetic_test.cc
+  LINK objrec_fusion objrec_synth opencv_imgproc)

@@ -33,9 +33,11 @@ struct StackingOptions {
   // dealt round robin over min(folds, most views of any object) folds in a
   // random order; 1 fold when no object has more than one view.
   int folds = 4;
-  // Augmented copies scored per training view (default 2), and per view of
-  // an object with a single view (default 8: its only samples).
-  int augmentations = 2;
+  // Augmented copies scored per training view (default 1; on COIL-100 with
+  // 4 views, 0 and 2 copies gave the same fusion top-1 within 0.001, at 1x
+  // and 3x the scoring time), and per view of an object with a single view
+  // (default 8: its only samples).
+  int augmentations = 1;
   int single_view_augmentations = 8;
   AugmentOptions augment;
 
