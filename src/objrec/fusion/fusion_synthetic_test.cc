@@ -18,7 +18,9 @@ namespace {
 
 std::vector<ObjectModel> ColoursTimesShapes() {
   const std::vector<std::pair<std::string, cv::Vec3b>> colours = {
-      {"red", {40, 40, 200}}, {"green", {50, 170, 60}}, {"blue", {190, 90, 30}}};
+      {"red", {40, 40, 200}},
+      {"green", {50, 170, 60}},
+      {"blue", {190, 90, 30}}};
   std::vector<ObjectModel> catalog;
   for (const auto& [name, bgr] : colours) {
     catalog.push_back(
@@ -73,16 +75,14 @@ TEST(FusionSyntheticTest, FusesColourAndShapeWhereEachAloneFails) {
     const std::vector<Scores> scores = {
         MapScores(colour.Score(view.candidate), colour.Labels(),
                   samples.labels),
-        MapScores(shape.Score(view.candidate), shape.Labels(),
-                  samples.labels)};
+        MapScores(shape.Score(view.candidate), shape.Labels(), samples.labels)};
     colour_right += scores[0].Named() == truth;
     shape_right += scores[1].Named() == truth;
     fused_right += fusion.Decide(scores).object == truth;
   }
   const double n = static_cast<double>(test.size());
   std::printf("%zu test views: colour %.3f, silhouette %.3f, fusion %.3f\n",
-              test.size(), colour_right / n, shape_right / n,
-              fused_right / n);
+              test.size(), colour_right / n, shape_right / n, fused_right / n);
   EXPECT_LT(colour_right / n, 0.8);
   EXPECT_LT(shape_right / n, 0.8);
   EXPECT_GE(fused_right / n, 0.95);
