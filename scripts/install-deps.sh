@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config clang-format
   clang libclang-rt-14-dev
-  libopencv-dev libpcl-dev libsvm-dev libeigen3-dev libsqlite3-dev
+  libopencv-dev libpcl-dev libsvm-dev libeigen3-dev libsqlite3-dev libsqlitecpp-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
