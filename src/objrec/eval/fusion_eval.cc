@@ -23,7 +23,6 @@ double Seconds(Clock::time_point since) {
 }
 
 constexpr uint64_t kUnknownSeed = 0x0bad;
-constexpr uint64_t kStackingSeed = 0x57ac;
 constexpr uint64_t kFusionSeed = 0xf05e;
 
 // The objects left out of the gallery in split `index`.
@@ -97,10 +96,6 @@ std::vector<std::pair<double, double>> RocCurve(
 
 }  // namespace
 
-std::vector<std::string> DefaultFusionRecognizers() {
-  return {"hs_histogram", "sift_match", "bow_fused", "silhouette", "shape"};
-}
-
 void FusionEvalOptions::Check() const {
   protocol.Check();
   stacking.Check();
@@ -136,7 +131,7 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
   options.Check();
   if (views.empty()) throw Error("fusion eval: no views");
   const std::vector<std::string> specs =
-      specs_in.empty() ? DefaultFusionRecognizers() : specs_in;
+      specs_in.empty() ? DefaultRecognizerSpecs() : specs_in;
   for (const std::string& spec : specs) registry.Create(spec);
   std::vector<std::string> names;
   for (const View& v : views) names.push_back(v.label);
@@ -167,54 +162,21 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
     for (int i = 0; i < static_cast<int>(views.size()); ++i)
       if (unknown.count(labels.Id(views[i].label))) unknown_tests.push_back(i);
 
-    // The recognizers that can learn from these views.
-    std::vector<std::unique_ptr<Recognizer>> models;
-    std::vector<std::string> used;
-    for (const std::string& spec : specs) {
-      std::unique_ptr<Recognizer> r = registry.Create(spec);
-      const bool can = std::any_of(train.begin(), train.end(), [&](auto& v) {
-        return CanLearnFrom(*r, v);
-      });
-      if (!can) {
-        if (s == 0)
-          OBJREC_LOG_INFO("{}: no training view has what it needs; left out",
-                          spec);
-        continue;
-      }
-      models.push_back(std::move(r));
-      used.push_back(spec);
-    }
-    if (models.empty())
-      throw Error("fusion eval: no recognizer can learn from these views");
+    // Out-of-fold training of the recognizers that can learn from the
+    // views (pipeline), timed per recognizer.
+    const TrainingContext context{&pool, seed};
+    OutOfFoldTraining trained = TrainRecognizersOutOfFold(
+        train, specs, registry, options.stacking, context);
+    const std::vector<std::string>& used = trained.specs;
+    const std::vector<std::unique_ptr<Recognizer>>& models =
+        trained.recognizers;
+    const std::vector<double>& train_s = trained.train_s;
+    const FusionSamples& samples = trained.samples;
     results.recognizers = used;
     if (pretrained && pretrained->recognizers() != used)
       throw Error(
           "the pretrained fusion model expects other recognizers than the "
           "ones of this evaluation");
-
-    // Out-of-fold training, one recognizer at a time to time each.
-    const StackingSet set = MakeStackingSet(
-        train, options.stacking, MixSeed(seed, kStackingSeed, s), &pool);
-    const TrainingContext context{&pool, seed};
-    FusionSamples samples;
-    std::vector<double> train_s(models.size());
-    for (size_t r = 0; r < models.size(); ++r) {
-      const auto start = Clock::now();
-      FusionSamples one =
-          TrainOutOfFold({models[r].get()}, {used[r]}, set, context);
-      train_s[r] = Seconds(start);
-      OBJREC_LOG_INFO(
-          "{}: out-of-fold training on {} views ({} scored) in "
-          "{:.1f} s",
-          used[r], train.size(), one.scores.size(), train_s[r]);
-      if (r == 0) {
-        samples = std::move(one);
-        samples.recognizers = used;
-        continue;
-      }
-      for (size_t i = 0; i < samples.scores.size(); ++i)
-        samples.scores[i].push_back(std::move(one.scores[i][0]));
-    }
     const LabelSet& gallery = samples.labels;
     double all_train_s = 0;
     for (double t : train_s) all_train_s += t;

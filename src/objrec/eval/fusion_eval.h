@@ -12,15 +12,10 @@
 #include "objrec/eval/views_eval.h"
 #include "objrec/fusion/fusion_model.h"
 #include "objrec/fusion/stacking.h"
+#include "objrec/pipeline/recognition_model.h"
 #include "objrec/recognizers/registry.h"
 
 namespace objrec {
-
-// The recognizers objrec fuses when none are named: hs_histogram,
-// sift_match, bow_fused, silhouette and shape (those that can learn from
-// none of a gallery's views, such as shape on images without depth, are
-// left out by the evaluation and the pipeline).
-std::vector<std::string> DefaultFusionRecognizers();
 
 // Paper B's few-views protocol with the fusion as the answer (objrec eval
 // fusion): per split, the recognizers are trained out of fold on the
@@ -99,7 +94,7 @@ struct FusionEvalResults {
 };
 
 // Runs the protocol on `views` with the recognizers of `specs` (empty:
-// DefaultFusionRecognizers()) created from `registry`, on `pool`. Logs
+// DefaultRecognizerSpecs()) created from `registry`, on `pool`. Logs
 // progress. Throws objrec::Error for bad options, too few views, or a
 // pretrained model that does not fit the recognizers.
 FusionEvalResults RunFusionEval(const std::vector<View>& views,

@@ -1,5 +1,6 @@
 objrec_add_library(io
-  SRCS annotate.cc camera_json.cc dataset.cc file_internal.cc frame_io.cc image_io.cc output.cc pcd.cc text_file.cc
+  SRCS annotate.cc camera_json.cc dataset.cc file_internal.cc frame_io.cc image_io.cc output.cc
+       pcd.cc result_json.cc text_file.cc
   PUBLIC_LINK objrec_core opencv_imgcodecs opencv_imgproc
   PRIVATE_LINK nlohmann_json::nlohmann_json)
 

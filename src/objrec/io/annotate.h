@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "objrec/core/candidate.h"
+#include "objrec/core/recognition_result.h"
 
 namespace objrec {
 
@@ -14,6 +15,14 @@ namespace objrec {
 cv::Mat DrawCandidates(const cv::Mat& color,
                        const std::vector<Candidate>& candidates,
                        const std::vector<std::string>& captions = {});
+
+// A copy of `color` (CV_8UC3) showing recognition results: each
+// candidate's mask outline in its own colour (the object keeps its own
+// colours), a thin box, and "id name 0.93" (or "id unknown 0.01", in grey)
+// in white on a filled dark background above the box, kept inside the
+// image and moved down until it overlaps no other label.
+cv::Mat DrawRecognition(const cv::Mat& color,
+                        const std::vector<CandidateResult>& results);
 
 // A distinct, stable colour (BGR) for index i.
 cv::Scalar IndexColor(int i);

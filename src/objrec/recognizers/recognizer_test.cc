@@ -57,8 +57,9 @@ TEST(RecognizerTest, OutOfFoldNeverScoresAViewWithAModelThatLearnedIt) {
     for (size_t i = 0; i < views.size(); ++i) {
       EXPECT_EQ(scores[i].AnyValid(), plan.fold[i] >= 0) << i;
       // Every fold model still knows every object: the true one wins.
-      if (plan.fold[i] >= 0)
+      if (plan.fold[i] >= 0) {
         EXPECT_EQ(spy.Labels().Label(scores[i].Named()), views[i].label) << i;
+      }
     }
     // The final model learned exactly the training views.
     EXPECT_EQ(spy.trained_ids(),

@@ -210,8 +210,11 @@ inline void ExpectOutOfFoldContract(Recognizer& recognizer,
       EXPECT_EQ(scores[i].valid, expected.valid) << "view " << i;
     }
   }
-  for (size_t i = 0; i < views.size(); ++i)
-    if (plan.fold[i] < 0) EXPECT_FALSE(scores[i].AnyValid());
+  for (size_t i = 0; i < views.size(); ++i) {
+    if (plan.fold[i] < 0) {
+      EXPECT_FALSE(scores[i].AnyValid());
+    }
+  }
 }
 
 }  // namespace test

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -27,14 +28,49 @@ cv::Vec3b HsvToBgr(double h, double s, double v) {
 std::string HueName(double hue) {
   const double deg = std::fmod(hue, 1.0) * 360.0;
   if (deg < 15) return "red";
-  if (deg < 40) return "orange";
-  if (deg < 70) return "yellow";
+  if (deg < 42) return "orange";
+  if (deg < 80) return "yellow";
   if (deg < 160) return "green";
   if (deg < 200) return "cyan";
   if (deg < 260) return "blue";
   if (deg < 290) return "purple";
   if (deg < 340) return "magenta";
   return "red";
+}
+
+// The name of the colour that covers most of `texture` (CV_8UC3 BGR): each
+// pixel is named by its hue (HueName) when it is saturated and bright
+// enough to look coloured, else white, grey or black; the most frequent
+// name wins. So that an object's label says what its picture shows, also
+// when a printed label covers much of its base colour.
+std::string DominantColorName(const cv::Mat& texture) {
+  cv::Mat hsv;
+  cv::cvtColor(texture, hsv, cv::COLOR_BGR2HSV);
+  std::map<std::string, int> votes;
+  for (int y = 0; y < hsv.rows; ++y) {
+    for (int x = 0; x < hsv.cols; ++x) {
+      const cv::Vec3b& p = hsv.at<cv::Vec3b>(y, x);
+      const double s = p[1] / 255.0, v = p[2] / 255.0;
+      std::string name;
+      if (v < 0.2) {
+        name = "black";
+      } else if (s < 0.25) {
+        name = v > 0.75 ? "white" : "grey";
+      } else {
+        name = HueName(p[0] / 180.0);
+      }
+      ++votes[name];
+    }
+  }
+  std::string best = "grey";
+  int most = -1;
+  for (const auto& [name, count] : votes) {
+    if (count > most) {
+      best = name;
+      most = count;
+    }
+  }
+  return best;
 }
 
 // A colour that stands out against `color`: dark or light, whichever is
@@ -374,14 +410,15 @@ std::vector<ObjectModel> MakeCatalog(int num_objects, uint64_t seed,
             Eigen::Vector3d::Constant(lo + (round_hi - lo) * unit(rng));
         break;
     }
-    char index[16];
-    std::snprintf(index, sizeof(index), "%02d", i);
-    model.label = ShapeName(model.shape) + "_" + HueName(hue) + "_" + index;
     model.color = color;
     model.texture_style = styles[i];
     const uint64_t texture_seed = (static_cast<uint64_t>(rng()) << 32) | rng();
     model.texture =
         MakeTexture(styles[i], color, texture_seed, options.texture);
+    char index[16];
+    std::snprintf(index, sizeof(index), "%02d", i);
+    model.label = ShapeName(model.shape) + "_" +
+                  DominantColorName(model.texture) + "_" + index;
     model.Check();
     catalog.push_back(std::move(model));
   }

@@ -1,0 +1,209 @@
+#include "objrec/pipeline/recognition_model.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "objrec/core/error.h"
+#include "objrec/core/logging.h"
+
+namespace objrec {
+namespace {
+
+constexpr uint64_t kStackingSeed = 0x57ac;
+constexpr uint64_t kFusionSeed = 0xf05e;
+const char kRecognizerPrefix[] = "recognizer:";
+const char kFusionPart[] = "fusion";
+
+}  // namespace
+
+std::vector<std::string> DefaultRecognizerSpecs() {
+  return {"hs_histogram", "sift_match", "bow_fused", "silhouette", "shape"};
+}
+
+OutOfFoldTraining TrainRecognizersOutOfFold(
+    const std::vector<View>& views, const std::vector<std::string>& specs,
+    const RecognizerRegistry& registry, const StackingOptions& stacking,
+    const TrainingContext& context) {
+  if (views.empty()) throw Error("training: no views");
+  if (specs.empty()) throw Error("training: no recognizers");
+  OutOfFoldTraining out;
+  for (const std::string& spec : specs) {
+    std::unique_ptr<Recognizer> r = registry.Create(spec);
+    const bool can = std::any_of(views.begin(), views.end(),
+                                 [&](auto& v) { return CanLearnFrom(*r, v); });
+    if (!can) {
+      OBJREC_LOG_INFO("{}: no view has what it needs; left out", spec);
+      continue;
+    }
+    out.specs.push_back(spec);
+    out.recognizers.push_back(std::move(r));
+  }
+  if (out.recognizers.empty())
+    throw Error("training: no recognizer can learn from these views");
+  const StackingSet set = MakeStackingSet(
+      views, stacking, MixSeed(context.seed, kStackingSeed), context.pool);
+  const int n = static_cast<int>(out.recognizers.size());
+  for (int r = 0; r < n; ++r) {
+    context.Report("training " + out.specs[r], r, n);
+    const auto start = std::chrono::steady_clock::now();
+    FusionSamples one = TrainOutOfFold({out.recognizers[r].get()},
+                                       {out.specs[r]}, set, context);
+    out.train_s.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count());
+    OBJREC_LOG_INFO(
+        "{}: trained out of fold on {} views ({} samples) in {:.1f} s",
+        out.specs[r], views.size(), one.scores.size(), out.train_s.back());
+    if (r == 0) {
+      out.samples = std::move(one);
+      out.samples.recognizers = out.specs;
+      continue;
+    }
+    for (size_t i = 0; i < out.samples.scores.size(); ++i)
+      out.samples.scores[i].push_back(std::move(one.scores[i][0]));
+  }
+  context.Report("training recognizers", n, n);
+  return out;
+}
+
+void RecognitionTrainingOptions::Check() const {
+  if (recognizers.empty()) throw Error("training: no recognizers named");
+  stacking.Check();
+  fusion.Check();
+}
+
+RecognitionModel::RecognitionModel() = default;
+RecognitionModel::~RecognitionModel() = default;
+RecognitionModel::RecognitionModel(RecognitionModel&&) noexcept = default;
+RecognitionModel& RecognitionModel::operator=(RecognitionModel&&) noexcept =
+    default;
+
+RecognitionModel RecognitionModel::Train(
+    const std::vector<View>& views, const RecognitionTrainingOptions& options,
+    const RecognizerRegistry& registry, const TrainingContext& context) {
+  options.Check();
+  OutOfFoldTraining trained = TrainRecognizersOutOfFold(
+      views, options.recognizers, registry, options.stacking, context);
+  RecognitionModel model;
+  context.Report("training the fusion", 0, 1);
+  const auto start = std::chrono::steady_clock::now();
+  model.fusion_ = FusionModel(options.fusion);
+  model.fusion_.Train(trained.samples, context.Derive(kFusionSeed));
+  OBJREC_LOG_INFO(
+      "{}: trained on {} samples in {:.2f} s", options.fusion.Name(),
+      trained.samples.scores.size(),
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count());
+  context.Report("training the fusion", 1, 1);
+  model.specs_ = std::move(trained.specs);
+  model.recognizers_ = std::move(trained.recognizers);
+  model.UpdateLabels();
+  return model;
+}
+
+bool RecognitionModel::Add(const std::vector<View>& views,
+                           const std::vector<View>& all_views,
+                           const TrainingContext& context) {
+  if (!trained()) throw Error("recognition model is not trained");
+  if (!fusion_.GalleryIndependent()) return false;
+  // New models first, so that a failure leaves this one as it was.
+  std::vector<std::unique_ptr<Recognizer>> updated;
+  for (size_t r = 0; r < recognizers_.size(); ++r) {
+    const Recognizer& old = *recognizers_[r];
+    std::vector<View> learnable, all_learnable;
+    for (const View& v : views)
+      if (CanLearnFrom(old, v)) learnable.push_back(v);
+    for (const View& v : all_views)
+      if (CanLearnFrom(old, v)) all_learnable.push_back(v);
+    context.Report("adding to " + specs_[r], static_cast<int>(r),
+                   static_cast<int>(recognizers_.size()));
+    std::unique_ptr<Recognizer> next = old.NewUntrained();
+    if (learnable.empty()) {
+      next->Load(old.Save());
+    } else {
+      next->Load(old.Save());
+      if (!next->Add(learnable, context)) {
+        next = old.NewUntrained();
+        next->Train(all_learnable, context);
+      }
+    }
+    updated.push_back(std::move(next));
+  }
+  recognizers_ = std::move(updated);
+  UpdateLabels();
+  return true;
+}
+
+void RecognitionModel::UpdateLabels() {
+  // The recognizers' objects: a gallery-independent fusion may have been
+  // trained on other objects.
+  std::vector<std::string> names;
+  for (const auto& r : recognizers_)
+    for (const std::string& label : r->Labels().labels())
+      names.push_back(label);
+  labels_ = LabelSet(names);
+}
+
+std::vector<Scores> RecognitionModel::ScoreAll(
+    const Candidate& candidate, ThreadPool* pool,
+    std::vector<double>* times_ms) const {
+  std::vector<Scores> scores(recognizers_.size());
+  std::vector<double> ms(recognizers_.size());
+  TrainingContext{pool, 0}.ParallelFor(
+      static_cast<int>(recognizers_.size()), [&](int r) {
+        const auto start = std::chrono::steady_clock::now();
+        const Recognizer& recognizer = *recognizers_[r];
+        scores[r] =
+            recognizer.Labels().empty()
+                ? Scores::CannotScore(labels_.size(), Polarity::kSimilarity)
+                : MapScores(recognizer.Score(candidate), recognizer.Labels(),
+                            labels_);
+        ms[r] = std::chrono::duration<double, std::milli>(
+                    std::chrono::steady_clock::now() - start)
+                    .count();
+      });
+  if (times_ms) *times_ms = std::move(ms);
+  return scores;
+}
+
+std::map<std::string, std::vector<uint8_t>> RecognitionModel::Save() const {
+  if (!trained()) throw Error("recognition model is not trained");
+  std::map<std::string, std::vector<uint8_t>> parts;
+  for (size_t r = 0; r < recognizers_.size(); ++r)
+    parts[kRecognizerPrefix + specs_[r]] = recognizers_[r]->Save();
+  parts[kFusionPart] = fusion_.Save();
+  return parts;
+}
+
+RecognitionModel RecognitionModel::Load(
+    const std::map<std::string, std::vector<uint8_t>>& parts,
+    const RecognizerRegistry& registry) {
+  const auto fusion = parts.find(kFusionPart);
+  if (fusion == parts.end())
+    throw Error("recognition model: no fusion model stored");
+  RecognitionModel model;
+  model.fusion_.Load(fusion->second);
+  for (const std::string& spec : model.fusion_.recognizers()) {
+    const auto part = parts.find(kRecognizerPrefix + spec);
+    if (part == parts.end())
+      throw Error("recognition model: the fusion needs recognizer '" + spec +
+                  "', which is not stored");
+    std::unique_ptr<Recognizer> r = registry.Create(spec);
+    r->Load(part->second);
+    model.specs_.push_back(spec);
+    model.recognizers_.push_back(std::move(r));
+  }
+  model.UpdateLabels();
+  // A fusion with one classifier per object expects the scores of exactly
+  // the objects it was trained on.
+  if (!model.fusion_.GalleryIndependent() &&
+      !(model.fusion_.labels() == model.labels_))
+    throw Error(
+        "recognition model: the fusion was trained on other objects than "
+        "the recognizers know (" +
+        std::to_string(model.fusion_.labels().size()) + " against " +
+        std::to_string(model.labels_.size()) + "); retrain");
+  return model;
+}
+
+}  // namespace objrec

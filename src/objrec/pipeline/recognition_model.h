@@ -1,0 +1,118 @@
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "objrec/core/candidate.h"
+#include "objrec/core/scores.h"
+#include "objrec/core/training_context.h"
+#include "objrec/fusion/fusion_model.h"
+#include "objrec/fusion/stacking.h"
+#include "objrec/recognizers/registry.h"
+
+namespace objrec {
+
+// The recognizers objrec fuses when none are named: hs_histogram,
+// sift_match, bow_fused, silhouette and shape. Those that can learn from
+// none of the training views (shape without depth) are left out.
+std::vector<std::string> DefaultRecognizerSpecs();
+
+// Recognizers trained out of fold on one set of views (fusion/stacking.h),
+// with the samples the fusion learns from.
+struct OutOfFoldTraining {
+  // The recognizers that could learn from the views, in the order of the
+  // specs asked for, each holding its final model (trained on all views).
+  std::vector<std::string> specs;
+  std::vector<std::unique_ptr<Recognizer>> recognizers;
+  // Their out-of-fold scores (samples.recognizers == specs).
+  FusionSamples samples;
+  // Wall time of each recognizer's out-of-fold training, seconds.
+  std::vector<double> train_s;
+};
+
+// Creates the recognizers of `specs` from `registry`, leaves out (logging
+// it) those that can learn from none of `views`, builds the stacking set of
+// `views` and trains each remaining recognizer out of fold on it, reporting
+// progress per recognizer through context.progress. Throws objrec::Error
+// for a bad spec, when no recognizer can learn from the views, or like the
+// recognizers' training.
+OutOfFoldTraining TrainRecognizersOutOfFold(
+    const std::vector<View>& views, const std::vector<std::string>& specs,
+    const RecognizerRegistry& registry, const StackingOptions& stacking,
+    const TrainingContext& context);
+
+// What a recognition model is trained with.
+struct RecognitionTrainingOptions {
+  // Recognizer specs (default DefaultRecognizerSpecs()).
+  std::vector<std::string> recognizers = DefaultRecognizerSpecs();
+  StackingOptions stacking;
+  FusionOptions fusion;
+
+  // Throws objrec::Error when a value is out of range or no recognizer is
+  // named.
+  void Check() const;
+};
+
+// Trained recognizers and the fusion over them: everything recognition
+// needs. Thread safety: Train/Add/Load alone; then the const methods are
+// thread-safe.
+class RecognitionModel {
+ public:
+  RecognitionModel();
+  ~RecognitionModel();
+  RecognitionModel(RecognitionModel&&) noexcept;
+  RecognitionModel& operator=(RecognitionModel&&) noexcept;
+
+  // Trains on `views`: every recognizer out of fold, then the fusion on
+  // their out-of-fold scores. Throws objrec::Error like
+  // TrainRecognizersOutOfFold and FusionModel::Train.
+  static RecognitionModel Train(const std::vector<View>& views,
+                                const RecognitionTrainingOptions& options,
+                                const RecognizerRegistry& registry,
+                                const TrainingContext& context);
+
+  // Learns `views` incrementally: each recognizer Add()s them (or, when it
+  // cannot, is retrained on `all_views`, which must contain every view the
+  // model knows plus `views`); a gallery-independent fusion is kept as it
+  // is. Recognizers left out at Train() (nothing to learn from then) stay
+  // out until the next Train(). Returns false, changing nothing, when the
+  // fusion is tied to the old gallery (then retrain with Train()).
+  bool Add(const std::vector<View>& views, const std::vector<View>& all_views,
+           const TrainingContext& context);
+
+  // The objects of the gallery: the union of the recognizers' objects.
+  const LabelSet& labels() const { return labels_; }
+  const std::vector<std::string>& specs() const { return specs_; }
+  const Recognizer& recognizer(size_t i) const { return *recognizers_[i]; }
+  size_t num_recognizers() const { return recognizers_.size(); }
+  const FusionModel& fusion() const { return fusion_; }
+  bool trained() const { return fusion_.trained(); }
+
+  // Every recognizer's scores of `candidate`, mapped to labels(), in the
+  // order of specs(), spread over `pool` (nullptr: this thread). The
+  // per-recognizer wall times go to `times_ms` when given.
+  std::vector<Scores> ScoreAll(const Candidate& candidate,
+                               ThreadPool* pool = nullptr,
+                               std::vector<double>* times_ms = nullptr) const;
+
+  // The model as named blobs: "recognizer:<spec>" for each recognizer and
+  // "fusion"; Load() restores it exactly. Load() throws objrec::Error for a
+  // missing or corrupt part, or when the parts do not fit together (the
+  // fusion expects other recognizers).
+  std::map<std::string, std::vector<uint8_t>> Save() const;
+  static RecognitionModel Load(
+      const std::map<std::string, std::vector<uint8_t>>& parts,
+      const RecognizerRegistry& registry);
+
+ private:
+  void UpdateLabels();
+
+  std::vector<std::string> specs_;
+  std::vector<std::unique_ptr<Recognizer>> recognizers_;
+  FusionModel fusion_;
+  LabelSet labels_;
+};
+
+}  // namespace objrec
