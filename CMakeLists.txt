@@ -56,6 +56,7 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(SQLiteCpp REQUIRED)
 # libsvm ships neither a pkg-config file nor a CMake package.
 find_library(LIBSVM_LIBRARY NAMES svm REQUIRED)
 find_path(LIBSVM_INCLUDE_DIR NAMES svm.h PATH_SUFFIXES libsvm REQUIRED)
