@@ -17,3 +17,5 @@ add_test(NAME integration/install
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR}
           ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${INTEGRATION_TMP}/install)
 set_tests_properties(integration/install PROPERTIES TIMEOUT 600)
+add_test(NAME integration/gallery
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gallery_test.sh ${OBJREC_BIN} ${INTEGRATION_TMP}/gallery)

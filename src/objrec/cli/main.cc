@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   objrec::cli::AddSegmentCommand(app, global);
   objrec::cli::AddEvalCommand(app, global);
   objrec::cli::AddRecognizeCommand(app, global);
+  objrec::cli::AddGalleryCommand(app, global);
 
   objrec::InitLogging();
   return RunApp(app, argc, argv);

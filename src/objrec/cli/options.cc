@@ -9,6 +9,24 @@
 
 namespace objrec::cli {
 
+void AddCropOptions(CLI::App* command, CropOptions& options,
+                    const std::string& group) {
+  command
+      ->add_option("--mask_threshold", options.mask_threshold,
+                   "images without a mask file: object where max(B,G,R) > this")
+      ->capture_default_str()
+      ->group(group);
+  command
+      ->add_option("--clean_up_radius_px", options.clean_up_radius_px,
+                   "images: radius of the mask's opening and closing")
+      ->capture_default_str()
+      ->group(group);
+  command
+      ->add_flag("--whole_image", options.whole_image,
+                 "images: the whole image is the object")
+      ->group(group);
+}
+
 void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o,
                             std::string& method) {
   const std::string group = "Segmentation";

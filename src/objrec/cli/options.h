@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include "objrec/cli/option_checks.h"
+#include "objrec/io/image_io.h"
 #include "objrec/segmentation/segmenter.h"
 
 namespace objrec::cli {
@@ -12,6 +13,12 @@ namespace objrec::cli {
 // --method paper|organized|split.
 void AddSegmentationOptions(CLI::App* command, SegmentationOptions& options,
                             std::string& method);
+
+// Binds the fields of CropOptions (how an image without a mask file is cut
+// out) to `command` under their own names: --mask_threshold,
+// --clean_up_radius_px, --whole_image. ReadCrop's caller runs Check().
+void AddCropOptions(CLI::App* command, CropOptions& options,
+                    const std::string& group = "Views");
 
 // Applies --method to the options and checks them.
 void FinishSegmentationOptions(SegmentationOptions& options,
