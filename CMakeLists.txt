@@ -46,7 +46,8 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 include(GNUInstallDirs)
-set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
+# Relative, so that the installed tree works under any --prefix.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -19,3 +19,5 @@ add_test(NAME integration/install
 set_tests_properties(integration/install PROPERTIES TIMEOUT 600)
 add_test(NAME integration/gallery
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gallery_test.sh ${OBJREC_BIN} ${INTEGRATION_TMP}/gallery)
+add_test(NAME integration/learn
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/learn_test.sh ${OBJREC_BIN} ${INTEGRATION_TMP}/learn)

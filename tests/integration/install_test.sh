@@ -9,4 +9,6 @@ cmake --build "$tmp/build" >/dev/null
 out=$("$tmp/build/consumer")
 echo "$out"
 grep -q "objrec 0" <<<"$out"
+# The installed command runs from any prefix (relative RPATH).
+"$tmp/prefix/bin/objrec" --version | grep -q "objrec 0"
 echo "install test passed"

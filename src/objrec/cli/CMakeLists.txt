@@ -7,7 +7,7 @@ target_link_libraries(objrec_cli_config PUBLIC objrec_io CLI11::CLI11)
 add_executable(objrec
   main.cc options.cc synth_writer.cc info_command.cc synth_command.cc demo_command.cc
   segment_command.cc eval_command.cc eval_fusion_command.cc recognize_command.cc
-  gallery_command.cc)
+  gallery_command.cc learn_command.cc train_command.cc progress.cc)
 target_link_libraries(objrec PRIVATE objrec_cli_config
   objrec_core objrec_io objrec_synth objrec_segmentation objrec_eval objrec_pipeline objrec_recognizers
   objrec_gallery

@@ -40,6 +40,8 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global);
 void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global);
 // `objrec gallery init|list|show|add|rename|remove|export|import`.
 void AddGalleryCommand(CLI::App& app, const GlobalOptions& global);
+void AddLearnCommand(CLI::App& app, const GlobalOptions& global);
+void AddTrainCommand(CLI::App& app, const GlobalOptions& global);
 // `objrec eval fusion`, a subcommand of `eval`.
 void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global);
 

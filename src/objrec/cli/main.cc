@@ -96,6 +96,8 @@ int main(int argc, char** argv) {
   objrec::cli::AddEvalCommand(app, global);
   objrec::cli::AddRecognizeCommand(app, global);
   objrec::cli::AddGalleryCommand(app, global);
+  objrec::cli::AddLearnCommand(app, global);
+  objrec::cli::AddTrainCommand(app, global);
 
   objrec::InitLogging();
   return RunApp(app, argc, argv);

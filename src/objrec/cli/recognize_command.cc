@@ -1,6 +1,7 @@
 // objrec recognize: names the objects of images and RGB-D frames with every
-// recognizer and the fusion (pipeline/recognition.h), trained first on a
-// dataset (--train).
+// recognizer and the fusion (pipeline/recognition.h): the models stored in
+// a gallery (--gallery, trained with objrec train), or, for experiments,
+// trained first on a dataset (--train).
 
 #include <cstdio>
 #include <optional>
@@ -15,6 +16,7 @@
 #include "objrec/io/image_io.h"
 #include "objrec/io/output.h"
 #include "objrec/io/result_json.h"
+#include "objrec/pipeline/learning.h"
 #include "objrec/pipeline/recognition.h"
 
 namespace objrec::cli {
@@ -23,6 +25,7 @@ namespace {
 struct RecognizeArgs {
   std::vector<std::string> recognizers;
   std::string train;
+  std::string gallery;
   std::vector<std::string> inputs;
   std::string json_path;
   std::string annotate_dir;
@@ -69,22 +72,34 @@ void Run(RecognizeArgs& args, const GlobalOptions& global) {
   args.options.threshold = args.threshold;
   args.options.Check();
   if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
+  if (args.gallery.empty() == args.train.empty())
+    throw Error("recognize: give exactly one of --gallery and --train");
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
-  RecognitionTrainingOptions training;
-  if (!args.recognizers.empty()) training.recognizers = args.recognizers;
-  // Fail on a bad spec before any data is read.
-  for (const std::string& spec : training.recognizers) registry.Create(spec);
-
   ThreadPool pool(global.threads);
-  const Dataset dataset = ReadDataset(args.train, args.dataset_options);
-  ViewLoadOptions load = args.options.input;
-  const std::vector<View> views = LoadViews(dataset, load, &pool);
-  const RecognitionModel model =
-      RecognitionModel::Train(views, training, registry, {&pool, global.seed});
-  std::printf(
-      "trained %zu recognizers and the fusion on %zu views of %d "
-      "objects\n",
-      model.num_recognizers(), views.size(), model.labels().size());
+  RecognitionModel model;
+  if (!args.gallery.empty()) {
+    if (!args.recognizers.empty())
+      throw Error(
+          "recognize: --recognizer goes with --train; a gallery's "
+          "recognizers are chosen by objrec train");
+    const Gallery gallery =
+        Gallery::Open(args.gallery, Gallery::Mode::kReadOnly);
+    model = LoadGalleryModel(gallery, registry);
+  } else {
+    RecognitionTrainingOptions training;
+    if (!args.recognizers.empty()) training.recognizers = args.recognizers;
+    // Fail on a bad spec before any data is read.
+    for (const std::string& spec : training.recognizers) registry.Create(spec);
+    const Dataset dataset = ReadDataset(args.train, args.dataset_options);
+    const std::vector<View> views =
+        LoadViews(dataset, args.options.input, &pool);
+    model = RecognitionModel::Train(views, training, registry,
+                                    {&pool, global.seed});
+    std::printf(
+        "trained %zu recognizers and the fusion on %zu views of %d "
+        "objects\n",
+        model.num_recognizers(), views.size(), model.labels().size());
+  }
 
   const Recognition recognition(model, args.options);
   bool failed = false;
@@ -119,11 +134,13 @@ void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global) {
       "recognizer spec NAME[:key=value,...] (one of " + names +
           "); repeat for several (default: hs_histogram, sift_match, "
           "bow_fused, silhouette, shape)");
-  command
-      ->add_option("--train", args->train,
-                   "train on this dataset first (labels.csv or "
-                   "<label>__<view>.png files; for experiments)")
-      ->required();
+  command->add_option("--gallery", args->gallery,
+                      "recognize with the models stored in this gallery "
+                      "(objrec train)");
+  command->add_option("--train", args->train,
+                      "instead of a gallery, train on this dataset first "
+                      "(labels.csv or <label>__<view>.png files; for "
+                      "experiments)");
   command
       ->add_option("INPUT", args->inputs,
                    "images, frame folders or PCD files to recognize")

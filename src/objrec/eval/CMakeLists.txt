@@ -1,7 +1,7 @@
 objrec_add_library(eval
-  SRCS fusion_eval.cc segmentation_eval.cc views_eval.cc
+  SRCS demo.cc fusion_eval.cc segmentation_eval.cc views_eval.cc
   PUBLIC_LINK objrec_core objrec_recognizers objrec_fusion objrec_pipeline opencv_core
-  PRIVATE_LINK objrec_features objrec_io opencv_imgproc)
+  PRIVATE_LINK objrec_features objrec_io objrec_synth objrec_gallery opencv_imgproc)
 
 objrec_add_test(segmentation_eval_test SRCS segmentation_eval_test.cc LINK objrec_eval)
 objrec_add_test(views_eval_test SRCS views_eval_test.cc LINK objrec_eval)

@@ -4,8 +4,6 @@
 #include <cmath>
 
 #include "objrec/core/error.h"
-#include "objrec/io/frame_io.h"
-#include "objrec/io/image_io.h"
 
 namespace objrec {
 namespace {
@@ -97,26 +95,14 @@ std::vector<CandidateResult> Recognition::RecognizeCandidates(
 
 InputResult Recognition::Recognize(const std::string& input, ThreadPool* pool,
                                    cv::Mat* color) const {
+  const InputCandidates read = CandidatesOf(input, options_.input, color);
   InputResult result;
   result.input = input;
-  auto start = Clock::now();
-  std::vector<Candidate> candidates;
-  if (DetectInputKind(input) == InputKind::kImage) {
-    candidates.push_back(ReadCrop(input, options_.input.crop));
-    result.read_ms = MsSince(start);
-    if (color) *color = candidates[0].crop;
-  } else {
-    result.is_scene = true;
-    const Frame frame = ReadFrame(input);
-    result.read_ms = MsSince(start);
-    start = Clock::now();
-    candidates =
-        Segmenter(options_.input.segmentation).Segment(frame).candidates;
-    result.segment_ms = MsSince(start);
-    if (color) *color = frame.color;
-  }
-  start = Clock::now();
-  result.candidates = RecognizeCandidates(candidates, pool);
+  result.is_scene = read.is_scene;
+  result.read_ms = read.read_ms;
+  result.segment_ms = read.segment_ms;
+  const auto start = Clock::now();
+  result.candidates = RecognizeCandidates(read.candidates, pool);
   result.recognize_ms = MsSince(start);
   return result;
 }

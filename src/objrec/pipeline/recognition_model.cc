@@ -129,6 +129,8 @@ bool RecognitionModel::Add(const std::vector<View>& views,
     }
     updated.push_back(std::move(next));
   }
+  context.Report("adding views", static_cast<int>(recognizers_.size()),
+                 static_cast<int>(recognizers_.size()));
   recognizers_ = std::move(updated);
   UpdateLabels();
   return true;

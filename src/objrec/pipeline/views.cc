@@ -1,6 +1,7 @@
 #include "objrec/pipeline/views.h"
 
 #include <atomic>
+#include <chrono>
 
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
@@ -18,16 +19,28 @@ void ViewLoadOptions::Check() const {
 }
 
 InputCandidates CandidatesOf(const std::string& input_path,
-                             const ViewLoadOptions& options) {
+                             const ViewLoadOptions& options, cv::Mat* color) {
+  using Clock = std::chrono::steady_clock;
+  const auto ms_since = [](Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start)
+        .count();
+  };
   InputCandidates result;
   result.input = input_path;
+  auto start = Clock::now();
   if (DetectInputKind(input_path) == InputKind::kImage) {
     result.candidates.push_back(ReadCrop(input_path, options.crop));
+    result.read_ms = ms_since(start);
+    if (color) *color = result.candidates[0].crop;
     return result;
   }
   result.is_scene = true;
   const Frame frame = ReadFrame(input_path);
+  result.read_ms = ms_since(start);
+  start = Clock::now();
   result.candidates = Segmenter(options.segmentation).Segment(frame).candidates;
+  result.segment_ms = ms_since(start);
+  if (color) *color = frame.color;
   return result;
 }
 

@@ -47,14 +47,18 @@ struct InputCandidates {
   // ReadCrop).
   bool is_scene = false;
   std::vector<Candidate> candidates;
+  // Wall time of reading the input and of segmenting it (frames), ms.
+  double read_ms = 0, segment_ms = 0;
 };
 
 // The candidates of `input_path`: an image gives one crop candidate, a frame
 // folder or PCD file the segmenter's candidates (possibly none). Throws
 // objrec::Error naming the path when it is missing, of an unknown kind or
-// unreadable.
+// unreadable. `color` (if given) receives the colour image the candidates'
+// boxes refer to: the frame's, or the crop of an image.
 InputCandidates CandidatesOf(const std::string& input_path,
-                             const ViewLoadOptions& options = {});
+                             const ViewLoadOptions& options = {},
+                             cv::Mat* color = nullptr);
 
 // Scores of every candidate by `recognizer`, in candidate order, spread over
 // `pool` (nullptr: on the calling thread). The results do not depend on the

@@ -1,0 +1,96 @@
+// objrec train --gallery FILE: trains every recognizer and the fusion on the
+// gallery's views and stores them in it (pipeline/learning.h), learning only
+// the new views where the models allow.
+
+#include <cstdio>
+
+#include "objrec/cli/commands.h"
+#include "objrec/cli/progress.h"
+#include "objrec/core/thread_pool.h"
+#include "objrec/pipeline/learning.h"
+
+namespace objrec::cli {
+namespace {
+
+struct TrainArgs {
+  std::string gallery;
+  std::vector<std::string> recognizers;
+  std::string classifier;
+  std::string features;
+  bool full = false;
+};
+
+void Run(const TrainArgs& args, const GlobalOptions& global) {
+  const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  for (const std::string& spec : args.recognizers) registry.Create(spec);
+  if (!args.classifier.empty()) ParseClassifierType(args.classifier);
+  if (!args.features.empty()) ParseFusionFeatures(args.features);
+  Gallery gallery = Gallery::Open(args.gallery, Gallery::Mode::kReadWrite);
+  // What is not given is as the stored models were trained (else default).
+  RecognitionTrainingOptions options = StoredTrainingOptions(gallery);
+  if (!args.recognizers.empty()) options.recognizers = args.recognizers;
+  if (!args.classifier.empty())
+    options.fusion.classifier.type = ParseClassifierType(args.classifier);
+  if (!args.features.empty())
+    options.fusion.features = ParseFusionFeatures(args.features);
+  options.Check();
+  ThreadPool pool(global.threads);
+  const GalleryTrainingReport report = TrainGallery(
+      gallery, options, registry,
+      TrainingContext(&pool, global.seed, TerminalProgress()), args.full);
+  if (report.num_new_views == 0 && report.incremental) {
+    std::printf("%s: the models are up to date (revision %lld)\n",
+                gallery.path().c_str(),
+                static_cast<long long>(report.revision));
+    return;
+  }
+  std::string recognizers;
+  for (const std::string& spec : report.specs)
+    recognizers += (recognizers.empty() ? "" : ", ") + spec;
+  std::printf(
+      "%s: %s training of %s and the fusion on %d views of %d objects "
+      "(revision %lld)\n",
+      gallery.path().c_str(), report.incremental ? "incremental" : "full",
+      recognizers.c_str(), report.num_views, report.num_objects,
+      static_cast<long long>(report.revision));
+  if (report.incremental)
+    std::printf("  learned %d new views\n", report.num_new_views);
+  else
+    std::printf("  full because %s\n", report.full_reason.c_str());
+  std::printf("  load %.2f s, train %.2f s, store %.2f s\n", report.load_s,
+              report.train_s, report.store_s);
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<TrainArgs>();
+  auto* command = app.add_subcommand(
+      "train",
+      "train every recognizer and the fusion on a gallery's views and store "
+      "them in it (incremental when only views were added)");
+  command->add_option("--gallery", args->gallery, "the gallery file")
+      ->required();
+  command->add_option(
+      "--recognizer", args->recognizers,
+      "recognizer spec NAME[:key=value,...]; repeat for several (default: "
+      "those of the stored models, else hs_histogram, sift_match, "
+      "bow_fused, silhouette, shape; those that cannot learn from the views "
+      "are left out)");
+  command->add_option("--classifier", args->classifier,
+                      "fusion classifier: svm, tree or mlp (default: the "
+                      "stored models', else svm)");
+  command->add_option("--features", args->features,
+                      "fusion features: object (works for any gallery, "
+                      "allows incremental learning) or rank (paper A) "
+                      "(default: the stored models', else object)");
+  command->add_flag("--full", args->full,
+                    "retrain everything even when the new views could be "
+                    "learned incrementally");
+  command->callback([args, &global] {
+    ApplyGlobalOptions(global);
+    Run(*args, global);
+  });
+}
+
+}  // namespace objrec::cli

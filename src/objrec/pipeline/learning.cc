@@ -1,0 +1,252 @@
+#include "objrec/pipeline/learning.h"
+
+#include <chrono>
+#include <set>
+#include <sstream>
+
+#include "objrec/core/error.h"
+#include "objrec/core/logging.h"
+#include "objrec/fusion/classifier.h"
+
+namespace objrec {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Parts stored beside the model's own: which views it learned, and what it
+// was asked to train.
+const char kTrainedViewsPart[] = "trained-views";
+const char kTrainingPart[] = "training";
+
+std::vector<uint8_t> ToBytes(const std::string& text) {
+  return std::vector<uint8_t>(text.begin(), text.end());
+}
+
+std::string ToText(const std::vector<uint8_t>& bytes) {
+  return std::string(bytes.begin(), bytes.end());
+}
+
+// "id object" lines.
+std::string TrainedViewsText(const std::vector<GalleryViewInfo>& infos) {
+  std::ostringstream out;
+  for (const GalleryViewInfo& info : infos)
+    out << info.id << ' ' << info.object << '\n';
+  return out.str();
+}
+
+std::set<std::pair<int64_t, std::string>> ParseTrainedViews(
+    const std::string& text) {
+  std::set<std::pair<int64_t, std::string>> views;
+  std::istringstream in(text);
+  int64_t id;
+  std::string object;
+  while (in >> id >> object) views.emplace(id, object);
+  return views;
+}
+
+// What a training was asked for: the fusion's configuration (parsed back
+// by StoredTrainingOptions; its full name, with every parameter, makes
+// two configurations differ) and the recognizer specs.
+std::string TrainingText(const RecognitionTrainingOptions& options) {
+  const FusionOptions& f = options.fusion;
+  std::string text = "classifier " + ClassifierTypeName(f.classifier.type) +
+                     "\nfeatures " + FusionFeaturesName(f.features) +
+                     "\nper_object " + (f.per_object ? "1" : "0") +
+                     "\nfusion " + f.Name() + "\n";
+  for (const std::string& spec : options.recognizers)
+    text += "recognizer " + spec + "\n";
+  return text;
+}
+
+std::string TrainCommand(const Gallery& gallery) {
+  return "objrec train --gallery " + gallery.path();
+}
+
+}  // namespace
+
+GalleryTrainingReport TrainGallery(Gallery& gallery,
+                                   const RecognitionTrainingOptions& options,
+                                   const RecognizerRegistry& registry,
+                                   const TrainingContext& context, bool full) {
+  options.Check();
+  GalleryTrainingReport report;
+  auto start = Clock::now();
+  const int64_t revision = gallery.Revision();
+  const std::vector<GalleryViewInfo> infos = gallery.ViewInfos();
+  const std::vector<View> views = gallery.Views();
+  if (gallery.Revision() != revision || infos.size() != views.size())
+    throw Error(gallery.path() +
+                ": the gallery changed while its views were read; run the "
+                "training again");
+  report.load_s = SecondsSince(start);
+  report.revision = revision;
+  report.num_views = static_cast<int>(views.size());
+  report.num_objects = static_cast<int>(gallery.Objects().size());
+  if (report.num_objects < 2)
+    throw Error(gallery.path() + ": training needs at least 2 objects, the " +
+                "gallery has " + std::to_string(report.num_objects) +
+                " (teach more with objrec learn or objrec gallery add)");
+
+  const std::optional<StoredModels> stored = gallery.Models();
+  const bool same_options =
+      stored && stored->parts.count(kTrainingPart) &&
+      ToText(stored->parts.at(kTrainingPart)) == TrainingText(options);
+  if (stored && stored->revision == revision && same_options && !full) {
+    // Current already: nothing to learn.
+    report.incremental = true;
+    const RecognitionModel model =
+        RecognitionModel::Load(stored->parts, registry);
+    report.specs = model.specs();
+    return report;
+  }
+
+  start = Clock::now();
+  RecognitionModel model;
+  std::string& reason = report.full_reason;
+  std::vector<View> new_views;
+  if (full) {
+    reason = "a full training was asked for";
+  } else if (!stored) {
+    reason = "no models were stored";
+  } else if (!same_options || !stored->parts.count(kTrainedViewsPart)) {
+    reason = "the stored models were trained with other options";
+  } else {
+    const auto trained =
+        ParseTrainedViews(ToText(stored->parts.at(kTrainedViewsPart)));
+    std::set<std::pair<int64_t, std::string>> current;
+    for (size_t i = 0; i < infos.size(); ++i) {
+      current.emplace(infos[i].id, infos[i].object);
+      if (!trained.count({infos[i].id, infos[i].object}))
+        new_views.push_back(views[i]);
+    }
+    bool all_present = true;
+    for (const auto& view : trained) all_present &= current.count(view) > 0;
+    if (!all_present) {
+      reason = "views were renamed or removed since the last training";
+    } else {
+      try {
+        model = RecognitionModel::Load(stored->parts, registry);
+      } catch (const Error& e) {
+        reason = std::string("the stored models cannot be loaded (") +
+                 e.what() + ")";
+      }
+      if (reason.empty() && !model.Add(new_views, views, context))
+        reason = "the fusion (" + model.fusion().options().Name() +
+                 ") is tied to the objects it was trained on";
+    }
+  }
+  if (reason.empty()) {
+    report.incremental = true;
+    report.num_new_views = static_cast<int>(new_views.size());
+    OBJREC_LOG_INFO("learned {} new views incrementally", new_views.size());
+  } else {
+    OBJREC_LOG_INFO("full training: {}", reason);
+    model = RecognitionModel::Train(views, options, registry, context);
+    report.num_new_views = report.num_views;
+  }
+  report.train_s = SecondsSince(start);
+  report.specs = model.specs();
+
+  start = Clock::now();
+  StoredModels models;
+  models.parts = model.Save();
+  models.parts[kTrainedViewsPart] = ToBytes(TrainedViewsText(infos));
+  models.parts[kTrainingPart] = ToBytes(TrainingText(options));
+  models.revision = revision;
+  gallery.SaveModels(models);
+  report.store_s = SecondsSince(start);
+  return report;
+}
+
+RecognitionModel LoadGalleryModel(const Gallery& gallery,
+                                  const RecognizerRegistry& registry) {
+  const std::optional<StoredModels> stored = gallery.Models();
+  if (!stored)
+    throw Error(gallery.path() +
+                ": no trained models; run: " + TrainCommand(gallery));
+  const int64_t revision = gallery.Revision();
+  if (stored->revision != revision)
+    throw Error(gallery.path() +
+                ": the models are stale (trained on revision " +
+                std::to_string(stored->revision) + ", the gallery is at " +
+                std::to_string(revision) + "); run: " + TrainCommand(gallery));
+  try {
+    return RecognitionModel::Load(stored->parts, registry);
+  } catch (const Error& e) {
+    throw Error(gallery.path() + ": " + e.what() +
+                "; run: " + TrainCommand(gallery) + " --full");
+  }
+}
+
+RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
+  RecognitionTrainingOptions options;
+  const std::optional<StoredModels> stored = gallery.Models();
+  if (!stored || !stored->parts.count(kTrainingPart)) return options;
+  std::istringstream in(ToText(stored->parts.at(kTrainingPart)));
+  std::vector<std::string> recognizers;
+  std::string key, value;
+  while (in >> key >> value) {
+    if (key == "classifier") {
+      options.fusion.classifier.type = ParseClassifierType(value);
+    } else if (key == "features") {
+      options.fusion.features = ParseFusionFeatures(value);
+    } else if (key == "per_object") {
+      options.fusion.per_object = value == "1";
+    } else if (key == "recognizer") {
+      recognizers.push_back(value);
+    }
+  }
+  if (!recognizers.empty()) options.recognizers = recognizers;
+  return options;
+}
+
+void LearnOptions::Check() const {
+  input.Check();
+  if (labelled_by.empty() || labelled_by.size() > 64)
+    throw Error("learning: labelled_by must have 1 to 64 characters");
+}
+
+std::vector<LearnedInput> LearnFromInputs(
+    Gallery& gallery, const std::vector<std::string>& inputs,
+    const Namer& namer, const LearnOptions& options) {
+  options.Check();
+  std::vector<LearnedInput> learned;
+  for (const std::string& input : inputs) {
+    cv::Mat color;
+    InputCandidates read = CandidatesOf(input, options.input, &color);
+    LearnedInput result;
+    result.input = input;
+    result.num_candidates = static_cast<int>(read.candidates.size());
+    if (read.candidates.empty()) {
+      learned.push_back(std::move(result));
+      continue;
+    }
+    const CandidateNames names = namer(read, color);
+    if (names.size() != read.candidates.size())
+      throw Error(input + ": " + std::to_string(names.size()) + " names for " +
+                  std::to_string(read.candidates.size()) + " candidates");
+    std::vector<View> views;
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (!names[i]) continue;
+      if (!IsValidObjectName(*names[i]))
+        throw Error(input + ": invalid object name '" + *names[i] +
+                    "' (1 to 64 characters of A-Z a-z 0-9 _ . -)");
+      View view;
+      view.candidate = std::move(read.candidates[i]);
+      view.label = *names[i];
+      view.source = input;
+      view.view_name = "candidate" + std::to_string(view.candidate.id);
+      result.named.emplace_back(view.candidate.id, view.label);
+      views.push_back(std::move(view));
+    }
+    result.view_ids = gallery.AddViews(views, options.labelled_by);
+    learned.push_back(std::move(result));
+  }
+  return learned;
+}
+
+}  // namespace objrec
