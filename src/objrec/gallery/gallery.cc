@@ -1,7 +1,9 @@
 #include "objrec/gallery/gallery.h"
 
 #include <SQLiteCpp/SQLiteCpp.h>
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <stdio.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -11,6 +13,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -644,8 +647,14 @@ void BuildGallery(const std::string& path,
       transaction.commit();
     });
     // Closing the last connection checkpointed and removed the WAL file: the
-    // temporary file is the whole gallery. link() fails instead of replacing.
-    if (::link(temporary.c_str(), path.c_str()) != 0) {
+    // temporary file is the whole gallery. Moved into place without ever
+    // replacing a file: renameat2(RENAME_NOREPLACE), or link() on file
+    // systems without it.
+    int status = ::renameat2(AT_FDCWD, temporary.c_str(), AT_FDCWD,
+                             path.c_str(), RENAME_NOREPLACE);
+    if (status != 0 && (errno == EINVAL || errno == ENOSYS))
+      status = ::link(temporary.c_str(), path.c_str());
+    if (status != 0) {
       const int error = errno;
       throw Error(path + ": cannot create the gallery: " +
                   (error == EEXIST ? std::string("already exists")
@@ -862,6 +871,15 @@ void CheckEmptyOutputFolder(const std::string& folder) {
   CreateOutputFolder(folder + "/models");
 }
 
+// True when the file at `path` starts with the 16 bytes every SQLite 3
+// database starts with.
+bool StartsWithSqliteHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char header[16] = {};
+  in.read(header, sizeof header);
+  return in && std::memcmp(header, "SQLite format 3", 16) == 0;
+}
+
 }  // namespace
 
 bool IsValidObjectName(const std::string& name) {
@@ -917,8 +935,13 @@ Gallery Gallery::Open(const std::string& path, Mode mode) {
                   (schema > kSchemaVersion ? " (written by a newer objrec)"
                                            : " (written by an older objrec)"));
   } catch (const SQLite::Exception& e) {
-    if (e.getErrorCode() == SQLITE_NOTADB || e.getErrorCode() == SQLITE_CORRUPT)
-      throw Error(not_a_gallery + " (not an SQLite database)");
+    if (e.getErrorCode() == SQLITE_NOTADB ||
+        e.getErrorCode() == SQLITE_CORRUPT) {
+      if (!StartsWithSqliteHeader(path))
+        throw Error(not_a_gallery + " (not an SQLite database)");
+      throw Error(not_a_gallery + " or a damaged one (SQLite: " + e.what() +
+                  ")");
+    }
     ThrowSqliteError(path, e);
   }
   return Guarded(path, [&] {

@@ -563,6 +563,41 @@ TEST(Gallery, ReportsACorruptViewInsteadOfCrashing) {
   }
 }
 
+// A damaged file (truncated, or overwritten in the middle) gives an error
+// naming the gallery, not a crash or wrong views.
+TEST(Gallery, ReportsADamagedFile) {
+  const std::string path = NewGalleryPath("damaged");
+  std::vector<View> views;
+  for (int i = 0; i < 20; ++i) views.push_back(RgbdView("a", i));
+  Gallery::Create(path).AddViews(views, "cli");
+  const std::string bytes = FileBytes(path);
+  ASSERT_GT(bytes.size(), 100000u);
+  const std::string truncated = NewGalleryPath("damaged_truncated");
+  std::ofstream(truncated, std::ios::binary)
+      << bytes.substr(0, bytes.size() / 2);
+  std::string garbage = bytes;
+  for (size_t i = bytes.size() / 3; i < bytes.size() / 3 + 30000; ++i)
+    garbage[i] = static_cast<char>(i * 7919);
+  const std::string overwritten = NewGalleryPath("damaged_overwritten");
+  std::ofstream(overwritten, std::ios::binary) << garbage;
+  for (const std::string& file : {truncated, overwritten}) {
+    SCOPED_TRACE(file);
+    const std::string error = ErrorOf([&] {
+      Gallery gallery = Gallery::Open(file, Gallery::Mode::kReadOnly);
+      const std::vector<View> read = gallery.Views();
+      // Should SQLite not notice, the views must still be the right ones.
+      ASSERT_EQ(read.size(), views.size());
+      for (size_t i = 0; i < views.size(); ++i)
+        ExpectSameView(read[i], views[i]);
+      throw Error("(read intact)");
+    });
+    EXPECT_EQ(error.rfind(file + ": ", 0), 0u) << error;
+    EXPECT_TRUE(error.find("corrupt") != std::string::npos ||
+                error.find("damaged") != std::string::npos)
+        << error;
+  }
+}
+
 // A reader on its own Gallery object reads while a writer adds views one
 // batch at a time: every read sees whole batches, in order, restored
 // exactly, and revisions never go back.
@@ -571,8 +606,11 @@ TEST(Gallery, ReaderSeesWholeBatchesWhileAWriterAdds) {
   constexpr int kBatches = 30;
   constexpr int kBatchSize = 3;
   std::vector<View> expected;
-  for (int i = 0; i < kBatches * kBatchSize; ++i)
-    expected.push_back(ImageView("o" + std::to_string(i / kBatchSize), i));
+  for (int i = 0; i < kBatches * kBatchSize; ++i) {
+    std::string label = "o";
+    label += std::to_string(i / kBatchSize);
+    expected.push_back(ImageView(label, i));
+  }
   Gallery writer = Gallery::Create(path);
 
   std::atomic<bool> done{false};
