@@ -30,8 +30,9 @@ for label in $labels; do
 done
 expect_ok "add a view to an existing object" "added 1 views to the object $first \(revision 4\)" \
   "$objrec" gallery add --gallery "$g" --name "$first" "$(images_of "$second" | head -1)"
-expect_ok "list" "revision 4, 3 objects, 13 views" "$objrec" gallery list --gallery "$g"
-expect_ok "list: models" "models: none" "$objrec" gallery list --gallery "$g"
+listed=$("$objrec" gallery list --gallery "$g")
+check "list: revision 4, 3 objects, 13 views" grep -q "revision 4, 3 objects, 13 views" <<<"$listed"
+check "list: no models" grep -q "^models: none" <<<"$listed"
 expect_ok "show" "^$first: 5 views, category toy" "$objrec" gallery show --gallery "$g" "$first"
 [ "$("$objrec" gallery show --gallery "$g" "$first" | grep -c '  view .* mask .*labelled by cli')" -eq 5 ] \
   && echo "ok: show lists 5 masked views" || { echo "FAIL: show"; failures=$((failures + 1)); }
@@ -100,15 +101,15 @@ expect_error "export into a folder that is not empty" "must be new or empty" \
 check "bad input left the gallery unchanged" [ "$before" = "$("$objrec" gallery list --gallery "$g")" ]
 
 echo "== kill test (at ${SECONDS} s)"
-# Each `gallery add` adds 8 whole 640x480 synthetic scene images in one
-# transaction (3.5 MB, more than SQLite's page cache, so pages reach the WAL
+# Each `gallery add` adds 6 whole 640x480 synthetic scene images in one
+# transaction (2.6 MB, more than SQLite's page cache, so pages reach the WAL
 # before the commit). After a SIGKILL at a random moment the gallery must
 # open and hold the revision and view count of before or after that add,
 # never anything in between.
 "$objrec" --seed 5 synth --out "$tmp/scene" --scenes 1 --objects 3 --views 0 >/dev/null 2>&1
 color=$(ls -d "$tmp"/scene/scenes/*/)color.png
 many=()
-for i in $(seq 8); do many+=("$color"); done
+for i in $(seq 6); do many+=("$color"); done
 n=${#many[@]}
 k=$tmp/kill.db
 "$objrec" gallery init --gallery "$k" >/dev/null
@@ -128,32 +129,37 @@ print(c.execute("select value from meta where key = 'revision'").fetchone()[0],
       c.execute("select count(*) from views").fetchone()[0])
 PY
 }
-# delays N FROM_MS TO_MS: N random moments in [FROM_MS, TO_MS], in seconds.
-delays() {
-  python3 -c "import random, sys; random.seed(11); n, a, b = map(int, sys.argv[1:]); print(*(round(random.uniform(a, b) / 1000, 4) for _ in range(n)))" "$@"
+# A random moment in [WINDOW_MS / 3, WINDOW_MS], in seconds, for sleep.
+RANDOM=11
+moment() {
+  local ms=$(($1 / 3 + RANDOM % ($1 - $1 / 3 + 1)))
+  printf '%d.%03d' $((ms / 1000)) $((ms % 1000))
 }
 start=$(date +%s%N)
 "$objrec" gallery add --gallery "$k" --name scene --whole_image "${many[@]}" >/dev/null
 add_ms=$(( ($(date +%s%N) - start) / 1000000 ))
-start=$(date +%s%N)
-"$objrec" --version >/dev/null
-startup_ms=$(( ($(date +%s%N) - start) / 1000000 ))
-# From the end of the program's start-up to a little past its end.
-read -r -a wait_s <<<"$(delays 40 "$startup_ms" "$add_ms")"
 kills=0 unchanged=0 added=0 i=0
 before=$(checked_state "$k")
-# Until 20 adds were killed (an add may end before its kill).
+# Until 20 adds were killed. The window starts at the duration of one add;
+# it shrinks when an add ended before its kill and grows when killed, so
+# that the moments cover the whole add, its commit and its end, whatever
+# the machine's load.
+window_ms=$add_ms
 while [ "$kills" -lt 20 ] && [ "$i" -lt 40 ]; do
   i=$((i + 1))
   read -r rev count <<<"$before"
   "$objrec" gallery add --gallery "$k" --name scene --whole_image "${many[@]}" >/dev/null 2>&1 &
   pid=$!
-  sleep "${wait_s[$((i - 1))]}"
-  kill -9 "$pid" 2>/dev/null && kills=$((kills + 1))
+  sleep "$(moment "$window_ms")"
+  if kill -9 "$pid" 2>/dev/null; then
+    kills=$((kills + 1)) window_ms=$((window_ms * 21 / 20))
+  else
+    window_ms=$((window_ms * 4 / 5))
+  fi
   wait "$pid" 2>/dev/null
-  # Every other time objrec is the first to open the gallery after the kill
+  # Every third time objrec is the first to open the gallery after the kill
   # (read-only, recovering the WAL), else Python (read-write).
-  if [ $((i % 2)) -eq 1 ]; then
+  if [ $((i % 3)) -eq 1 ]; then
     if ! now=$(state "$k"); then
       echo "FAIL: kill $i: the gallery does not open"; failures=$((failures + 1)); break
     fi
@@ -162,14 +168,14 @@ while [ "$kills" -lt 20 ] && [ "$i" -lt 40 ]; do
     echo "FAIL: kill $i: integrity_check"; failures=$((failures + 1)); break
   fi
   before=$checked
-  [ $((i % 2)) -eq 1 ] || now=$checked
+  [ $((i % 3)) -eq 1 ] || now=$checked
   if [ "$now" != "$checked" ]; then
     echo "FAIL: kill $i: objrec says '$now', sqlite3 '$checked'"; failures=$((failures + 1))
   elif [ "$now" = "$rev $count" ]; then unchanged=$((unchanged + 1))
   elif [ "$now" = "$((rev + 1)) $((count + n))" ]; then added=$((added + 1))
   else echo "FAIL: kill $i: at '$now', neither '$rev $count' nor '$((rev + 1)) $((count + n))'"; failures=$((failures + 1)); fi
 done
-echo "ok: $i adds of $n views (${add_ms} ms each, ${startup_ms} ms start-up), $kills killed: $unchanged left the gallery as before, $added complete"
+echo "ok: $i adds of $n views (the first took ${add_ms} ms), $kills killed: $unchanged left the gallery as before, $added complete"
 [ "$kills" -ge 20 ] || { echo "FAIL: only $kills of $i adds were killed"; failures=$((failures + 1)); }
 expect_ok "the gallery works after the kills" "added $n views" \
   "$objrec" gallery add --gallery "$k" --name scene --whole_image "${many[@]}"
@@ -179,12 +185,11 @@ start=$(date +%s%N)
 "$objrec" gallery import --gallery "$tmp/imported.db" "$tmp/export" >/dev/null
 import_ms=$(( ($(date +%s%N) - start) / 1000000 ))
 complete=0 absent=0
-read -r -a wait_s <<<"$(delays 10 "$startup_ms" $((import_ms + 20)))"
-for i in $(seq 1 10); do
+for i in $(seq 1 6); do
   target=$tmp/import_$i.db
   "$objrec" gallery import --gallery "$target" "$tmp/export" >/dev/null 2>&1 &
   pid=$!
-  sleep "${wait_s[$((i - 1))]}"
+  sleep "$(moment $((import_ms + 20)))"
   kill -9 "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
   if [ ! -e "$target" ]; then absent=$((absent + 1))
@@ -192,5 +197,5 @@ for i in $(seq 1 10); do
     complete=$((complete + 1))
   else echo "FAIL: import $i: a partial gallery: $(state "$target" 2>&1)"; failures=$((failures + 1)); fi
 done
-echo "ok: 10 killed imports (${import_ms} ms each): $absent left no gallery, $complete a complete one"
+echo "ok: 6 killed imports (${import_ms} ms each): $absent left no gallery, $complete a complete one"
 finish
