@@ -138,6 +138,17 @@ moment() {
 start=$(date +%s%N)
 "$objrec" gallery add --gallery "$k" --name scene --whole_image "${many[@]}" >/dev/null
 add_ms=$(( ($(date +%s%N) - start) / 1000000 ))
+# Readers while a writer adds: each `gallery list` succeeds and sees the
+# gallery before or after the add.
+"$objrec" gallery add --gallery "$k" --name scene --whole_image "${many[@]}" >/dev/null &
+pid=$!
+for i in 1 2 3; do
+  now=$(state "$k") || now="(failed)"
+  [ "$now" = "1 $n" ] || [ "$now" = "2 $((2 * n))" ] ||
+    { echo "FAIL: a reader during an add: '$now'"; failures=$((failures + 1)); }
+done
+wait "$pid" && echo "ok: 3 readers while a writer added" ||
+  { echo "FAIL: the add with readers"; failures=$((failures + 1)); }
 kills=0 unchanged=0 added=0 i=0
 before=$(checked_state "$k")
 # Until 20 adds were killed. The window starts at the duration of one add;
