@@ -488,7 +488,9 @@ TEST(Gallery, RefusesInvalidViewsWritingNothing) {
       {grey_crop, "not a BGR image"},
       {small_depth, "depth is not a CV_32FC1 image"},
       {colours, "point colours for"}};
-  for (const auto& [bad, message] : cases) {
+  for (const auto& test_case : cases) {
+    const View& bad = test_case.first;
+    const std::string& message = test_case.second;
     const std::string error = ErrorOf([&] {
       gallery.AddViews({good, bad}, "cli");
     });
