@@ -94,6 +94,11 @@ void AddDemoCommand(CLI::App& app, const GlobalOptions& global) {
       ->add_option("--objects-per-scene", options->objects_per_scene,
                    "objects in each scene")
       ->capture_default_str();
+  command
+      ->add_option("--target-far", options->training.fusion.target_false_accept,
+                   "calibrate the rejection threshold to this false-accept "
+                   "rate of unknown objects (0 = the fixed threshold)")
+      ->capture_default_str();
   command->callback([options, &global] {
     ApplyGlobalOptions(global);
     Run(*options, global);

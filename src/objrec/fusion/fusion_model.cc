@@ -249,8 +249,16 @@ double FusionModel::CalibrateThreshold(const FusionSamples& samples,
     fold.Fit(fold.MakeRows(samples, train), samples.labels.size(),
              context.Derive(kCalibrationSeed, f));
     for (int i : test) {
-      const std::vector<double> confidences =
-          fold.Confidences(samples.scores[i]);
+      // The sample as if its object were not in the gallery: no recognizer
+      // has a score for it, so ranks, gaps and the average are those of
+      // the other objects.
+      std::vector<Scores> without = samples.scores[i];
+      for (Scores& s : without) {
+        s.valid[samples.truth[i]] = false;
+        if (!s.AnyValid() && s.abstention == Abstention::kNone)
+          s.abstention = Abstention::kNoEvidence;
+      }
+      const std::vector<double> confidences = fold.Confidences(without);
       double best_other = 0;
       for (int j = 0; j < static_cast<int>(confidences.size()); ++j)
         if (j != samples.truth[i])

@@ -51,9 +51,10 @@ struct FusionOptions {
   double threshold = 0.02;
   // When > 0, Train() replaces `threshold` by the confidence that accepts
   // this fraction of unknown candidates (the false-accept rate), estimated
-  // on the training samples: each sample's best confidence for an object
-  // other than its own, from classifiers cross-validated over
-  // calibration_folds folds (as if its object were not in the gallery).
+  // on the training samples: each sample's best confidence for any object
+  // once its own object is taken out of its scores (as if that object were
+  // not in the gallery), from classifiers cross-validated over
+  // calibration_folds folds.
   // Default 0 (keep `threshold`).
   double target_false_accept = 0.0;
   int calibration_folds = 5;

@@ -38,39 +38,40 @@ std::string HueName(double hue) {
   return "red";
 }
 
-// The name of the colour that covers most of `texture` (CV_8UC3 BGR): each
-// pixel is named by its hue (HueName) when it is saturated and bright
-// enough to look coloured, else white, grey or black; the most frequent
-// name wins. So that an object's label says what its picture shows, also
-// when a printed label covers much of its base colour.
+// The name of the colour that dominates `texture` (CV_8UC3 BGR) as a
+// person sees it: each pixel is named by its hue (HueName) when it is
+// saturated and bright enough to look coloured, else white, grey or black,
+// and votes with its brightness, so that a bright stripe outweighs a dark
+// one of the same area; the name with the most votes wins, joined by the
+// second when that has at least 0.6 times as many ("purple_white"). So that an
+// object's label says what its picture shows, also when a printed label
+// covers much of its base colour.
 std::string DominantColorName(const cv::Mat& texture) {
   cv::Mat hsv;
   cv::cvtColor(texture, hsv, cv::COLOR_BGR2HSV);
-  std::map<std::string, int> votes;
+  std::map<std::string, double> votes;
   for (int y = 0; y < hsv.rows; ++y) {
     for (int x = 0; x < hsv.cols; ++x) {
       const cv::Vec3b& p = hsv.at<cv::Vec3b>(y, x);
       const double s = p[1] / 255.0, v = p[2] / 255.0;
-      std::string name;
-      if (v < 0.2) {
-        name = "black";
-      } else if (s < 0.25) {
-        name = v > 0.75 ? "white" : "grey";
+      if (v < 0.35) {
+        votes["black"] += 0.2;
+      } else if (s < 0.35) {
+        votes[v > 0.75 ? "white" : "grey"] += v;
       } else {
-        name = HueName(p[0] / 180.0);
+        votes[HueName(p[0] / 180.0)] += v;
       }
-      ++votes[name];
     }
   }
-  std::string best = "grey";
-  int most = -1;
-  for (const auto& [name, count] : votes) {
-    if (count > most) {
-      best = name;
-      most = count;
-    }
-  }
-  return best;
+  // The two strongest colours; both when they are close (stripes, a
+  // checkerboard), e.g. "purple_white".
+  std::vector<std::pair<double, std::string>> ranked;
+  for (const auto& [name, count] : votes) ranked.emplace_back(count, name);
+  std::sort(ranked.rbegin(), ranked.rend());
+  if (ranked.empty()) return "grey";
+  if (ranked.size() > 1 && ranked[1].first >= 0.6 * ranked[0].first)
+    return ranked[0].second + "_" + ranked[1].second;
+  return ranked[0].second;
 }
 
 // A colour that stands out against `color`: dark or light, whichever is

@@ -123,8 +123,9 @@ struct CatalogOptions {
 // `num_objects` distinct objects: shapes cycled in a shuffled order, hues
 // spread around the colour wheel (golden-ratio steps), sizes in the option
 // range, labels "<shape>_<colour>_<index as 2 digits>", e.g.
-// "cylinder_blue_01", where the colour names what covers most of the
-// texture (a hue name, or white, grey or black). Deterministic per seed. Throws
+// "cylinder_blue_01", where the colour names what dominates the texture (a
+// hue name, or white, grey or black; two joined, "box_purple_white_04",
+// for two-tone textures). Deterministic per seed. Throws
 // objrec::Error when num_objects < 0 or the options are invalid.
 std::vector<ObjectModel> MakeCatalog(int num_objects, uint64_t seed,
                                      const CatalogOptions& options = {});
