@@ -7,6 +7,7 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <tuple>
 
 #include "objrec/core/error.h"
 
@@ -170,6 +171,219 @@ std::optional<SlabHit> RaySlab(const Eigen::Vector3d& o,
   return SlabHit{t_near, axis, positive};
 }
 
+bool IsContainer(ObjectModel::Shape shape) {
+  return shape == ObjectModel::Shape::kBowl ||
+         shape == ObjectModel::Shape::kPot || shape == ObjectModel::Shape::kMug;
+}
+
+// Geometry of a bowl: the sphere (centre (0, 0, R), radius R) whose cap of
+// height h has the rim radius r, and the rim's inner radius.
+struct BowlGeometry {
+  double radius;        // R, outer sphere.
+  double inner_radius;  // R - wall.
+  double rim_outer;     // Rim annulus radii at z = h.
+  double rim_inner;
+};
+
+BowlGeometry Bowl(const ObjectModel& model) {
+  const double r = 0.5 * model.size_m.x(), h = model.size_m.z();
+  BowlGeometry g;
+  g.radius = (r * r + h * h) / (2 * h);
+  g.inner_radius = g.radius - model.wall_m;
+  g.rim_outer = r;
+  const double below = g.radius - h;  // Centre height above the rim plane.
+  g.rim_inner =
+      std::sqrt(std::max(0.0, g.inner_radius * g.inner_radius - below * below));
+  return g;
+}
+
+// Signed distance to the mug handle's torus (axis along y, centre
+// (r, 0, h/2)).
+double HandleTorusDistance(const ObjectModel& model, const Eigen::Vector3d& p) {
+  const double r = 0.5 * model.size_m.x(), h = model.size_m.z();
+  const Eigen::Vector3d q = p - Eigen::Vector3d(r, 0, 0.5 * h);
+  const double ring = std::hypot(q.x(), q.z()) - 0.3 * h;
+  return std::hypot(ring, q.y()) - kMugHandleTubeM;
+}
+
+Eigen::Vector3d HandleNormal(const ObjectModel& model,
+                             const Eigen::Vector3d& p) {
+  const double r = 0.5 * model.size_m.x(), h = model.size_m.z();
+  const Eigen::Vector3d q = p - Eigen::Vector3d(r, 0, 0.5 * h);
+  const double in_plane = std::hypot(q.x(), q.z());
+  if (in_plane < 1e-12) return Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d ring_point =
+      Eigen::Vector3d(q.x(), 0, q.z()) * (0.3 * h / in_plane);
+  const Eigen::Vector3d n = q - ring_point;
+  return n.norm() > 1e-12 ? Eigen::Vector3d(n.normalized())
+                          : Eigen::Vector3d::UnitX();
+}
+
+// Distance from (rho, z) to the segment rho = radius, z in [z0, z1].
+double SideDistance(double rho, double z, double radius, double z0, double z1) {
+  return std::hypot(rho - radius, std::max({0.0, z0 - z, z - z1}));
+}
+
+// Distance from (rho, z) to the annulus z = z0, rho in [a, b].
+double AnnulusDistance(double rho, double z, double z0, double a, double b) {
+  return std::hypot(z - z0, std::max({0.0, a - rho, rho - b}));
+}
+
+// Distance from p to the part z <= h of the sphere (centre c, radius R),
+// whose boundary circle at z = h has radius rim.
+double CapDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& c,
+                   double radius, double h, double rim) {
+  const Eigen::Vector3d d = p - c;
+  const double n = d.norm();
+  if (n > 1e-12 && c.z() + radius * d.z() / n <= h) return std::abs(n - radius);
+  return std::hypot(std::hypot(p.x(), p.y()) - rim, p.z() - h);
+}
+
+double ContainerDistance(const ObjectModel& model, const Eigen::Vector3d& p) {
+  const double r = 0.5 * model.size_m.x(), h = model.size_m.z();
+  const double w = model.wall_m;
+  const double rho = std::hypot(p.x(), p.y());
+  if (model.shape == ObjectModel::Shape::kBowl) {
+    const BowlGeometry g = Bowl(model);
+    const Eigen::Vector3d c(0, 0, g.radius);
+    return std::min({CapDistance(p, c, g.radius, h, g.rim_outer),
+                     CapDistance(p, c, g.inner_radius, h, g.rim_inner),
+                     AnnulusDistance(rho, p.z(), h, g.rim_inner, g.rim_outer)});
+  }
+  double d = std::min({SideDistance(rho, p.z(), r, 0, h),
+                       SideDistance(rho, p.z(), r - w, w, h),
+                       AnnulusDistance(rho, p.z(), h, r - w, r),
+                       AnnulusDistance(rho, p.z(), w, 0, r - w),
+                       AnnulusDistance(rho, p.z(), 0, 0, r)});
+  if (model.shape == ObjectModel::Shape::kMug && p.x() >= 0 && rho >= r)
+    d = std::min(d, std::abs(HandleTorusDistance(model, p)));
+  return d;
+}
+
+// Roots t of |(o + t d).xy|^2 = radius^2 (both, ascending), false when none.
+bool CylinderRoots(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                   double radius, double& t0, double& t1) {
+  const double qa = d.x() * d.x() + d.y() * d.y();
+  if (qa < 1e-18) return false;
+  const double qb = o.x() * d.x() + o.y() * d.y();
+  const double qc = o.x() * o.x() + o.y() * o.y() - radius * radius;
+  const double disc = qb * qb - qa * qc;
+  if (disc < 0) return false;
+  const double s = std::sqrt(disc);
+  t0 = (-qb - s) / qa;
+  t1 = (-qb + s) / qa;
+  return true;
+}
+
+bool SphereRoots(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                 const Eigen::Vector3d& c, double radius, double& t0,
+                 double& t1) {
+  const Eigen::Vector3d oc = o - c;
+  const double qa = d.squaredNorm();
+  const double qb = oc.dot(d);
+  const double qc = oc.squaredNorm() - radius * radius;
+  const double disc = qb * qb - qa * qc;
+  if (disc < 0) return false;
+  const double s = std::sqrt(disc);
+  t0 = (-qb - s) / qa;
+  t1 = (-qb + s) / qa;
+  return true;
+}
+
+// The nearest surface hit of a bowl, pot or mug: every surface of the closed
+// shell is tested, so the nearest one is the visible one.
+std::optional<SurfaceHit> IntersectContainer(const ObjectModel& model,
+                                             const Eigen::Vector3d& o,
+                                             const Eigen::Vector3d& d) {
+  const double r = 0.5 * model.size_m.x(), h = model.size_m.z();
+  const double w = model.wall_m;
+  constexpr double kMinT = 1e-9;
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  bool flat = false;
+  auto consider = [&](double t, const Eigen::Vector3d& n, bool is_flat) {
+    if (t > kMinT && t < best) {
+      best = t;
+      normal = n;
+      flat = is_flat;
+    }
+  };
+  auto plane_hit = [&](double z0, double a, double b, double nz) {
+    if (std::abs(d.z()) < 1e-15) return;
+    const double t = (z0 - o.z()) / d.z();
+    const Eigen::Vector3d p = o + t * d;
+    const double rho = std::hypot(p.x(), p.y());
+    if (rho >= a && rho <= b) consider(t, Eigen::Vector3d(0, 0, nz), true);
+  };
+  if (model.shape == ObjectModel::Shape::kBowl) {
+    const BowlGeometry g = Bowl(model);
+    const Eigen::Vector3d c(0, 0, g.radius);
+    double t0, t1;
+    for (const auto& [radius, sign] :
+         {std::pair{g.radius, 1.0}, std::pair{g.inner_radius, -1.0}}) {
+      if (!SphereRoots(o, d, c, radius, t0, t1)) continue;
+      for (double t : {t0, t1}) {
+        const Eigen::Vector3d p = o + t * d;
+        if (p.z() <= h) consider(t, sign * (p - c) / radius, false);
+      }
+    }
+    plane_hit(h, g.rim_inner, g.rim_outer, 1.0);
+  } else {
+    double t0, t1;
+    for (const auto& [radius, sign, z0] :
+         {std::tuple{r, 1.0, 0.0}, std::tuple{r - w, -1.0, w}}) {
+      if (!CylinderRoots(o, d, radius, t0, t1)) continue;
+      for (double t : {t0, t1}) {
+        const Eigen::Vector3d p = o + t * d;
+        if (p.z() >= z0 && p.z() <= h)
+          consider(t, sign * Eigen::Vector3d(p.x(), p.y(), 0) / radius, false);
+      }
+    }
+    plane_hit(h, r - w, r, 1.0);
+    plane_hit(w, 0, r - w, 1.0);
+    plane_hit(0, 0, r, -1.0);
+    if (model.shape == ObjectModel::Shape::kMug) {
+      // Sphere tracing through the handle's bounding sphere; the half of the
+      // torus inside the body is not part of the handle.
+      const Eigen::Vector3d centre(r, 0, 0.5 * h);
+      const double bound = 0.3 * h + kMugHandleTubeM + 1e-4;
+      if (SphereRoots(o, d, centre, bound, t0, t1) && t1 > kMinT) {
+        const double speed = d.norm();
+        double t = std::max(t0, kMinT);
+        for (int i = 0; i < 200 && t < std::min(t1, best); ++i) {
+          const Eigen::Vector3d p = o + t * d;
+          const double rho = std::hypot(p.x(), p.y());
+          const double f = std::max(HandleTorusDistance(model, p), r - rho);
+          if (f < 1e-7) {
+            if (rho >= r - 1e-6) consider(t, HandleNormal(model, p), false);
+            break;
+          }
+          t += f / speed;
+        }
+      }
+    }
+  }
+  if (!std::isfinite(best)) return std::nullopt;
+  SurfaceHit hit;
+  hit.t = best;
+  hit.normal = normal.normalized();
+  const Eigen::Vector3d p = o + best * d;
+  const double tex_w = model.texture.cols, tex_h = model.texture.rows;
+  if (flat) {
+    hit.uv =
+        Eigen::Vector2d(std::clamp(p.x() / model.size_m.x() + 0.5, 0.0, 1.0),
+                        std::clamp(0.5 - p.y() / model.size_m.x(), 0.0, 1.0));
+    hit.texels_per_m = std::max(tex_w, tex_h) / model.size_m.x();
+  } else {
+    double angle = std::atan2(p.y(), p.x());
+    if (angle < 0) angle += 2 * kPi;
+    hit.uv = Eigen::Vector2d(angle / (2 * kPi),
+                             std::clamp((h - p.z()) / h, 0.0, 1.0));
+    hit.texels_per_m = std::max(tex_w / (kPi * model.size_m.x()), tex_h / h);
+  }
+  return hit;
+}
+
 }  // namespace
 
 std::string TextureStyleName(TextureStyle style) {
@@ -194,6 +408,12 @@ std::string ShapeName(ObjectModel::Shape shape) {
       return "cylinder";
     case ObjectModel::Shape::kSphere:
       return "sphere";
+    case ObjectModel::Shape::kBowl:
+      return "bowl";
+    case ObjectModel::Shape::kPot:
+      return "pot";
+    case ObjectModel::Shape::kMug:
+      return "mug";
   }
   return "unknown";
 }
@@ -211,6 +431,19 @@ void ObjectModel::Check() const {
     throw Error("object '" + label +
                 "': a sphere needs size_m.x() == y() == z() (diameter)");
   }
+  if (IsContainer(shape)) {
+    if (std::abs(size_m.x() - size_m.y()) > 1e-9)
+      throw Error("object '" + label +
+                  "': a bowl, pot or mug needs size_m.x() == size_m.y()");
+    if (!(wall_m > 0) || !std::isfinite(wall_m) || wall_m >= 0.5 * size_m.x() ||
+        wall_m >= size_m.z())
+      throw Error("object '" + label +
+                  "': wall_m must be positive and below the radius and the "
+                  "height");
+    if (shape == Shape::kBowl && size_m.z() > 0.5 * size_m.x() + 1e-12)
+      throw Error("object '" + label +
+                  "': a bowl may be at most half its diameter high");
+  }
   if (texture.type() != CV_8UC3 || texture.cols < 2 || texture.rows < 2) {
     throw Error("object '" + label +
                 "': texture must be a CV_8UC3 image of at least 2 x 2 pixels");
@@ -225,12 +458,19 @@ double ObjectModel::BoundingRadius() const {
       return std::hypot(0.5 * size_m.x(), size_m.z());
     case Shape::kSphere:
       return size_m.x();
+    case Shape::kBowl:
+    case Shape::kPot:
+      return std::hypot(0.5 * size_m.x(), size_m.z());
+    case Shape::kMug:
+      return std::hypot(FootprintRadius(), size_m.z());
   }
   return size_m.norm();
 }
 
 double ObjectModel::FootprintRadius() const {
   if (shape == Shape::kBox) return 0.5 * std::hypot(size_m.x(), size_m.y());
+  if (shape == Shape::kMug)
+    return 0.5 * size_m.x() + 0.3 * size_m.z() + kMugHandleTubeM;
   return 0.5 * size_m.x();
 }
 
@@ -304,6 +544,42 @@ ObjectModel MakeSphere(const std::string& label, double diameter_m,
                    Eigen::Vector3d::Constant(diameter_m), color);
 }
 
+namespace {
+
+ObjectModel MakeContainer(const std::string& label, ObjectModel::Shape shape,
+                          double diameter_m, double height_m,
+                          const cv::Vec3b& color, double wall_m) {
+  ObjectModel model;
+  model.label = label;
+  model.shape = shape;
+  model.size_m = Eigen::Vector3d(diameter_m, diameter_m, height_m);
+  model.wall_m = wall_m;
+  model.color = color;
+  model.texture = cv::Mat(8, 12, CV_8UC3, ToScalar(color));
+  model.Check();
+  return model;
+}
+
+}  // namespace
+
+ObjectModel MakeBowl(const std::string& label, double diameter_m,
+                     double height_m, const cv::Vec3b& color, double wall_m) {
+  return MakeContainer(label, ObjectModel::Shape::kBowl, diameter_m, height_m,
+                       color, wall_m);
+}
+
+ObjectModel MakePot(const std::string& label, double diameter_m,
+                    double height_m, const cv::Vec3b& color, double wall_m) {
+  return MakeContainer(label, ObjectModel::Shape::kPot, diameter_m, height_m,
+                       color, wall_m);
+}
+
+ObjectModel MakeMug(const std::string& label, double diameter_m,
+                    double height_m, const cv::Vec3b& color, double wall_m) {
+  return MakeContainer(label, ObjectModel::Shape::kMug, diameter_m, height_m,
+                       color, wall_m);
+}
+
 void CatalogOptions::Check() const {
   if (!(min_size_m > 0) || !(max_size_m >= min_size_m)) {
     throw Error("CatalogOptions: need 0 < min_size_m <= max_size_m");
@@ -373,6 +649,17 @@ std::vector<ObjectModel> MakeCatalog(int num_objects, uint64_t seed,
         model.size_m =
             Eigen::Vector3d::Constant(lo + (round_hi - lo) * unit(rng));
         break;
+      case ObjectModel::Shape::kBowl:
+      case ObjectModel::Shape::kPot:
+      case ObjectModel::Shape::kMug: {
+        const double diameter = lo + (round_hi - lo) * unit(rng);
+        double height = lo + (hi - lo) * unit(rng);
+        if (model.shape == ObjectModel::Shape::kBowl)
+          height = std::min(height, 0.5 * diameter);
+        model.size_m = Eigen::Vector3d(diameter, diameter, height);
+        model.wall_m = std::min(0.005, 0.25 * std::min(diameter, height));
+        break;
+      }
     }
     char index[16];
     std::snprintf(index, sizeof(index), "%02d", i);
@@ -412,6 +699,10 @@ double DistanceToSurface(const ObjectModel& model, const Eigen::Vector3d& p) {
       const double r = 0.5 * s.x();
       return std::abs((p - Eigen::Vector3d(0, 0, r)).norm() - r);
     }
+    case ObjectModel::Shape::kBowl:
+    case ObjectModel::Shape::kPot:
+    case ObjectModel::Shape::kMug:
+      return ContainerDistance(model, p);
   }
   return 0.0;
 }
@@ -419,6 +710,7 @@ double DistanceToSurface(const ObjectModel& model, const Eigen::Vector3d& p) {
 std::optional<SurfaceHit> IntersectRay(const ObjectModel& model,
                                        const Eigen::Vector3d& o,
                                        const Eigen::Vector3d& d) {
+  if (IsContainer(model.shape)) return IntersectContainer(model, o, d);
   const Eigen::Vector3d& s = model.size_m;
   const double tex_w = model.texture.cols;
   const double tex_h = model.texture.rows;
@@ -548,6 +840,10 @@ std::optional<SurfaceHit> IntersectRay(const ObjectModel& model,
       hit.texels_per_m = std::max(tex_w / (2 * kPi * r), tex_h / (kPi * r));
       return hit;
     }
+    case ObjectModel::Shape::kBowl:
+    case ObjectModel::Shape::kPot:
+    case ObjectModel::Shape::kMug:
+      break;  // Handled above.
   }
   return std::nullopt;
 }

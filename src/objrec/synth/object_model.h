@@ -29,6 +29,19 @@ std::string TextureStyleName(TextureStyle style);
 //   cylinder: radius size_m.x()/2 around the z axis, z in [0, size_m.z()]
 //             (size_m = diameter, diameter, height)
 //   sphere:   centre (0, 0, r), radius r = size_m.x()/2 (size_m = diameter x3)
+//   bowl:     a spherical cap shell open at the top: the outer surface is the
+//             part z in [0, size_m.z()] of the sphere through the base point
+//             whose rim circle at z = size_m.z() has diameter size_m.x(); the
+//             inner surface is the same sphere shrunk by wall_m, joined to the
+//             outer one by a flat rim annulus (size_m = rim diameter x2,
+//             height; height <= diameter / 2)
+//   pot:      an open cylinder: outer side of radius size_m.x()/2, inner side
+//             of radius size_m.x()/2 - wall_m down to an inner bottom at
+//             z = wall_m, a flat rim annulus at z = size_m.z()
+//   mug:      a pot with a handle: half a torus in the x-z plane outside the
+//             body (centre (r, 0, h/2), major radius 0.3 h, tube radius
+//             kMugHandleTubeM), sticking out along +x by 0.3 h + the tube
+//             radius
 //
 // Texture mapping (u right, v down in the texture image):
 //   box:      the texture is an atlas of 3 x 2 cells; face k (+x, -x, +y, -y,
@@ -37,15 +50,21 @@ std::string TextureStyleName(TextureStyle style);
 //   cylinder: side by (angle around z / 2 pi, (height - z) / height) over the
 //             whole texture; the caps by a planar map of the whole texture.
 //   sphere:   by (longitude / 2 pi, colatitude / pi).
+//   bowl, pot, mug: every surface by (angle around z / 2 pi,
+//             (height - z) / height) over the whole texture, the flat ones
+//             (rim, bottom) by the planar map of the cylinder's caps.
 struct ObjectModel {
-  enum class Shape { kBox, kCylinder, kSphere };
+  enum class Shape { kBox, kCylinder, kSphere, kBowl, kPot, kMug };
 
   // Unique name, e.g. "box_red_00".
   std::string label;
   Shape shape = Shape::kBox;
-  // Dimensions in metres; see above. Cylinders need x == y, spheres
-  // x == y == z.
+  // Dimensions in metres; see above. Cylinders, bowls, pots and mugs need
+  // x == y, spheres x == y == z.
   Eigen::Vector3d size_m = Eigen::Vector3d(0.1, 0.1, 0.1);
+  // Wall thickness of bowls, pots and mugs, metres (default 5 mm); must be
+  // below the radius and the height. Unused by the other shapes.
+  double wall_m = 0.005;
   // Albedo map, CV_8UC3 BGR, at least 2 x 2 pixels.
   cv::Mat texture;
   // The object's dominant colour (BGR), the colour of a plain texture.
@@ -65,7 +84,10 @@ struct ObjectModel {
   double FootprintRadius() const;
 };
 
-// The name of a shape: "box", "cylinder", "sphere".
+// Tube radius of a mug's handle, metres.
+constexpr double kMugHandleTubeM = 0.007;
+
+// The name of a shape: "box", "cylinder", "sphere", "bowl", "pot", "mug".
 std::string ShapeName(ObjectModel::Shape shape);
 
 // Options of MakeTexture.
@@ -98,6 +120,21 @@ ObjectModel MakeCylinder(const std::string& label, double diameter_m,
                          const cv::Vec3b& color = cv::Vec3b(128, 128, 128));
 ObjectModel MakeSphere(const std::string& label, double diameter_m,
                        const cv::Vec3b& color = cv::Vec3b(128, 128, 128));
+// Containers open at the top (see ObjectModel for their geometry); wall_m is
+// the wall thickness. Throw objrec::Error when a size is not positive, the
+// wall does not fit, or a bowl is higher than half its diameter.
+ObjectModel MakeBowl(const std::string& label, double diameter_m,
+                     double height_m,
+                     const cv::Vec3b& color = cv::Vec3b(128, 128, 128),
+                     double wall_m = 0.005);
+ObjectModel MakePot(const std::string& label, double diameter_m,
+                    double height_m,
+                    const cv::Vec3b& color = cv::Vec3b(128, 128, 128),
+                    double wall_m = 0.005);
+ObjectModel MakeMug(const std::string& label, double diameter_m,
+                    double height_m,
+                    const cv::Vec3b& color = cv::Vec3b(128, 128, 128),
+                    double wall_m = 0.005);
 
 // Options of MakeCatalog.
 struct CatalogOptions {

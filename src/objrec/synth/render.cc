@@ -179,11 +179,13 @@ class SceneCaster {
       object.origin = object.object_from_world * origin_world_;
       const ObjectModel& model = *object.model;
       object.bound_centre = Eigen::Vector3d(0, 0, 0.5 * model.size_m.z());
-      const double radius =
-          model.shape == ObjectModel::Shape::kSphere
-              ? 0.5 * model.size_m.x()
-              : 0.5 * std::hypot(model.size_m.x(), model.size_m.y(),
-                                 model.size_m.z());
+      double radius = model.shape == ObjectModel::Shape::kSphere
+                          ? 0.5 * model.size_m.x()
+                          : 0.5 * std::hypot(model.size_m.x(), model.size_m.y(),
+                                             model.size_m.z());
+      // The handle sticks out of the body's box.
+      if (model.shape == ObjectModel::Shape::kMug)
+        radius = std::hypot(model.FootprintRadius(), 0.5 * model.size_m.z());
       // A little slack so that the pre-test never rejects a true hit.
       object.bound_radius_sq = radius * radius * 1.0001 + 1e-12;
       objects_.push_back(object);
@@ -559,7 +561,38 @@ RenderedScene Render(const SceneSpec& spec,
                                &truth.visible_color_pixels);
     scene.objects.push_back(truth);
   }
+  scene.part_labels = VisiblePieces(frame.labels);
   return scene;
+}
+
+cv::Mat VisiblePieces(const cv::Mat& labels, int min_pixels) {
+  OBJREC_CHECK(labels.type() == CV_32SC1, "labels must be CV_32SC1");
+  cv::Mat parts = cv::Mat::zeros(labels.size(), CV_32SC1);
+  double max_label = 0;
+  cv::minMaxLoc(labels, nullptr, &max_label);
+  for (int value = kLabelFirstObject; value <= static_cast<int>(max_label);
+       ++value) {
+    const cv::Mat mask = labels == value;
+    cv::Mat components, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, components, stats,
+                                                   centroids, 8, CV_32S);
+    // Largest piece first, ties by component number (scan order).
+    std::vector<std::pair<int, int>> order;
+    for (int k = 1; k < n; ++k) {
+      const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+      if (area >= min_pixels) order.emplace_back(-area, k);
+    }
+    std::sort(order.begin(), order.end());
+    std::vector<int> part(n, 0);
+    for (size_t i = 0; i < order.size() && i < kPartsPerObject; ++i)
+      part[order[i].second] = kPartsPerObject * value + static_cast<int>(i);
+    for (int v = 0; v < labels.rows; ++v)
+      for (int u = 0; u < labels.cols; ++u) {
+        const int k = components.at<int>(v, u);
+        if (k > 0 && part[k]) parts.at<int>(v, u) = part[k];
+      }
+  }
+  return parts;
 }
 
 RenderedScene RenderTrainingView(const std::vector<ObjectModel>& catalog,

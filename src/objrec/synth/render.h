@@ -104,7 +104,19 @@ struct RenderedScene {
   Eigen::Isometry3d world_from_depth_camera = Eigen::Isometry3d::Identity();
   // One entry per scene object, in SceneSpec::objects order.
   std::vector<ObjectGroundTruth> objects;
+  // Part ground truth in the depth grid: VisiblePieces(frame.labels), the
+  // geometrically disjoint visible pieces of each object (an object half
+  // hidden behind a nearer one has two).
+  cv::Mat part_labels;
 };
+
+// The visible pieces of the objects of a label image (CV_32SC1, the label
+// convention above): CV_32SC1, 0 where no object, else
+// kPartsPerObject * label_value + k for the k-th 8-connected piece of that
+// object's pixels (k = 0 the largest; pieces smaller than min_pixels are
+// not parts and get 0). Object of a part: part / kPartsPerObject.
+constexpr int kPartsPerObject = 100;
+cv::Mat VisiblePieces(const cv::Mat& labels, int min_pixels = 20);
 
 // Ray-casts `spec` with the models of `catalog`: one ray per pixel centre
 // (pixel (u, v) at integer coordinates, direction Camera::Unproject(u, v, 1)

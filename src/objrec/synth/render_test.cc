@@ -369,5 +369,114 @@ TEST(RenderTest, FloorAndOptionErrors) {
   EXPECT_THROW(Render(spec, catalog), Error);
 }
 
+// A camera low enough that a tall front object hides the middle of a low
+// one behind it.
+SceneOptions LowView() {
+  SceneOptions options;
+  options.min_elevation_deg = 30;
+  options.max_elevation_deg = 40;
+  options.max_camera_distance_m = 0.9;
+  return options;
+}
+
+// Containers: seen from above, the inside is visible (depth beyond the rim)
+// and every hit lies on the model's surface; the mug's handle shows beside
+// the body.
+TEST(RenderTest, ContainersShowTheirInsideAndHandle) {
+  const std::vector<ObjectModel> catalog = {
+      MakeBowl("bowl", 0.16, 0.07, cv::Vec3b(40, 160, 200)),
+      MakePot("pot", 0.14, 0.12, cv::Vec3b(90, 90, 90)),
+      MakeMug("mug", 0.08, 0.10, cv::Vec3b(200, 80, 40))};
+  for (int model = 0; model < 3; ++model) {
+    const ObjectModel& m = catalog[model];
+    const Eigen::Vector3d eye(0.0, -0.45, 0.55);
+    const SceneSpec spec =
+        FixedSpec({Place(model, 0, 0, 0)}, eye, {0, 0, 0.5 * m.size_m.z()},
+                  KinectDepthCamera());
+    const RenderedScene scene = Render(spec, catalog, Exact());
+    const Eigen::Isometry3d depth_from_object =
+        scene.objects[0].depth_camera_from_object;
+    const Eigen::Isometry3d object_from_depth = depth_from_object.inverse();
+    const cv::Mat points = scene.frame.DepthPoints();
+    int object_pixels = 0, inside = 0, handle = 0;
+    double worst = 0;
+    for (int v = 0; v < points.rows; ++v)
+      for (int u = 0; u < points.cols; ++u) {
+        if (scene.frame.labels.at<int>(v, u) != kLabelFirstObject) continue;
+        const cv::Vec3f q = points.at<cv::Vec3f>(v, u);
+        const Eigen::Vector3d p =
+            object_from_depth * Eigen::Vector3d(q[0], q[1], q[2]);
+        ++object_pixels;
+        worst = std::max(worst, DistanceToSurface(m, p));
+        const double rho = std::hypot(p.x(), p.y());
+        // Inside: on or within the inner wall, below the rim (a bowl's
+        // inside also lies within the rim radius minus half the wall).
+        const double r = 0.5 * m.size_m.x(), h = m.size_m.z();
+        const double sphere = (r * r + h * h) / (2 * h);
+        const bool within = m.shape == ObjectModel::Shape::kBowl
+                                ? (p - Eigen::Vector3d(0, 0, sphere)).norm() <
+                                      sphere - 0.5 * m.wall_m
+                                : rho < r - 0.5 * m.wall_m;
+        if (within && p.z() < h - 1e-3) ++inside;
+        if (rho > 0.5 * m.size_m.x() + 0.003) ++handle;
+      }
+    EXPECT_GT(object_pixels, 2000) << m.label;
+    EXPECT_LT(worst, 1e-4) << m.label;
+    EXPECT_GT(inside, object_pixels / 10) << m.label;
+    if (m.shape == ObjectModel::Shape::kMug) {
+      EXPECT_GT(handle, 50) << m.label;
+    } else {
+      EXPECT_EQ(handle, 0) << m.label;
+    }
+  }
+  EXPECT_THROW(MakeBowl("flat", 0.10, 0.08), Error);
+  EXPECT_THROW(MakePot("thick", 0.02, 0.1, cv::Vec3b(), 0.02), Error);
+}
+
+// The arranged scenes: touching objects are one connected region, stacked
+// ones stand on each other, and the occluded object shows two pieces.
+TEST(RenderTest, ArrangedScenesHaveTheirPartGroundTruth) {
+  const std::vector<ObjectModel> catalog = {
+      MakeBox("a", Eigen::Vector3d(0.12, 0.10, 0.16), cv::Vec3b(60, 60, 180)),
+      MakeBox("b", Eigen::Vector3d(0.10, 0.10, 0.08), cv::Vec3b(180, 60, 60)),
+      MakeCylinder("can", 0.06, 0.26, cv::Vec3b(60, 180, 60)),
+      MakeBox("long", Eigen::Vector3d(0.32, 0.08, 0.10),
+              cv::Vec3b(30, 120, 220))};
+  for (uint64_t seed : {1, 2}) {
+    const RenderedScene side =
+        Render(ArrangedScene(catalog, Arrangement::kSideBySide, 0, 1, seed),
+               catalog, Exact());
+    const RenderedScene stacked =
+        Render(ArrangedScene(catalog, Arrangement::kStacked, 0, 1, seed),
+               catalog, Exact());
+    const RenderedScene occluded = Render(
+        ArrangedScene(catalog, Arrangement::kOccluded, 2, 3, seed, LowView()),
+        catalog, Exact());
+    for (const RenderedScene* scene : {&side, &stacked, &occluded}) {
+      ASSERT_EQ(scene->objects.size(), 2u);
+      EXPECT_GT(scene->objects[0].visible_pixels, 1000);
+      EXPECT_GT(scene->objects[1].visible_pixels, 1000);
+    }
+    // Object and part labels agree.
+    for (int v = 0; v < occluded.part_labels.rows; ++v)
+      for (int u = 0; u < occluded.part_labels.cols; ++u) {
+        const int part = occluded.part_labels.at<int>(v, u);
+        if (part)
+          ASSERT_EQ(part / kPartsPerObject,
+                    occluded.frame.labels.at<int>(v, u));
+      }
+    EXPECT_GT(cv::countNonZero(occluded.part_labels ==
+                               kPartsPerObject * (kLabelFirstObject + 1) + 1),
+              300)
+        << "seed " << seed << ": the back object shows two pieces";
+    // The stacked box's bottom rests on the lower box's top.
+    EXPECT_NEAR(stacked.objects[1].world_from_object.translation().z(), 0.16,
+                1e-12);
+    EXPECT_EQ(cv::countNonZero(side.part_labels ==
+                               kPartsPerObject * kLabelFirstObject + 1),
+              0);
+  }
+}
+
 }  // namespace
 }  // namespace objrec

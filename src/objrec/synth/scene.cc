@@ -39,13 +39,14 @@ Lighting RandomLighting(std::mt19937& rng) {
 // Fills the cameras of `spec` for a view of `target` from a random
 // distance, elevation and azimuth.
 void PlaceCameras(const SceneOptions& options, const Eigen::Vector3d& target,
-                  std::mt19937& rng, SceneSpec& spec) {
+                  std::mt19937& rng, SceneSpec& spec, double min_azimuth = 0.0,
+                  double max_azimuth = 2.0 * std::numbers::pi) {
   const double distance = Uniform(rng, options.min_camera_distance_m,
                                   options.max_camera_distance_m);
   const double elevation =
       Uniform(rng, options.min_elevation_deg, options.max_elevation_deg) *
       kDegToRad;
-  const double azimuth = Uniform(rng, 0.0, 2.0 * std::numbers::pi);
+  const double azimuth = Uniform(rng, min_azimuth, max_azimuth);
   const Eigen::Vector3d eye =
       target +
       distance * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
@@ -309,6 +310,76 @@ SceneSpec TrainingViewScene(const std::vector<ObjectModel>& catalog, int model,
   object.world_from_object.linear() =
       Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   spec.objects.push_back(object);
+  return spec;
+}
+
+SceneSpec ArrangedScene(const std::vector<ObjectModel>& catalog,
+                        Arrangement arrangement, int first, int second,
+                        uint64_t seed, const SceneOptions& options) {
+  options.Check();
+  for (int model : {first, second}) {
+    if (model < 0 || model >= static_cast<int>(catalog.size()))
+      throw Error("ArrangedScene: model index " + std::to_string(model) +
+                  " outside the catalog of " + std::to_string(catalog.size()));
+    catalog[model].Check();
+  }
+  std::mt19937 rng = MakeRng(seed, 3);
+  SceneSpec spec;
+  spec.table = options.table;
+  spec.table.texture_seed = seed;
+  spec.noise_seed = seed;
+  const ObjectModel& a = catalog[first];
+  const ObjectModel& b = catalog[second];
+  const double height = arrangement == Arrangement::kStacked
+                            ? a.size_m.z() + b.size_m.z()
+                            : std::max(a.size_m.z(), b.size_m.z());
+  const Eigen::Vector3d target(0, 0, 0.4 * height);
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  PlaceCameras(options, target, rng, spec, -125.0 * kDeg, -55.0 * kDeg);
+  spec.lighting = options.random_lighting ? RandomLighting(rng) : Lighting{};
+  PlacedObject pa, pb;
+  pa.model = first;
+  pb.model = second;
+  switch (arrangement) {
+    case Arrangement::kSideBySide: {
+      const double shift = a.shape == ObjectModel::Shape::kBox &&
+                                   b.shape == ObjectModel::Shape::kBox
+                               ? Uniform(rng, -0.02, 0.02)
+                               : 0.0;
+      pa.world_from_object.translation() =
+          Eigen::Vector3d(-0.5 * a.size_m.x(), 0, 0);
+      pb.world_from_object.translation() =
+          Eigen::Vector3d(0.5 * b.size_m.x(), shift, 0);
+      break;
+    }
+    case Arrangement::kStacked: {
+      const double yaw = Uniform(rng, -0.3, 0.3);
+      pb.world_from_object.linear() =
+          Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      pb.world_from_object.translation() = Eigen::Vector3d(
+          Uniform(rng, -0.01, 0.01), Uniform(rng, -0.01, 0.01), a.size_m.z());
+      break;
+    }
+    case Arrangement::kOccluded: {
+      const Eigen::Vector3d eye = spec.world_from_depth_camera.translation();
+      const Eigen::Vector2d towards_camera = eye.head<2>().normalized();
+      // The back object shows its x side, so a box is only half its y side
+      // deep towards the camera.
+      const double depth = b.shape == ObjectModel::Shape::kBox
+                               ? 0.5 * b.size_m.y()
+                               : b.FootprintRadius();
+      const double distance = a.FootprintRadius() + depth + 0.03;
+      pa.world_from_object.translation().head<2>() = distance * towards_camera;
+      // The back object turns its x side (a box's long side) to the camera.
+      const double yaw = std::atan2(towards_camera.y(), towards_camera.x()) +
+                         0.5 * std::numbers::pi;
+      pb.world_from_object.linear() =
+          Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      break;
+    }
+  }
+  spec.objects = {pa, pb};
+  spec.Check(static_cast<int>(catalog.size()));
   return spec;
 }
 

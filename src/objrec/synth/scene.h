@@ -161,6 +161,32 @@ struct SceneOptions {
 SceneSpec RandomScene(const std::vector<ObjectModel>& catalog, int num_objects,
                       uint64_t seed, const SceneOptions& options = {});
 
+// Hand-made two-object arrangements that segmentation finds hard.
+enum class Arrangement {
+  // `first` and `second` side by side along the world x axis, touching
+  // (boxes face to face; second shifted up to 2 cm along y, as boxes put down
+  // by hand are), both unrotated.
+  kSideBySide,
+  // `second` standing on top of `first`, near its centre, turned by up to
+  // +-17 degrees.
+  kStacked,
+  // `first` in front of `second` on the horizontal line from `second`'s
+  // centre to the camera, their footprints 3 cm apart; `second` turns its x
+  // side to the camera. When `second` is wider and lower and the camera low
+  // enough, `first` hides its middle and leaves two visible pieces.
+  kOccluded,
+};
+
+// A scene of `arrangement` with catalog models `first` and `second` near the
+// table centre (scene objects 0 and 1), seen from the front half of the
+// table (azimuth -90 +- 35 degrees around the world z axis, i.e. from -y),
+// at a distance and elevation drawn from the options; lighting as in
+// RandomScene. Deterministic per seed. Throws objrec::Error for a bad model
+// index or invalid options.
+SceneSpec ArrangedScene(const std::vector<ObjectModel>& catalog,
+                        Arrangement arrangement, int first, int second,
+                        uint64_t seed, const SceneOptions& options = {});
+
 // A scene with catalog[model] alone at the table centre, at a random yaw,
 // seen from a random azimuth, elevation and distance of the options.
 // Deterministic per seed. Throws objrec::Error for a bad model index.
