@@ -43,6 +43,44 @@ SegmentationCounts CompareSegmentation(const cv::Mat& predicted,
                                        const cv::Mat& valid,
                                        double iou_threshold = 0.5);
 
+// What became of one ground-truth segment.
+enum class SegmentStatus {
+  kFound,   // One candidate covers it with IoU >= the threshold.
+  kMerged,  // A candidate holds >= 50% of it and >= 50% of another segment.
+  kSplit,   // Two or more candidates each lie mostly inside it.
+  kMissed,  // None of the above.
+};
+
+// "found", "merged", "split", "missed".
+const char* SegmentStatusName(SegmentStatus status);
+
+struct SegmentOutcome {
+  int segment = 0;  // The segment's value in the truth image.
+  SegmentStatus status = SegmentStatus::kMissed;
+  double best_iou = 0.0;  // Best IoU with any candidate.
+  // kMerged: the other segments held by the same candidate; kSplit: the
+  // candidates (label values) mostly inside it.
+  std::vector<int> others;
+};
+
+// CompareSegmentation and, per segment (ascending values), what became of
+// it. Merged takes precedence over split, split over found.
+struct SegmentationComparison {
+  SegmentationCounts counts;
+  std::vector<SegmentOutcome> outcomes;
+};
+SegmentationComparison CompareSegmentationInDetail(const cv::Mat& predicted,
+                                                   const cv::Mat& truth,
+                                                   const cv::Mat& valid,
+                                                   double iou_threshold = 0.5);
+
+// The colour image (CV_8UC3, same grid as the label images) with every
+// candidate's outline in its own colour, and each segment that was not
+// found outlined in white with its status written at its centre.
+cv::Mat AnnotateSegmentation(const cv::Mat& color, const cv::Mat& predicted,
+                             const cv::Mat& truth,
+                             const std::vector<SegmentOutcome>& outcomes);
+
 // Ground truth of one frame at two levels.
 struct SegmentationTruth {
   cv::Mat parts;    // CV_32SC1: one id per geometrically disjoint piece.
@@ -55,8 +93,10 @@ struct SegmentationTruth {
 // are dropped whatever their label.
 SegmentationTruth MosdTruth(const Frame& frame);
 
-// objrec's synthetic scenes: 0 nothing, 1 table, 2 + i object i; parts and
-// objects coincide.
+// objrec's synthetic scenes: 0 nothing, 1 table, 2 + i object i; parts are
+// the 8-connected visible pieces of each object's labels (the rule of
+// objrec::VisiblePieces in synth/render.h: pieces below 20 pixels are no
+// part), so that an object half hidden behind a nearer one has two parts.
 SegmentationTruth SyntheticTruth(const Frame& frame);
 
 // mOSD's scene category of file testN.pcd (boxes, stacked, occluded,

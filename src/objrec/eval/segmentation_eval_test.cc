@@ -44,6 +44,37 @@ TEST(CompareSegmentationTest, OverAndUnderSegmentation) {
   EXPECT_EQ(c.under_segmented, 2);
 }
 
+TEST(CompareSegmentationTest, OutcomesNameMergedSplitAndMissedSegments) {
+  cv::Mat truth = Labels(10, 42), predicted = Labels(10, 42);
+  const cv::Mat valid(10, 42, CV_8UC1, cv::Scalar(1));
+  truth(cv::Rect(0, 0, 10, 10)).setTo(5);  // Split 4:6.
+  predicted(cv::Rect(0, 0, 4, 10)).setTo(1);
+  predicted(cv::Rect(4, 0, 6, 10)).setTo(2);
+  truth(cv::Rect(10, 0, 10, 10)).setTo(6);  // 6 and 7 merged.
+  truth(cv::Rect(20, 0, 12, 10)).setTo(7);
+  predicted(cv::Rect(10, 0, 22, 10)).setTo(3);
+  truth(cv::Rect(32, 0, 5, 10)).setTo(8);  // Found.
+  predicted(cv::Rect(32, 0, 5, 10)).setTo(4);
+  truth(cv::Rect(37, 0, 5, 10)).setTo(9);  // Missed: no candidate.
+  const SegmentationComparison r =
+      CompareSegmentationInDetail(predicted, truth, valid);
+  ASSERT_EQ(r.outcomes.size(), 5u);
+  EXPECT_EQ(r.outcomes[0].status, SegmentStatus::kSplit);
+  EXPECT_EQ(r.outcomes[0].others, (std::vector<int>{1, 2}));
+  EXPECT_EQ(r.outcomes[1].status, SegmentStatus::kMerged);
+  EXPECT_EQ(r.outcomes[1].others, std::vector<int>{7});
+  EXPECT_EQ(r.outcomes[2].status, SegmentStatus::kMerged);
+  EXPECT_EQ(r.outcomes[3].status, SegmentStatus::kFound);
+  EXPECT_DOUBLE_EQ(r.outcomes[3].best_iou, 1.0);
+  EXPECT_EQ(r.outcomes[4].status, SegmentStatus::kMissed);
+  EXPECT_EQ(r.counts.matched, 3);
+  const cv::Mat color(10, 42, CV_8UC3, cv::Scalar(0, 0, 0));
+  const cv::Mat annotated =
+      AnnotateSegmentation(color, predicted, truth, r.outcomes);
+  EXPECT_EQ(annotated.size(), color.size());
+  EXPECT_GT(cv::countNonZero(annotated.reshape(1)), 0);
+}
+
 TEST(CompareSegmentationTest, InvalidPixelsAreIgnored) {
   cv::Mat truth = Labels(4, 4), predicted = Labels(4, 4);
   truth.setTo(20);
