@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "objrec/cli/commands.h"
@@ -33,7 +34,43 @@ struct EvalSegmentArgs {
   std::string method;
   SegmentationOptions options;
   std::string out_dir;
+  std::string annotate_dir;
 };
+
+// What became of the ground-truth segments of one frame, at both levels.
+struct SceneOutcomes {
+  std::string frame;
+  std::string category;
+  std::vector<SegmentOutcome> objects, parts;
+};
+
+// "3 5" for the segments of `outcomes` with `status`, "-" for none.
+std::string SegmentsWith(const std::vector<SegmentOutcome>& outcomes,
+                         SegmentStatus status) {
+  std::string out;
+  for (const SegmentOutcome& o : outcomes)
+    if (o.status == status)
+      out += (out.empty() ? "" : " ") + std::to_string(o.segment);
+  return out.empty() ? "-" : out;
+}
+
+bool AllFound(const std::vector<SegmentOutcome>& outcomes) {
+  for (const SegmentOutcome& o : outcomes)
+    if (o.status != SegmentStatus::kFound) return false;
+  return true;
+}
+
+// The image to draw a frame's annotation on, in the depth grid.
+cv::Mat AnnotationBase(const Frame& frame) {
+  if (frame.color.size() == frame.labels.size() &&
+      frame.color.type() == CV_8UC3)
+    return frame.color;
+  cv::Mat grey;
+  frame.DepthMetres().convertTo(grey, CV_8UC1, 60.0);
+  cv::Mat bgr;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
 
 // Frames of an evaluation data set: the PCD files of a folder (mOSD's label
 // scheme) or its frame folders (objrec's synthetic scenes).
@@ -68,6 +105,7 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
   const Segmenter segmenter(args.options);
   // Refuse an output folder that cannot be made before any work is done.
   if (!args.out_dir.empty()) CreateOutputFolder(args.out_dir);
+  if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
   bool mosd = false;
   const std::vector<std::string> frames = ListEvalFrames(args.dataset, mosd);
   OBJREC_LOG_INFO("evaluating {} on {} frames of {}", args.method,
@@ -76,6 +114,7 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
   // (category, level) -> counts; "all" collects every frame.
   std::map<std::pair<std::string, std::string>, SegmentationCounts> table;
   std::vector<std::string> categories;
+  std::vector<SceneOutcomes> scenes(frames.size());
   std::mutex mutex;
   ThreadPool pool(global.threads);
   int done = 0;
@@ -88,12 +127,21 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
                           .count();
     const SegmentationTruth truth =
         mosd ? MosdTruth(frame) : SyntheticTruth(frame);
-    SegmentationCounts parts =
-        CompareSegmentation(result.labels, truth.parts, truth.valid);
-    SegmentationCounts objects =
-        CompareSegmentation(result.labels, truth.objects, truth.valid);
+    const SegmentationComparison part_detail =
+        CompareSegmentationInDetail(result.labels, truth.parts, truth.valid);
+    const SegmentationComparison object_detail =
+        CompareSegmentationInDetail(result.labels, truth.objects, truth.valid);
+    SegmentationCounts parts = part_detail.counts;
+    SegmentationCounts objects = object_detail.counts;
     parts.time_ms = objects.time_ms = ms;
     const std::string category = mosd ? MosdCategory(frames[i]) : "synthetic";
+    scenes[i] = {frames[i], category, object_detail.outcomes,
+                 part_detail.outcomes};
+    if (!args.annotate_dir.empty() &&
+        !(AllFound(object_detail.outcomes) && AllFound(part_detail.outcomes)))
+      WriteImage(args.annotate_dir + "/" + FrameStem(frames[i]) + ".png",
+                 AnnotateSegmentation(AnnotationBase(frame), result.labels,
+                                      truth.objects, object_detail.outcomes));
     std::lock_guard<std::mutex> lock(mutex);
     if (std::find(categories.begin(), categories.end(), category) ==
         categories.end())
@@ -158,15 +206,67 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
       csv += line;
     }
   }
+  // Per scene: which ground-truth objects (and parts) were merged, split or
+  // missed.
+  std::string scene_csv =
+      "method,frame,category,level,segment,status,best_iou,others\n";
+  nlohmann::json scene_rows = nlohmann::json::array();
+  std::printf(
+      "\nscenes with objects not found (object level: merged | split "
+      "| missed):\n");
+  int failing = 0;
+  for (const SceneOutcomes& scene : scenes) {
+    nlohmann::json levels;
+    for (const auto& [level, outcomes] :
+         {std::pair<std::string, const std::vector<SegmentOutcome>*>{
+              "object", &scene.objects},
+          {"part", &scene.parts}}) {
+      nlohmann::json list = nlohmann::json::array();
+      for (const SegmentOutcome& o : *outcomes) {
+        std::string others;
+        for (int x : o.others)
+          others += (others.empty() ? "" : " ") + std::to_string(x);
+        char line[512];
+        std::snprintf(line, sizeof line, "%s,%s,%s,%s,%d,%s,%.4f,%s\n",
+                      args.method.c_str(), FrameStem(scene.frame).c_str(),
+                      scene.category.c_str(), level.c_str(), o.segment,
+                      SegmentStatusName(o.status), o.best_iou, others.c_str());
+        scene_csv += line;
+        list.push_back({{"segment", o.segment},
+                        {"status", SegmentStatusName(o.status)},
+                        {"best_iou", o.best_iou},
+                        {"others", o.others}});
+      }
+      levels[level] = list;
+    }
+    scene_rows.push_back({{"frame", FrameStem(scene.frame)},
+                          {"category", scene.category},
+                          {"segments", levels}});
+    if (!AllFound(scene.objects)) {
+      ++failing;
+      std::printf("  %-12s %-10s %s | %s | %s\n",
+                  FrameStem(scene.frame).c_str(), scene.category.c_str(),
+                  SegmentsWith(scene.objects, SegmentStatus::kMerged).c_str(),
+                  SegmentsWith(scene.objects, SegmentStatus::kSplit).c_str(),
+                  SegmentsWith(scene.objects, SegmentStatus::kMissed).c_str());
+    }
+  }
+  std::printf("  %d of %zu scenes\n", failing, scenes.size());
   if (!args.out_dir.empty()) {
     const std::string base = args.out_dir + "/segment_" + args.method;
     WriteOutputFile(base + ".csv", csv);
+    WriteOutputFile(base + "_scenes.csv", scene_csv);
     WriteOutputFile(base + ".json",
                     JsonText(nlohmann::json{{"dataset", args.dataset},
                                             {"method", args.method},
-                                            {"rows", rows}}));
-    std::printf("wrote %s.csv and %s.json\n", base.c_str(), base.c_str());
+                                            {"rows", rows},
+                                            {"scenes", scene_rows}}));
+    std::printf("wrote %s.csv, %s_scenes.csv and %s.json\n", base.c_str(),
+                base.c_str(), base.c_str());
   }
+  if (!args.annotate_dir.empty())
+    std::printf("wrote the annotated scenes with a segment not found to %s\n",
+                args.annotate_dir.c_str());
 }
 
 struct EvalViewsArgs {
@@ -237,7 +337,11 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
           "folder of PCD files (mOSD labels) or of synthetic frame folders")
       ->required();
   segment->add_option("--out", args->out_dir,
-                      "write segment_<method>.csv/.json here");
+                      "write segment_<method>.csv, _scenes.csv and .json here");
+  segment->add_option(
+      "--annotate", args->annotate_dir,
+      "write the scenes with a segment not found as <frame>.png with the "
+      "candidates drawn here");
   AddSegmentationOptions(segment, args->options, args->method);
   segment->callback([args, &global] {
     ApplyGlobalOptions(global);

@@ -12,7 +12,7 @@ namespace objrec::cli {
 void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o,
                             std::string& method) {
   const std::string group = "Segmentation";
-  command->add_option("--method", method, "paper, organized or split")
+  command->add_option("--method", method, "paper, organized, split or objects")
       ->capture_default_str()
       ->group(group);
   auto add = [&](const char* name, auto& field, const char* help) {
@@ -56,6 +56,33 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o,
       "split: concave crease angle that cuts, degrees");
   add("min_piece_area_m2", o.min_piece_area_m2,
       "split: smaller pieces cut off by a crease join their neighbour, m^2");
+  add("objects_color_crease_angle_deg", o.objects_color_crease_angle_deg,
+      "objects: a fold this sharp, not clearly convex, cuts where the colours "
+      "differ, degrees");
+  add("objects_color_cut_delta", o.objects_color_cut_delta,
+      "objects: CIELAB chroma difference across such a fold that cuts (0 = "
+      "never)");
+  add("objects_footprint_overlap", o.objects_footprint_overlap,
+      "objects: touching pieces whose footprints share this much of the "
+      "smaller one join (a container's inside and outside)");
+  add("objects_ambiguous_overlap", o.objects_ambiguous_overlap,
+      "objects: ... or this much when their colours are alike");
+  add("objects_attachment_ratio", o.objects_attachment_ratio,
+      "objects: a touching piece this small relative to its neighbour, of "
+      "alike colour, joins it (a handle)");
+  add("objects_stack_tolerance_m", o.objects_stack_tolerance_m,
+      "objects: a piece whose bottom is above the other's top minus this "
+      "stands on it and stays apart, metres");
+  add("objects_color_similarity", o.objects_color_similarity,
+      "objects: colour histogram intersection above which colours are alike");
+  add("objects_height_tolerance_m", o.objects_height_tolerance_m,
+      "objects: separate pieces with tops this close may be one occluded "
+      "object, metres");
+  add("objects_max_gap_m", o.objects_max_gap_m,
+      "objects: largest 3-D gap between the pieces of an occluded object, "
+      "metres");
+  add("objects_min_gap_cover", o.objects_min_gap_cover,
+      "objects: share of the image gap a nearer candidate must cover");
   add("mask_growth_factor", o.mask_growth_factor,
       "colour mask growing, times the mean neighbour distance");
   add("occlusion_tolerance_m", o.occlusion_tolerance_m,

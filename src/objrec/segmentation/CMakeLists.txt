@@ -1,7 +1,7 @@
 include(ObjrecPCL)
 
 objrec_add_library(segmentation
-  SRCS segmenter.cc pcl_pipeline.cc
+  SRCS segmenter.cc object_merge.cc pcl_pipeline.cc
   PUBLIC_LINK objrec_core
   PRIVATE_LINK opencv_imgproc opencv_imgcodecs objrec::pcl)
 

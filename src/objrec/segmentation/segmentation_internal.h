@@ -3,6 +3,8 @@
 // Pieces shared by the segmentation .cc files; not installed.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <numeric>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
@@ -10,6 +12,29 @@
 #include "objrec/segmentation/segmenter.h"
 
 namespace objrec::internal {
+
+// Union-find over small integer ids (pixel indices, piece numbers).
+class DisjointSets {
+ public:
+  explicit DisjointSets(int n) : parent_(n) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
+  int Find(int i) {
+    while (parent_[i] != i) {
+      parent_[i] = parent_[parent_[i]];
+      i = parent_[i];
+    }
+    return i;
+  }
+  void Union(int a, int b) {
+    a = Find(a);
+    b = Find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<int> parent_;
+};
 
 struct PlaneFit {
   Eigen::Vector4d plane;  // Unit normal towards the camera origin.
@@ -37,5 +62,16 @@ std::vector<Eigen::Vector3f> Downsample(
 
 // Mean distance from each point to its nearest other point (k-d tree).
 double MeanNearestNeighborDistance(const std::vector<Eigen::Vector3f>& points);
+
+// The objects method's second stage (object_merge.cc): joins pieces of
+// `labels` (CV_32SC1 in the depth grid, pieces 0..num-1, -1 none) that are
+// one object, using the points (CV_32FC3, depth camera frame), the colour of
+// every depth pixel (CV_8UC3, depth grid) and the support plane (depth
+// camera frame). Relabels in place to 0..n-1 and returns n. Without a plane
+// nothing is joined.
+int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
+                      const cv::Mat& colors,
+                      const std::optional<Eigen::Vector4d>& plane,
+                      cv::Mat& labels, int num);
 
 }  // namespace objrec::internal

@@ -14,28 +14,7 @@
 namespace objrec {
 namespace {
 
-// Union-find over pixel indices.
-class DisjointSets {
- public:
-  explicit DisjointSets(int n) : parent_(n) {
-    std::iota(parent_.begin(), parent_.end(), 0);
-  }
-  int Find(int i) {
-    while (parent_[i] != i) {
-      parent_[i] = parent_[parent_[i]];
-      i = parent_[i];
-    }
-    return i;
-  }
-  void Union(int a, int b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<int> parent_;
-};
+using internal::DisjointSets;
 
 inline Eigen::Vector3f At(const cv::Mat& points, int u, int v) {
   const cv::Vec3f& p = points.at<cv::Vec3f>(v, u);
@@ -142,9 +121,52 @@ void MarkForeground(const SegmentationOptions& options,
   }
 }
 
+// The colour of every depth pixel (CV_8UC3, depth grid): the colour image
+// itself when registered, else the colour where the pixel's point projects
+// (black outside the colour image).
+cv::Mat DepthGridColors(const Frame& frame, const cv::Mat& points) {
+  if (frame.IsRegistered() && frame.color.size() == points.size())
+    return frame.color;
+  cv::Mat colors(points.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  if (frame.color.empty()) return colors;
+  for (int v = 0; v < points.rows; ++v)
+    for (int u = 0; u < points.cols; ++u) {
+      const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
+      if (!Finite(q)) continue;
+      const Eigen::Vector3d pc =
+          frame.color_from_depth * Eigen::Vector3d(q[0], q[1], q[2]);
+      if (pc.z() <= 0) continue;
+      const Eigen::Vector2d uv = frame.color_camera.Project(pc);
+      if (!frame.color_camera.Contains(uv)) continue;
+      colors.at<cv::Vec3b>(v, u) =
+          frame.color.at<cv::Vec3b>(static_cast<int>(std::lround(uv.y())),
+                                    static_cast<int>(std::lround(uv.x())));
+    }
+  return colors;
+}
+
+// a*, b* of CIELAB (CV_32FC2) of a BGR image, smoothed over 5 x 5 pixels so
+// that single noisy pixels and blurred edges do not count as colours.
+cv::Mat Chroma(const cv::Mat& bgr) {
+  cv::Mat smooth, lab;
+  cv::blur(bgr, smooth, cv::Size(5, 5));
+  smooth.convertTo(smooth, CV_32FC3, 1.0 / 255.0);
+  cv::cvtColor(smooth, lab, cv::COLOR_BGR2Lab);
+  std::vector<cv::Mat> channels;
+  cv::split(lab, channels);
+  cv::Mat ab;
+  cv::merge(std::vector<cv::Mat>{channels[1], channels[2]}, ab);
+  return ab;
+}
+
 // Pixels on concave creases between two surfaces (split method).
+// With `chroma` (CV_32FC2, the a*, b* of CIELAB per depth pixel, smoothed;
+// objects method), a weaker crease also cuts where the colours on both sides
+// differ: a fold of at least objects_color_crease_angle_deg that is not
+// clearly convex, between surfaces whose chroma differs by more than
+// objects_color_cut_delta.
 cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
-                       double focal_px) {
+                       double focal_px, const cv::Mat& chroma = cv::Mat()) {
   const cv::Mat& points = ws.points;
   // The normals' support is fixed in metres, so their noise does not grow
   // when objects come closer and pixels get smaller.
@@ -182,6 +204,15 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
   }
   const float cos_limit =
       static_cast<float>(std::cos(options.crease_angle_deg * M_PI / 180.0));
+  // Rounding can put the cosine of two equal normals above 1.
+  const float cos_color_limit =
+      options.objects_color_crease_angle_deg > 0
+          ? static_cast<float>(
+                std::cos(options.objects_color_crease_angle_deg * M_PI / 180.0))
+          : 2.f;
+  const float color_delta_sq = static_cast<float>(
+      options.objects_color_cut_delta * options.objects_color_cut_delta);
+  const bool use_color = !chroma.empty();
   const int steps[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
   cv::Mat creases = cv::Mat::zeros(points.size(), CV_8UC1);
   for (int v = 0; v < points.rows; ++v) {
@@ -196,16 +227,30 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
         const cv::Vec3f& nb = normals.at<cv::Vec3f>(vb, ub);
         if (na[2] == 0.f || nb[2] == 0.f) continue;
         const Eigen::Vector3f n1(na[0], na[1], na[2]), n2(nb[0], nb[1], nb[2]);
-        if (n1.dot(n2) > cos_limit) continue;
+        const float cosine = n1.dot(n2);
+        if (cosine > cos_limit && !(use_color && cosine <= cos_color_limit))
+          continue;
         const Eigen::Vector3f p1 = At(points, ua, va), p2 = At(points, ub, vb);
         // A depth jump is an occlusion edge, not a crease.
         const float reach = 2.f * k * points.at<cv::Vec3f>(v, u)[2] /
                             static_cast<float>(focal_px);
         if ((p1 - p2).norm() > 3.f * reach + 0.01f) continue;
         // Convex when the normals open away from each other (LCCP's test).
-        if ((n1 - n2).dot(p1 - p2) < 0.f) {
+        const float convexity = (n1 - n2).dot(p1 - p2);
+        if (cosine <= cos_limit && convexity < 0.f) {
           creases.at<uint8_t>(v, u) = 1;
           break;
+        }
+        // Not clearly convex: a box's own edge between faces of different
+        // print stays whole, a flush or concave joint may be cut.
+        if (use_color &&
+            convexity <= 0.25f * (n1 - n2).norm() * (p1 - p2).norm()) {
+          const cv::Vec2f d =
+              chroma.at<cv::Vec2f>(va, ua) - chroma.at<cv::Vec2f>(vb, ub);
+          if (d.dot(d) > color_delta_sq) {
+            creases.at<uint8_t>(v, u) = 1;
+            break;
+          }
         }
       }
     }
@@ -219,8 +264,13 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
 // Connected components of the foreground pixels (minus `blocked`) where
 // neighbours are closer in 3-D than the distance threshold; returns labels
 // (-1 = none) before size filtering.
+//
+// With `chroma` (objects method), neighbours also stay apart when the
+// chroma 2 pixels beyond each of them (outside the 5 x 5 smoothing) differs
+// by more than objects_color_cut_delta: a colour edge is not crossed.
 cv::Mat ConnectedComponents3d(const SegmentationOptions& options,
-                              const Workspace& ws, const cv::Mat& blocked) {
+                              const Workspace& ws, const cv::Mat& blocked,
+                              const cv::Mat& chroma = cv::Mat()) {
   const cv::Mat& points = ws.points;
   const int width = points.cols, height = points.rows;
   DisjointSets sets(width * height);
@@ -228,6 +278,8 @@ cv::Mat ConnectedComponents3d(const SegmentationOptions& options,
     return ws.foreground.at<uint8_t>(v, u) &&
            (blocked.empty() || !blocked.at<uint8_t>(v, u));
   };
+  const float color_delta_sq = static_cast<float>(
+      options.objects_color_cut_delta * options.objects_color_cut_delta);
   // Neighbours ahead in scan order; the 2-pixel steps bridge single missing
   // pixels.
   const int offsets[6][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}, {2, 0}, {0, 2}};
@@ -242,6 +294,17 @@ cv::Mat ConnectedComponents3d(const SegmentationOptions& options,
         const int un = u + o[0], vn = v + o[1];
         if (un < 0 || un >= width || vn >= height || !usable(un, vn)) continue;
         const double reach = (o[0] == 2 || o[1] == 2) ? 2.0 : 1.0;
+        if (!chroma.empty()) {
+          const int sx = o[0] > 0 ? 1 : (o[0] < 0 ? -1 : 0);
+          const int sy = o[1] > 0 ? 1 : 0;
+          const int ua = std::clamp(u - 2 * sx, 0, width - 1);
+          const int va = std::clamp(v - 2 * sy, 0, height - 1);
+          const int ub = std::clamp(un + 2 * sx, 0, width - 1);
+          const int vb = std::clamp(vn + 2 * sy, 0, height - 1);
+          const cv::Vec2f d =
+              chroma.at<cv::Vec2f>(va, ua) - chroma.at<cv::Vec2f>(vb, ub);
+          if (d.dot(d) > color_delta_sq) continue;
+        }
         if ((At(points, un, vn) - p).norm() < limit * reach) {
           sets.Union(v * width + u, vn * width + un);
         }
@@ -503,8 +566,9 @@ SegmentationMethod ParseSegmentationMethod(const std::string& name) {
   if (name == "paper") return SegmentationMethod::kPaper;
   if (name == "organized") return SegmentationMethod::kOrganized;
   if (name == "split") return SegmentationMethod::kSplit;
+  if (name == "objects") return SegmentationMethod::kObjects;
   throw Error("unknown segmentation method '" + name +
-              "' (valid: paper, organized, split)");
+              "' (valid: paper, organized, split, objects)");
 }
 
 const char* SegmentationMethodName(SegmentationMethod method) {
@@ -515,6 +579,8 @@ const char* SegmentationMethodName(SegmentationMethod method) {
       return "organized";
     case SegmentationMethod::kSplit:
       return "split";
+    case SegmentationMethod::kObjects:
+      return "objects";
   }
   return "?";
 }
@@ -523,6 +589,39 @@ void SegmentationOptions::Check() const {
   auto require = [](bool ok, const char* what) {
     if (!ok) throw Error(std::string("segmentation option ") + what);
   };
+  const std::pair<const char*, double> reals[] = {
+      {"min_depth_m", min_depth_m},
+      {"max_depth_m", max_depth_m},
+      {"plane_threshold_m", plane_threshold_m},
+      {"plane_min_inlier_ratio", plane_min_inlier_ratio},
+      {"plane_min_area_m2", plane_min_area_m2},
+      {"min_height_m", min_height_m},
+      {"min_height_slope_per_m", min_height_slope_per_m},
+      {"max_height_m", max_height_m},
+      {"hull_margin_m", hull_margin_m},
+      {"voxel_size_m", voxel_size_m},
+      {"cluster_tolerance_m", cluster_tolerance_m},
+      {"neighbor_distance_m", neighbor_distance_m},
+      {"neighbor_distance_slope_per_m", neighbor_distance_slope_per_m},
+      {"normal_radius_m", normal_radius_m},
+      {"crease_angle_deg", crease_angle_deg},
+      {"min_piece_area_m2", min_piece_area_m2},
+      {"objects_color_crease_angle_deg", objects_color_crease_angle_deg},
+      {"objects_color_cut_delta", objects_color_cut_delta},
+      {"objects_footprint_overlap", objects_footprint_overlap},
+      {"objects_ambiguous_overlap", objects_ambiguous_overlap},
+      {"objects_color_similarity", objects_color_similarity},
+      {"objects_attachment_ratio", objects_attachment_ratio},
+      {"objects_stack_tolerance_m", objects_stack_tolerance_m},
+      {"objects_height_tolerance_m", objects_height_tolerance_m},
+      {"objects_max_gap_m", objects_max_gap_m},
+      {"objects_min_gap_cover", objects_min_gap_cover},
+      {"mask_growth_factor", mask_growth_factor},
+      {"occlusion_tolerance_m", occlusion_tolerance_m}};
+  for (const auto& [name, value] : reals)
+    if (!std::isfinite(value))
+      throw Error(std::string("segmentation option ") + name +
+                  " must be a finite number");
   require(min_depth_m >= 0 && max_depth_m > min_depth_m,
           "max_depth_m must exceed min_depth_m >= 0");
   require(plane_threshold_m > 0, "plane_threshold_m must be positive");
@@ -540,7 +639,33 @@ void SegmentationOptions::Check() const {
   require(normal_radius_m > 0, "normal_radius_m must be positive");
   require(crease_angle_deg > 0 && crease_angle_deg < 180,
           "crease_angle_deg must be in (0, 180)");
+  require(min_piece_area_m2 >= 0, "min_piece_area_m2 must be non-negative");
+  require(objects_color_crease_angle_deg >= 0 &&
+              objects_color_crease_angle_deg <= crease_angle_deg,
+          "objects_color_crease_angle_deg must be in [0, crease_angle_deg]");
+  require(objects_color_cut_delta >= 0 && objects_color_cut_delta <= 200,
+          "objects_color_cut_delta must be in [0, 200]");
+  require(objects_footprint_overlap >= 0 && objects_footprint_overlap <= 1,
+          "objects_footprint_overlap must be in [0, 1]");
+  require(
+      objects_ambiguous_overlap >= 0 &&
+          objects_ambiguous_overlap <= objects_footprint_overlap,
+      "objects_ambiguous_overlap must be in [0, objects_footprint_overlap]");
+  require(objects_color_similarity >= 0 && objects_color_similarity <= 1,
+          "objects_color_similarity must be in [0, 1]");
+  require(objects_attachment_ratio >= 0 && objects_attachment_ratio <= 1,
+          "objects_attachment_ratio must be in [0, 1]");
+  require(objects_stack_tolerance_m >= 0 && objects_stack_tolerance_m <= 0.2,
+          "objects_stack_tolerance_m must be in [0, 0.2]");
+  require(objects_height_tolerance_m >= 0 && objects_height_tolerance_m <= 0.2,
+          "objects_height_tolerance_m must be in [0, 0.2]");
+  require(objects_max_gap_m >= 0 && objects_max_gap_m <= 2,
+          "objects_max_gap_m must be in [0, 2]");
+  require(objects_min_gap_cover >= 0 && objects_min_gap_cover <= 1,
+          "objects_min_gap_cover must be in [0, 1]");
   require(mask_growth_factor >= 0, "mask_growth_factor must be non-negative");
+  require(occlusion_tolerance_m >= 0,
+          "occlusion_tolerance_m must be non-negative");
 }
 
 Segmenter::Segmenter(const SegmentationOptions& options) : options_(options) {
@@ -623,16 +748,29 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
         if (raw.at<int>(v, u) >= 0)
           spacing[raw.at<int>(v, u)] = voxel_spacing[before.at<int>(v, u)];
   } else {
+    const bool objects = options_.method == SegmentationMethod::kObjects;
     cv::Mat blocked;
+    cv::Mat colors;
+    if (objects) colors = DepthGridColors(frame, ws.points);
     if (options_.method == SegmentationMethod::kSplit)
       blocked = ConcaveCreases(options_, ws, frame.depth_camera.fx);
-    raw = ConnectedComponents3d(options_, ws, blocked);
+    cv::Mat chroma;
+    if (objects && options_.objects_color_cut_delta > 0)
+      chroma = Chroma(colors);
+    if (objects)
+      blocked = ConcaveCreases(options_, ws, frame.depth_camera.fx, chroma);
+    raw = ConnectedComponents3d(options_, ws, blocked, chroma);
     if (!blocked.empty()) {
       // Tiny pieces between creases are not objects: drop them before
       // growing so that they join their neighbours.
       RelabelBySize(raw, std::max(1, options_.min_cluster_pixels / 4));
       GrowIntoBlocked(options_, ws, raw);
       MergeSmallPieces(options_, ws, frame.depth_camera.fx, raw);
+    }
+    if (objects) {
+      const int pieces = RelabelBySize(raw, 1);
+      internal::MergeObjectPieces(options_, ws.points, colors, plane, raw,
+                                  pieces);
     }
     num = RelabelBySize(raw, options_.min_cluster_pixels);
     // Only the projection into a separate colour camera needs the spacing.

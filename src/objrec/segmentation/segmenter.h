@@ -23,9 +23,14 @@ enum class SegmentationMethod {
   // kOrganized plus cuts along concave creases of the surface, which splits
   // objects that touch or stand on each other.
   kSplit,
+  // kSplit plus joining the pieces that are one object: a container's inside
+  // and outside, a handle, and the visible pieces of an object that a nearer
+  // one splits in two (docs/segmentation.md).
+  kObjects,
 };
 
-// "paper", "organized", "split"; throws objrec::Error listing the valid names.
+// "paper", "organized", "split", "objects"; throws objrec::Error listing the
+// valid names.
 SegmentationMethod ParseSegmentationMethod(const std::string& name);
 const char* SegmentationMethodName(SegmentationMethod method);
 
@@ -84,6 +89,43 @@ struct SegmentationOptions {
   // Split method: pieces smaller than this (square metres of surface) that
   // touch a neighbour across a crease join that neighbour.
   double min_piece_area_m2 = 0.0015;
+
+  // Objects method, cutting by colour where the geometry alone cannot: a
+  // fold of at least objects_color_crease_angle_deg (degrees, at most
+  // crease_angle_deg; 0 = also flat joints such as two flush boxes) that is
+  // not clearly convex ((n1 - n2).(p1 - p2) <= 0.25 |n1 - n2| |p1 - p2|)
+  // cuts when the CIELAB chroma (a*, b*, of the colour smoothed over 5 x 5
+  // pixels) on its two sides differs by more than objects_color_cut_delta
+  // (0 = never cut by colour). Pieces so cut off a face rejoin it in the
+  // touching-pieces pass when their footprints overlap.
+  double objects_color_crease_angle_deg = 0.0;
+  double objects_color_cut_delta = 30.0;
+  // Objects method, joining touching pieces: two pieces of which neither
+  // stands on the other (the lower one's 95th height percentile is more
+  // than objects_stack_tolerance_m above the upper one's 10th, metres) join
+  // when the convex hulls of their feet on the plane share at least
+  // objects_footprint_overlap of the smaller hull (a container's inside and
+  // outside), or at least objects_ambiguous_overlap and their colours are
+  // alike. A piece at most objects_attachment_ratio the pixels of a touching
+  // neighbour of alike colour, whose footprint meets the neighbour's, joins
+  // it too (a handle).
+  double objects_footprint_overlap = 0.5;
+  double objects_ambiguous_overlap = 0.2;
+  double objects_attachment_ratio = 0.15;
+  double objects_stack_tolerance_m = 0.015;
+  // Objects method: colours are alike when the histogram intersection of
+  // the two pieces' hue/saturation histograms (12 hues x 2 saturations + 3
+  // grey levels) is at least this, in [0, 1].
+  double objects_color_similarity = 0.5;
+  // Objects method, joining pieces that do not touch (an object split by a
+  // nearer one): colours alike, tops (95th height percentile) within
+  // objects_height_tolerance_m, the closest points of the two at most
+  // objects_max_gap_m apart in 3-D, and at least objects_min_gap_cover of
+  // the measured pixels on the image segment between them belonging to a
+  // candidate more than 1 cm nearer than the pieces.
+  double objects_height_tolerance_m = 0.02;
+  double objects_max_gap_m = 0.3;
+  double objects_min_gap_cover = 0.8;
 
   // Mask projection into a colour camera that differs from the depth camera:
   // every point paints a disc whose radius is this factor times the mean

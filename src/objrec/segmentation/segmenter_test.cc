@@ -114,7 +114,8 @@ TEST_P(SeparatedObjectsTest, FindsThreeObjectsWithTightMasksAndCentroids) {
 INSTANTIATE_TEST_SUITE_P(AllMethods, SeparatedObjectsTest,
                          ::testing::Values(SegmentationMethod::kPaper,
                                            SegmentationMethod::kOrganized,
-                                           SegmentationMethod::kSplit),
+                                           SegmentationMethod::kSplit,
+                                           SegmentationMethod::kObjects),
                          [](const auto& info) {
                            return SegmentationMethodName(info.param);
                          });
@@ -160,7 +161,7 @@ TEST(SegmenterTest, SecondColourCameraGivesDenseMasks) {
     ASSERT_EQ(scene.frame.color.cols, 1280);
     for (SegmentationMethod method :
          {SegmentationMethod::kPaper, SegmentationMethod::kOrganized,
-          SegmentationMethod::kSplit}) {
+          SegmentationMethod::kSplit, SegmentationMethod::kObjects}) {
       if (occlusion && method == SegmentationMethod::kPaper)
         continue;  // 4 cm merges them.
       SegmentationOptions options;
@@ -224,7 +225,7 @@ TEST(SegmenterTest, EmptyTableGivesNoCandidates) {
   const RenderedScene scene = Render(spec, catalog);
   for (SegmentationMethod method :
        {SegmentationMethod::kPaper, SegmentationMethod::kOrganized,
-        SegmentationMethod::kSplit}) {
+        SegmentationMethod::kSplit, SegmentationMethod::kObjects}) {
     SegmentationOptions options;
     options.method = method;
     const SegmentationResult result = Segmenter(options).Segment(scene.frame);
@@ -298,6 +299,108 @@ TEST(SegmenterTest, OptionsAreChecked) {
   EXPECT_THROW(Segmenter{options}, Error);
   EXPECT_THROW(ParseSegmentationMethod("magic"), Error);
   EXPECT_EQ(ParseSegmentationMethod("paper"), SegmentationMethod::kPaper);
+  EXPECT_EQ(ParseSegmentationMethod("objects"), SegmentationMethod::kObjects);
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(),
+                     std::numeric_limits<double>::infinity(), -0.1, 1.5}) {
+    SegmentationOptions o;
+    o.objects_color_similarity = bad;
+    EXPECT_THROW(Segmenter{o}, Error) << bad;
+    o = {};
+    o.objects_max_gap_m = bad * 10;
+    EXPECT_THROW(Segmenter{o}, Error) << bad;
+  }
+  SegmentationOptions o;
+  o.max_depth_m = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(Segmenter{o}, Error);
+  o = {};
+  o.min_piece_area_m2 = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(Segmenter{o}, Error);
+}
+
+// The object-level cases of issue 11: each scene must give exactly the
+// ground-truth objects, each covered with IoU >= 0.9 over the pixels with
+// depth.
+void ExpectObjects(const RenderedScene& scene, const std::string& what) {
+  SegmentationOptions options;
+  options.method = SegmentationMethod::kObjects;
+  const SegmentationResult result = Segmenter(options).Segment(scene.frame);
+  SegmentationOptions split;
+  split.method = SegmentationMethod::kSplit;
+  EXPECT_EQ(result.candidates.size(), scene.objects.size())
+      << what
+      << " (split: " << Segmenter(split).Segment(scene.frame).candidates.size()
+      << ")";
+  const auto matches = MatchObjects(result, scene, /*valid_depth_only=*/true);
+  for (size_t i = 0; i < matches.size(); ++i)
+    EXPECT_GE(matches[i].iou, 0.9)
+        << what << " object " << i << " (" << scene.objects[i].label << ")";
+}
+
+TEST(ObjectsMethodTest, BowlMugAndPotStayWhole) {
+  const std::vector<ObjectModel> catalog = {
+      MakeBowl("bowl", 0.18, 0.08, cv::Vec3b(40, 160, 200)),
+      MakeMug("mug", 0.085, 0.10, cv::Vec3b(200, 80, 40)),
+      MakePot("pot", 0.16, 0.12, cv::Vec3b(90, 90, 110))};
+  SceneOptions scene_options;
+  scene_options.max_camera_distance_m = 0.9;
+  for (int model = 0; model < 3; ++model)
+    for (uint64_t seed : {1, 2, 3}) {
+      const RenderedScene scene = Render(
+          TrainingViewScene(catalog, model, seed, scene_options), catalog);
+      ExpectObjects(scene,
+                    catalog[model].label + " seed " + std::to_string(seed));
+    }
+}
+
+TEST(ObjectsMethodTest, TouchingAndStackedBoxesStayTwo) {
+  const std::vector<ObjectModel> catalog = {
+      MakeBox("tall", Eigen::Vector3d(0.12, 0.10, 0.16),
+              cv::Vec3b(60, 60, 180)),
+      MakeBox("low", Eigen::Vector3d(0.10, 0.12, 0.08), cv::Vec3b(180, 60, 60)),
+      MakeBox("top", Eigen::Vector3d(0.08, 0.07, 0.06),
+              cv::Vec3b(60, 170, 60))};
+  for (uint64_t seed : {1, 2, 3}) {
+    ExpectObjects(
+        Render(ArrangedScene(catalog, Arrangement::kSideBySide, 0, 1, seed),
+               catalog),
+        "side by side seed " + std::to_string(seed));
+    ExpectObjects(
+        Render(ArrangedScene(catalog, Arrangement::kStacked, 1, 2, seed),
+               catalog),
+        "stacked seed " + std::to_string(seed));
+  }
+}
+
+// A camera low enough that a tall front object hides the middle of a low
+// one behind it.
+SceneOptions LowView() {
+  SceneOptions options;
+  options.min_elevation_deg = 30;
+  options.max_elevation_deg = 40;
+  options.max_camera_distance_m = 0.9;
+  return options;
+}
+
+TEST(ObjectsMethodTest, OccludedObjectIsOneCandidate) {
+  const std::vector<ObjectModel> catalog = {
+      MakeCylinder("can", 0.07, 0.24, cv::Vec3b(60, 180, 60)),
+      MakeBox("long", Eigen::Vector3d(0.34, 0.08, 0.10),
+              cv::Vec3b(30, 120, 220))};
+  for (uint64_t seed : {1, 2, 3}) {
+    const RenderedScene scene = Render(
+        ArrangedScene(catalog, Arrangement::kOccluded, 0, 1, seed, LowView()),
+        catalog);
+    // The scene is what it claims: the box shows two large pieces.
+    const int back = scene.objects[1].label_value;
+    ASSERT_GT(cv::countNonZero(scene.part_labels == kPartsPerObject * back + 1),
+              500)
+        << "seed " << seed;
+    ExpectObjects(scene, "occluded seed " + std::to_string(seed));
+    // The split method leaves the two pieces apart.
+    SegmentationOptions split;
+    split.method = SegmentationMethod::kSplit;
+    EXPECT_EQ(Segmenter(split).Segment(scene.frame).candidates.size(), 3u);
+  }
 }
 
 }  // namespace

@@ -1,0 +1,281 @@
+// The objects method's second stage: joins the split method's pieces that
+// are one physical object (docs/segmentation.md, "objects").
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "objrec/segmentation/segmentation_internal.h"
+
+namespace objrec::internal {
+namespace {
+
+constexpr int kHueBins = 12;
+constexpr int kGreyBins = 3;
+constexpr int kColorBins = 2 * kHueBins + kGreyBins;
+
+// Colour bin of a BGR pixel: 12 hues x 2 saturations, plus 3 grey levels
+// for unsaturated pixels. Hue and saturation change little with shading, so
+// one surface seen in light and shadow mostly keeps its bins.
+int ColorBin(const cv::Vec3b& bgr) {
+  const int b = bgr[0], g = bgr[1], r = bgr[2];
+  const int hi = std::max({r, g, b}), lo = std::min({r, g, b});
+  const int chroma = hi - lo;
+  if (hi < 25 || chroma < 0.2 * hi) return 2 * kHueBins + std::min(2, hi / 86);
+  double hue;
+  if (hi == r)
+    hue = std::fmod((g - b) / double(chroma) + 6.0, 6.0);
+  else if (hi == g)
+    hue = (b - r) / double(chroma) + 2.0;
+  else
+    hue = (r - g) / double(chroma) + 4.0;
+  const int h = std::min(kHueBins - 1, static_cast<int>(hue / 6.0 * kHueBins));
+  return 2 * h + (chroma >= 0.55 * hi ? 1 : 0);
+}
+
+struct Piece {
+  int pixels = 0;
+  double z_sum = 0;
+  std::vector<float> heights;     // Above the plane, metres.
+  std::vector<cv::Point2f> feet;  // On the plane, metres.
+  std::vector<cv::Point2f> hull;  // Of the feet.
+  double hull_area = 0;
+  std::vector<double> histogram = std::vector<double>(kColorBins, 0.0);
+  std::vector<cv::Point> boundary;  // Image pixels next to other labels.
+  float bottom = 0, top = 0;        // 10th and 95th height percentiles.
+};
+
+float Percentile(std::vector<float> values, double q) {
+  if (values.empty()) return 0.f;
+  const size_t k =
+      std::min(values.size() - 1, static_cast<size_t>(q * (values.size() - 1)));
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[k];
+}
+
+// Per-label statistics of the labels 0..num-1.
+std::vector<Piece> PieceStats(const cv::Mat& labels, const cv::Mat& points,
+                              const cv::Mat& colors,
+                              const Eigen::Vector4d& plane, int num) {
+  std::vector<Piece> pieces(num);
+  const Eigen::Vector3d n = plane.head<3>();
+  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  for (int v = 0; v < labels.rows; ++v) {
+    for (int u = 0; u < labels.cols; ++u) {
+      const int label = labels.at<int>(v, u);
+      if (label < 0) continue;
+      Piece& piece = pieces[label];
+      const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
+      const Eigen::Vector3d p(q[0], q[1], q[2]);
+      piece.pixels++;
+      piece.z_sum += q[2];
+      // Every second pixel is plenty for percentiles and hulls.
+      if (((u ^ v) & 1) == 0) {
+        piece.heights.push_back(static_cast<float>(n.dot(p) + plane[3]));
+        piece.feet.emplace_back(e1.dot(p), e2.dot(p));
+      }
+      piece.histogram[ColorBin(colors.at<cv::Vec3b>(v, u))] += 1.0;
+      bool edge = false;
+      const int steps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+      for (const auto& step : steps) {
+        const int un = u + step[0], vn = v + step[1];
+        if (un < 0 || vn < 0 || un >= labels.cols || vn >= labels.rows ||
+            labels.at<int>(vn, un) != label)
+          edge = true;
+      }
+      if (edge) piece.boundary.emplace_back(u, v);
+    }
+  }
+  for (Piece& piece : pieces) {
+    if (piece.pixels == 0) continue;
+    for (double& h : piece.histogram) h /= piece.pixels;
+    if (piece.feet.size() >= 3) {
+      cv::convexHull(piece.feet, piece.hull);
+      piece.hull_area = cv::contourArea(piece.hull);
+    }
+    piece.bottom = Percentile(piece.heights, 0.10);
+    piece.top = Percentile(piece.heights, 0.95);
+  }
+  return pieces;
+}
+
+double ColorSimilarity(const Piece& a, const Piece& b) {
+  double sum = 0;
+  for (int i = 0; i < kColorBins; ++i)
+    sum += std::min(a.histogram[i], b.histogram[i]);
+  return sum;
+}
+
+// Share of the smaller footprint that the two footprints have in common.
+double FootprintOverlap(const Piece& a, const Piece& b) {
+  if (a.hull.size() < 3 || b.hull.size() < 3) return 0.0;
+  std::vector<cv::Point2f> common;
+  const float area = cv::intersectConvexConvex(a.hull, b.hull, common, true);
+  const double smaller = std::min(a.hull_area, b.hull_area);
+  return smaller > 0 ? area / smaller : 0.0;
+}
+
+bool OnTopOf(const Piece& upper, const Piece& lower, double tolerance_m) {
+  return upper.bottom >= lower.top - tolerance_m;
+}
+
+// Relabels `labels` by the roots of `sets`, compacted to 0..n-1; returns n.
+int ApplyGroups(DisjointSets& sets, cv::Mat& labels) {
+  std::map<int, int> compact;
+  for (auto it = labels.begin<int>(); it != labels.end<int>(); ++it) {
+    if (*it < 0) continue;
+    const int root = sets.Find(*it);
+    auto [entry, inserted] =
+        compact.emplace(root, static_cast<int>(compact.size()));
+    *it = entry->second;
+  }
+  return static_cast<int>(compact.size());
+}
+
+// Pixels of contact between labels in 3-D (neighbours closer than the join
+// distance), per pair (a < b).
+std::map<std::pair<int, int>, int> Contacts(const SegmentationOptions& options,
+                                            const cv::Mat& labels,
+                                            const cv::Mat& points) {
+  std::map<std::pair<int, int>, int> contacts;
+  const int offsets[4][2] = {{1, 0}, {0, 1}, {2, 0}, {0, 2}};
+  for (int v = 0; v < labels.rows; ++v) {
+    for (int u = 0; u < labels.cols; ++u) {
+      const int a = labels.at<int>(v, u);
+      if (a < 0) continue;
+      const cv::Vec3f& p = points.at<cv::Vec3f>(v, u);
+      const double limit =
+          2.0 * (options.neighbor_distance_m +
+                 options.neighbor_distance_slope_per_m * p[2] * p[2]);
+      for (const auto& o : offsets) {
+        const int un = u + o[0], vn = v + o[1];
+        if (un >= labels.cols || vn >= labels.rows) continue;
+        const int b = labels.at<int>(vn, un);
+        if (b < 0 || b == a) continue;
+        if (cv::norm(points.at<cv::Vec3f>(vn, un) - p) >= limit) continue;
+        contacts[{std::min(a, b), std::max(a, b)}]++;
+      }
+    }
+  }
+  return contacts;
+}
+
+// Whether the image gap between pieces a and b is covered by nearer
+// surfaces of other candidates (an occluder), looked at along the segment
+// between their closest boundary pixels.
+bool GapCoveredByOccluder(const SegmentationOptions& options,
+                          const cv::Mat& labels, const cv::Mat& points,
+                          const Piece& a, const Piece& b, int label_a,
+                          int label_b) {
+  if (a.boundary.empty() || b.boundary.empty()) return false;
+  const size_t step_a = std::max<size_t>(1, a.boundary.size() / 300);
+  const size_t step_b = std::max<size_t>(1, b.boundary.size() / 300);
+  double best = 1e30;
+  cv::Point pa, pb;
+  for (size_t i = 0; i < a.boundary.size(); i += step_a)
+    for (size_t j = 0; j < b.boundary.size(); j += step_b) {
+      const cv::Point d = a.boundary[i] - b.boundary[j];
+      const double dist = d.dot(d);
+      if (dist < best) {
+        best = dist;
+        pa = a.boundary[i];
+        pb = b.boundary[j];
+      }
+    }
+  const cv::Vec3f qa = points.at<cv::Vec3f>(pa), qb = points.at<cv::Vec3f>(pb);
+  if (cv::norm(qa - qb) > options.objects_max_gap_m) return false;
+  int covered = 0, open = 0;
+  cv::LineIterator line(labels, pa, pb, 8);
+  for (int i = 0; i < line.count; ++i, ++line) {
+    const cv::Point p = line.pos();
+    const int label = labels.at<int>(p);
+    if (label == label_a || label == label_b) continue;
+    const cv::Vec3f& q = points.at<cv::Vec3f>(p);
+    if (!std::isfinite(q[2])) continue;  // No measurement: no evidence.
+    const double t = line.count > 1 ? double(i) / (line.count - 1) : 0.0;
+    const double behind = (1 - t) * qa[2] + t * qb[2];
+    // A nearer surface of a candidate: the occluder. The table or a surface
+    // behind the pieces: a real gap.
+    if (label >= 0 && q[2] < behind - 0.01)
+      ++covered;
+    else
+      ++open;
+  }
+  return covered > 0 && covered >= options.objects_min_gap_cover *
+                                       static_cast<double>(covered + open);
+}
+
+}  // namespace
+
+int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
+                      const cv::Mat& colors,
+                      const std::optional<Eigen::Vector4d>& plane,
+                      cv::Mat& labels, int num) {
+  // Without a support plane there are no footprints and heights to reason
+  // with: the pieces stay as they are.
+  if (!plane || num < 2) return num;
+
+  // 1. Pieces of one object that touch: a container's inside and outside
+  // (their footprints overlap, neither stands on the other), a small
+  // same-coloured attachment such as a handle.
+  {
+    const std::vector<Piece> pieces =
+        PieceStats(labels, points, colors, *plane, num);
+    DisjointSets sets(num);
+    for (const auto& [pair, count] : Contacts(options, labels, points)) {
+      const auto [i, j] = pair;
+      const Piece& a = pieces[i];
+      const Piece& b = pieces[j];
+      if (count < 3) continue;
+      if (OnTopOf(a, b, options.objects_stack_tolerance_m) ||
+          OnTopOf(b, a, options.objects_stack_tolerance_m))
+        continue;
+      const double overlap = FootprintOverlap(a, b);
+      const double color = ColorSimilarity(a, b);
+      const bool same_color = color >= options.objects_color_similarity;
+      const bool inside = overlap >= options.objects_footprint_overlap;
+      // Geometry alone cannot tell a container's two surfaces from two
+      // objects whose footprints overlap a little: colour decides.
+      const bool ambiguous =
+          overlap >= options.objects_ambiguous_overlap && same_color;
+      const bool attachment =
+          std::min(a.pixels, b.pixels) <=
+              options.objects_attachment_ratio * std::max(a.pixels, b.pixels) &&
+          same_color && overlap > 0;
+      if (inside || ambiguous || attachment) sets.Union(i, j);
+    }
+    num = ApplyGroups(sets, labels);
+  }
+
+  // 2. Pieces of one object that a nearer one splits: no contact, similar
+  // colour, tops at one height or one plane, and the gap between them
+  // covered by a nearer candidate.
+  {
+    const std::vector<Piece> pieces =
+        PieceStats(labels, points, colors, *plane, num);
+    DisjointSets sets(num);
+    for (int i = 0; i < num; ++i) {
+      for (int j = i + 1; j < num; ++j) {
+        const Piece& a = pieces[i];
+        const Piece& b = pieces[j];
+        if (a.pixels == 0 || b.pixels == 0) continue;
+        if (ColorSimilarity(a, b) < options.objects_color_similarity) continue;
+        if (std::abs(a.top - b.top) > options.objects_height_tolerance_m)
+          continue;
+        // Neither may be the nearer one: occluded pieces lie behind the
+        // occluder, not on top of each other.
+        if (OnTopOf(a, b, options.objects_stack_tolerance_m) ||
+            OnTopOf(b, a, options.objects_stack_tolerance_m))
+          continue;
+        if (!GapCoveredByOccluder(options, labels, points, a, b, i, j))
+          continue;
+        sets.Union(i, j);
+      }
+    }
+    num = ApplyGroups(sets, labels);
+  }
+  return num;
+}
+
+}  // namespace objrec::internal
