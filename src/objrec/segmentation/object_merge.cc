@@ -42,8 +42,9 @@ struct Piece {
   std::vector<cv::Point2f> hull;  // Of the feet.
   double hull_area = 0;
   std::vector<double> histogram = std::vector<double>(kColorBins, 0.0);
-  std::vector<cv::Point> boundary;  // Image pixels next to other labels.
-  float bottom = 0, top = 0;        // 10th and 95th height percentiles.
+  std::vector<cv::Point> boundary;      // Image pixels next to other labels.
+  std::vector<Eigen::Vector3f> sample;  // Every second point, depth frame.
+  float bottom = 0, top = 0;            // 10th and 95th height percentiles.
 };
 
 float Percentile(std::vector<float> values, double q) {
@@ -73,6 +74,7 @@ std::vector<Piece> PieceStats(const cv::Mat& labels, const cv::Mat& points,
       // Every second pixel is plenty for percentiles and hulls.
       if (((u ^ v) & 1) == 0) {
         piece.heights.push_back(static_cast<float>(n.dot(p) + plane[3]));
+        piece.sample.emplace_back(q[0], q[1], q[2]);
         piece.feet.emplace_back(e1.dot(p), e2.dot(p));
       }
       piece.histogram[ColorBin(colors.at<cv::Vec3b>(v, u))] += 1.0;
@@ -98,6 +100,27 @@ std::vector<Piece> PieceStats(const cv::Mat& labels, const cv::Mat& points,
     piece.top = Percentile(piece.heights, 0.95);
   }
   return pieces;
+}
+
+// Share of `points` within `distance_m` of `plane`.
+double ShareNear(const std::vector<Eigen::Vector3f>& points,
+                 const Eigen::Vector4d& plane, double distance_m) {
+  if (points.empty()) return 0.0;
+  int near = 0;
+  for (const Eigen::Vector3f& p : points)
+    near +=
+        std::abs(plane.head<3>().dot(p.cast<double>()) + plane[3]) < distance_m;
+  return double(near) / points.size();
+}
+
+// Whether the dominant plane of each piece holds a good share of the other:
+// two pieces of one face, or of one box's faces.
+bool OnePlane(const Piece& a, const Piece& b) {
+  const auto fit_a = FitPlane(a.sample, 0.005, 100);
+  const auto fit_b = FitPlane(b.sample, 0.005, 100);
+  if (!fit_a || !fit_b) return false;
+  return ShareNear(b.sample, fit_a->plane, 0.01) >= 0.3 &&
+         ShareNear(a.sample, fit_b->plane, 0.01) >= 0.3;
 }
 
 double ColorSimilarity(const Piece& a, const Piece& b) {
@@ -260,7 +283,6 @@ int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
         const Piece& a = pieces[i];
         const Piece& b = pieces[j];
         if (a.pixels == 0 || b.pixels == 0) continue;
-        if (ColorSimilarity(a, b) < options.objects_color_similarity) continue;
         if (std::abs(a.top - b.top) > options.objects_height_tolerance_m)
           continue;
         // Neither may be the nearer one: occluded pieces lie behind the
@@ -269,6 +291,10 @@ int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
             OnTopOf(b, a, options.objects_stack_tolerance_m))
           continue;
         if (!GapCoveredByOccluder(options, labels, points, a, b, i, j))
+          continue;
+        // Colour first: the plane fits cost more.
+        if (ColorSimilarity(a, b) < options.objects_color_similarity &&
+            !OnePlane(a, b))
           continue;
         sets.Union(i, j);
       }

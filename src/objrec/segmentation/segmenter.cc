@@ -759,7 +759,11 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       chroma = Chroma(colors);
     if (objects)
       blocked = ConcaveCreases(options_, ws, frame.depth_camera.fx, chroma);
-    raw = ConnectedComponents3d(options_, ws, blocked, chroma);
+    // Flat joints are cut by colour only when asked for (angle 0): on
+    // printed boxes every colour edge would cut.
+    raw = ConnectedComponents3d(
+        options_, ws, blocked,
+        options_.objects_color_crease_angle_deg == 0 ? chroma : cv::Mat());
     if (!blocked.empty()) {
       // Tiny pieces between creases are not objects: drop them before
       // growing so that they join their neighbours.

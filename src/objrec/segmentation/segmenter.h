@@ -98,8 +98,8 @@ struct SegmentationOptions {
   // pixels) on its two sides differs by more than objects_color_cut_delta
   // (0 = never cut by colour). Pieces so cut off a face rejoin it in the
   // touching-pieces pass when their footprints overlap.
-  double objects_color_crease_angle_deg = 0.0;
-  double objects_color_cut_delta = 30.0;
+  double objects_color_crease_angle_deg = 15.0;
+  double objects_color_cut_delta = 20.0;
   // Objects method, joining touching pieces: two pieces of which neither
   // stands on the other (the lower one's 95th height percentile is more
   // than objects_stack_tolerance_m above the upper one's 10th, metres) join
@@ -118,7 +118,9 @@ struct SegmentationOptions {
   // grey levels) is at least this, in [0, 1].
   double objects_color_similarity = 0.5;
   // Objects method, joining pieces that do not touch (an object split by a
-  // nearer one): colours alike, tops (95th height percentile) within
+  // nearer one): colours alike or one plane (the RANSAC plane of each,
+  // 5 mm threshold, holds at least 30% of the other's points within 1 cm),
+  // tops (95th height percentile) within
   // objects_height_tolerance_m, the closest points of the two at most
   // objects_max_gap_m apart in 3-D, and at least objects_min_gap_cover of
   // the measured pixels on the image segment between them belonging to a
