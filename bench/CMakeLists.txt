@@ -14,3 +14,5 @@ add_executable(bow_bench bow_bench.cc)
 target_link_libraries(bow_bench PRIVATE objrec_recognizers objrec_io benchmark::benchmark)
 target_compile_definitions(bow_bench PRIVATE
   OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")
+add_executable(pipeline_bench pipeline_bench.cc)
+target_link_libraries(pipeline_bench PRIVATE objrec_pipeline objrec_synth benchmark::benchmark)

@@ -13,6 +13,9 @@ echo "== segmentation speed (Google Benchmark, mOSD frames)"
 echo "== shape recognizer (Google Benchmark, synthetic views)"
 "$build/bench/shape_bench" --benchmark_out="$out/shape_bench.json" \
   --benchmark_out_format=json
+echo "== end to end per scene, training, adding an object (Google Benchmark, synthetic)"
+"$build/bench/pipeline_bench" --benchmark_out="$out/pipeline_bench.json" \
+  --benchmark_out_format=json
 echo "== recognizer speed (Google Benchmark, COIL-100 4-view protocol)"
 "$build/bench/recognizers_bench" --benchmark_out="$out/recognizers_bench.json" \
   --benchmark_out_format=json
