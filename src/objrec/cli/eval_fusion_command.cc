@@ -3,6 +3,7 @@
 // average (eval/fusion_eval.h does the work).
 
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 
 #include "objrec/cli/commands.h"
@@ -237,9 +238,16 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
   command
       ->add_option("--cv", args->cv_folds,
                    "also cross-validate each fusion with paper A's Table I "
-                   "classifier grid, this many folds (0 = off)")
+                   "classifier grid, this many folds (0 = off, else 2 to 50)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 50));
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            const int folds = std::atoi(text.c_str());
+            return folds == 0 || (folds >= 2 && folds <= 50)
+                       ? ""
+                       : "must be 0 (off) or in [2, 50]";
+          },
+          "0 or 2..50"));
   command->add_option("--objects", args->objects,
                       "only these objects: labels and ranges first..last in "
                       "natural order, comma-separated (obj2..obj50)");

@@ -205,7 +205,13 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
             return all;
           }()
                                   : options.cv_grid;
+      // The grid replaces the classifier: fusions that differ only in it
+      // are cross-validated once.
+      std::set<std::string> done;
       for (const FusionOptions& base : options.fusions) {
+        FusionOptions key = base;
+        key.classifier = ClassifierOptions();
+        if (!done.insert(key.Name()).second) continue;
         for (const ClassifierOptions& c : grid) {
           FusionOptions cv = base;
           cv.classifier = c;

@@ -28,9 +28,10 @@ struct FusionEvalOptions {
   // The fusions to train and test on the same scores (default: one with
   // FusionOptions' defaults).
   std::vector<FusionOptions> fusions = {FusionOptions()};
-  // This fraction of the objects (at least one when > 0), drawn per split,
-  // is left out of the gallery: never trained on, all their views tested
-  // as "unknown" (open-set report). Default 0; at most 0.9.
+  // This fraction of the objects (at least one when > 0, but never so many
+  // that fewer than 2 known objects remain), drawn per split, is left out
+  // of the gallery: never trained on, all their views tested as "unknown"
+  // (open-set report). Default 0; at most 0.9.
   double unknown_fraction = 0.0;
   // A fusion model (FusionModel::Save blob) used unchanged in every split
   // instead of training one (gallery independence), reported as one more
