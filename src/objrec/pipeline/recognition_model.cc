@@ -118,14 +118,10 @@ bool RecognitionModel::Add(const std::vector<View>& views,
     context.Report("adding to " + specs_[r], static_cast<int>(r),
                    static_cast<int>(recognizers_.size()));
     std::unique_ptr<Recognizer> next = old.NewUntrained();
-    if (learnable.empty()) {
-      next->Load(old.Save());
-    } else {
-      next->Load(old.Save());
-      if (!next->Add(learnable, context)) {
-        next = old.NewUntrained();
-        next->Train(all_learnable, context);
-      }
+    next->Load(old.Save());
+    if (!learnable.empty() && !next->Add(learnable, context)) {
+      next = old.NewUntrained();
+      next->Train(all_learnable, context);
     }
     updated.push_back(std::move(next));
   }
