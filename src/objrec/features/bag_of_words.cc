@@ -10,8 +10,10 @@ namespace objrec {
 
 void VocabularyOptions::Check() const {
   if (num_words < 1) throw Error("vocabulary: num_words must be >= 1");
-  if (max_descriptors < 0)
-    throw Error("vocabulary: max_descriptors must be >= 0");
+  if (max_descriptors < 0 ||
+      (max_descriptors > 0 && max_descriptors < num_words))
+    throw Error(
+        "vocabulary: max_descriptors must be 0 (all) or at least num_words");
   if (max_iterations < 1)
     throw Error("vocabulary: max_iterations must be >= 1");
   if (attempts < 1) throw Error("vocabulary: attempts must be >= 1");

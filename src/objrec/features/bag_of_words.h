@@ -12,7 +12,8 @@ struct VocabularyOptions {
   // fewer descriptors than words.
   int num_words = 300;
   // At most this many descriptors, drawn at random, go into k-means
-  // (default 20000; paper B clustered "about 4000 to 30000"). 0 = all.
+  // (default 20000; paper B clustered "about 4000 to 30000"). 0 = all;
+  // otherwise at least num_words.
   int max_descriptors = 20000;
   // k-means iterations (default 20) and restarts (default 1; the best
   // compactness wins).

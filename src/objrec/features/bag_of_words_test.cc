@@ -159,5 +159,16 @@ TEST(BagOfWordsTest, RadialAndLocalHistogramsSurviveRotationFixedDoesNot) {
   }
 }
 
+TEST(BagOfWordsTest, VocabularyOptionsAreChecked) {
+  VocabularyOptions options;
+  options.num_words = 50;
+  options.max_descriptors = 1;  // Fewer descriptors than words.
+  EXPECT_THROW(options.Check(), Error);
+  options.max_descriptors = 50;
+  EXPECT_NO_THROW(options.Check());
+  options.max_descriptors = 0;  // All.
+  EXPECT_NO_THROW(options.Check());
+}
+
 }  // namespace
 }  // namespace objrec

@@ -105,9 +105,13 @@ KeypointOrientation ParseKeypointOrientation(const std::string& name) {
 }
 
 void DenseGridOptions::Check() const {
-  if (!(d_step > 0)) throw Error("dense grid: d_step must be > 0");
-  if (!(size_divisor > 0)) throw Error("dense grid: size_divisor must be > 0");
-  if (!(size_factor >= 1)) throw Error("dense grid: size_factor must be >= 1");
+  // Upper bounds keep the grid finite: step = diagonal / d_step.
+  if (!(d_step >= 1 && d_step <= 200))
+    throw Error("dense grid: d_step must be in [1, 200]");
+  if (!(size_divisor > 0 && size_divisor <= 10000))
+    throw Error("dense grid: size_divisor must be in (0, 10000]");
+  if (!(size_factor >= 1 && size_factor <= 16))
+    throw Error("dense grid: size_factor must be in [1, 16]");
   if (num_sizes < 1 || num_sizes > 16)
     throw Error("dense grid: num_sizes must be in [1, 16]");
 }

@@ -43,8 +43,9 @@ struct DenseGridOptions {
   double size_factor = 2.5;
   int num_sizes = 4;
 
-  // Throws objrec::Error when a value is not positive (d_step and
-  // size_divisor > 0, size_factor >= 1, num_sizes in [1, 16]).
+  // Throws objrec::Error when a value is out of range or not finite
+  // (d_step in [1, 200], size_divisor in (0, 10000], size_factor in
+  // [1, 16], num_sizes in [1, 16]).
   void Check() const;
 };
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <set>
 
@@ -83,6 +84,19 @@ TEST(DenseKeypointsTest, OptionsAreChecked) {
   DenseGridOptions options;
   options.d_step = 0;
   EXPECT_THROW(options.Check(), Error);
+  // Values that would make the grid endless or absurd.
+  for (double d_step : {std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::quiet_NaN(), 1e9, 0.5}) {
+    options = DenseGridOptions();
+    options.d_step = d_step;
+    EXPECT_THROW(options.Check(), Error) << d_step;
+  }
+  options = DenseGridOptions();
+  options.size_factor = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(options.Check(), Error);
+  options = DenseGridOptions();
+  options.d_step = 200;
+  EXPECT_NO_THROW(options.Check());
   options = DenseGridOptions();
   options.num_sizes = 0;
   EXPECT_THROW(options.Check(), Error);

@@ -576,7 +576,10 @@ void SiftMatchRecognizer::Load(const std::vector<uint8_t>& blob) {
       std::all_of(db->feature_view.begin(), db->feature_view.end(),
                   [&](int v) { return v >= 0 && v < num_views; }) &&
       std::all_of(db->view_object.begin(), db->view_object.end(),
-                  [&](int o) { return o >= 0 && o < labels.size(); });
+                  [&](int o) { return o >= 0 && o < labels.size(); }) &&
+      // NaN or infinite descriptors would poison the k-d trees.
+      (rows == 0 ||
+       (cv::checkRange(db->descriptors) && cv::checkRange(image_points)));
   if (!consistent) throw Error("sift_match model: corrupt feature database");
   for (int r = 0; r < rows; ++r) {
     db->image_points.emplace_back(image_points.at<float>(r, 0),
