@@ -164,20 +164,7 @@ void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global) {
                     "let labels.csv name images outside the dataset folder");
   const std::string group = "Views";
   ViewLoadOptions& load = args->options.input;
-  command
-      ->add_option("--mask_threshold", load.crop.mask_threshold,
-                   "images without a mask file: object where max(B,G,R) > this")
-      ->capture_default_str()
-      ->group(group);
-  command
-      ->add_option("--clean_up_radius_px", load.crop.clean_up_radius_px,
-                   "images: radius of the mask's opening and closing")
-      ->capture_default_str()
-      ->group(group);
-  command
-      ->add_flag("--whole_image", load.crop.whole_image,
-                 "images: the whole image is the object")
-      ->group(group);
+  AddCropOptions(command, load.crop, group);
   command
       ->add_option("--log_every_views", load.log_every_views,
                    "log training progress every this many views (0 = never)")

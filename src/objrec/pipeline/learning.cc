@@ -96,11 +96,13 @@ GalleryTrainingReport TrainGallery(Gallery& gallery,
       stored && stored->parts.count(kTrainingPart) &&
       ToText(stored->parts.at(kTrainingPart)) == TrainingText(options);
   if (stored && stored->revision == revision && same_options && !full) {
-    // Current already: nothing to learn.
+    // Current already: nothing to learn. The specs are in the stored parts'
+    // names (in name order); no model needs loading.
     report.incremental = true;
-    const RecognitionModel model =
-        RecognitionModel::Load(stored->parts, registry);
-    report.specs = model.specs();
+    const std::string prefix = "recognizer:";
+    for (const auto& [part, blob] : stored->parts)
+      if (part.compare(0, prefix.size(), prefix) == 0)
+        report.specs.push_back(part.substr(prefix.size()));
     return report;
   }
 
