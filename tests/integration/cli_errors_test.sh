@@ -47,6 +47,10 @@ del c["color"]["fx"]
 json.dump(c, open(p, "w"))
 PY
 expect_fail "camera.json without fx" "fx" "$objrec" info "$tmp/nofx"
+expect_error "pair without camera" "needs its camera" "$objrec" segment --color "$frame/color.png" --depth "$frame/depth.png"
+expect_error "pair with an unknown camera" "neither a camera preset" "$objrec" segment --color "$frame/color.png" --depth "$frame/depth.png" --camera kinnect
+expect_error "pair counts differ" "one depth image per colour image" "$objrec" segment --color "$frame/color.png" "$frame/color.png" --depth "$frame/depth.png" --camera kinect
+expect_error "camera without a pair" "describe --color/--depth pairs" "$objrec" segment "$frame" --camera kinect
 expect_fail "unknown segmentation method" "paper, organized, split" "$objrec" segment --method magic "$frame"
 
 h=$tmp/hostile

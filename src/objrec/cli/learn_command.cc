@@ -24,7 +24,7 @@ namespace {
 
 struct LearnArgs {
   std::string gallery;
-  std::vector<std::string> inputs;
+  InputArgs inputs;
   std::string name;
   std::vector<std::string> names;
   std::string labels_file;
@@ -177,6 +177,7 @@ void Run(LearnArgs& args, const GlobalOptions& global) {
                              : !args.labels_file.empty() ? "labels-file"
                                                          : "cli";
   args.options.Check();
+  const std::vector<Input> inputs = MakeInputs(args.inputs);
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
   for (const std::string& spec : args.recognizers) registry.Create(spec);
   if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
@@ -198,7 +199,7 @@ void Run(LearnArgs& args, const GlobalOptions& global) {
     return ask(input, color);
   };
   const std::vector<LearnedInput> learned =
-      LearnFromInputs(gallery, args.inputs, namer, args.options);
+      LearnFromInputs(gallery, inputs, namer, args.options);
   int stored = 0;
   for (const LearnedInput& l : learned) {
     std::printf("%s: %d candidates", l.input.c_str(), l.num_candidates);
@@ -241,10 +242,8 @@ void AddLearnCommand(CLI::App& app, const GlobalOptions& global) {
       ->add_option("--gallery", args->gallery,
                    "the gallery file (create it with objrec gallery init)")
       ->required();
-  command
-      ->add_option("INPUT", args->inputs,
-                   "RGB-D frame folders, PCD files or image crops")
-      ->required();
+  AddInputOptions(command, args->inputs,
+                  "RGB-D frame folders, PCD files or image crops");
   command->add_option("--name", args->name,
                       "the name of each input's largest candidate (one "
                       "object, shown in every input)");
@@ -252,7 +251,8 @@ void AddLearnCommand(CLI::App& app, const GlobalOptions& global) {
       ->add_option("--names", args->names,
                    "names of candidates 0, 1, ... of each input (comma "
                    "list; - skips one)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->allow_extra_args(false);
   command->add_option("--labels", args->labels_file,
                       "CSV file of input,candidate,name lines");
   command->add_flag("--interactive", args->interactive,
@@ -264,8 +264,10 @@ void AddLearnCommand(CLI::App& app, const GlobalOptions& global) {
                       "(before asking)");
   command->add_flag("--no-train", args->no_train,
                     "only store the views; train later with objrec train");
-  command->add_option("--recognizer", args->recognizers,
-                      "recognizer specs to train (default: as objrec train)");
+  command
+      ->add_option("--recognizer", args->recognizers,
+                   "recognizer specs to train (default: as objrec train)")
+      ->allow_extra_args(false);
   AddCropOptions(command, args->options.input.crop);
   AddSegmentationOptions(command, args->options.input.segmentation,
                          args->method);

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "objrec/cli/commands.h"
+#include "objrec/core/error.h"
 #include "objrec/core/logging.h"
 #include "objrec/core/message.h"
 
@@ -25,6 +26,52 @@ void AddCropOptions(CLI::App* command, CropOptions& options,
       ->add_flag("--whole_image", options.whole_image,
                  "images: the whole image is the object")
       ->group(group);
+}
+
+void AddInputOptions(CLI::App* command, InputArgs& args,
+                     const std::string& paths_help) {
+  command->add_option("INPUT", args.paths, paths_help);
+  const std::string group = "Input";
+  std::string presets;
+  for (const std::string& name : CameraPresetNames())
+    presets += (presets.empty() ? "" : ", ") + name;
+  command
+      ->add_option("--color", args.colors,
+                   "colour images of colour + depth pairs (registered; no "
+                   "camera.json needed), with --depth and --camera or "
+                   "--intrinsics")
+      ->group(group);
+  command
+      ->add_option("--depth", args.depths,
+                   "the 16-bit depth images of the --color images, in order")
+      ->group(group);
+  command
+      ->add_option(
+          "--camera", args.camera.camera,
+          "the pairs' camera: a preset (" + presets + ") or a camera.json file")
+      ->group(group);
+  command
+      ->add_option("--intrinsics", args.camera.intrinsics,
+                   "the pairs' camera: fx,fy,cx,cy[,depth_scale_m] in pixels "
+                   "(depth scale default 0.001 m per unit)")
+      ->delimiter(',')
+      ->group(group);
+}
+
+std::vector<Input> MakeInputs(const InputArgs& args) {
+  std::vector<Input> inputs = PathInputs(args.paths);
+  const bool pairs = !args.colors.empty() || !args.depths.empty();
+  if (!pairs && !args.camera.empty())
+    throw Error(
+        "--camera and --intrinsics describe --color/--depth pairs; a frame "
+        "folder has its camera.json and a PCD file its own points");
+  if (pairs) {
+    std::vector<Input> more = PairInputs(args.colors, args.depths, args.camera);
+    inputs.insert(inputs.end(), more.begin(), more.end());
+  }
+  if (inputs.empty())
+    throw Error("no input: give INPUT paths or --color/--depth pairs");
+  return inputs;
 }
 
 void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o,

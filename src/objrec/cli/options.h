@@ -4,6 +4,7 @@
 
 #include "objrec/cli/option_checks.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/input.h"
 #include "objrec/segmentation/segmenter.h"
 
 namespace objrec::cli {
@@ -19,6 +20,24 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& options,
 // --clean_up_radius_px, --whole_image. ReadCrop's caller runs Check().
 void AddCropOptions(CLI::App* command, CropOptions& options,
                     const std::string& group = "Views");
+
+// The inputs of segment, recognize and learn: paths given as positional
+// arguments, and colour + depth pairs with their camera.
+struct InputArgs {
+  std::vector<std::string> paths;
+  std::vector<std::string> colors, depths;
+  PairCamera camera;
+};
+
+// Binds the positional INPUT paths (described by `paths_help`) and --color,
+// --depth, --camera, --intrinsics (group "Input").
+void AddInputOptions(CLI::App* command, InputArgs& args,
+                     const std::string& paths_help);
+
+// The paths, then the pairs. Throws objrec::Error when there is no input at
+// all, when --camera or --intrinsics come without --color/--depth, or when
+// the pairs or their camera are invalid (PairInputs).
+std::vector<Input> MakeInputs(const InputArgs& args);
 
 // Applies --method to the options and checks them.
 void FinishSegmentationOptions(SegmentationOptions& options,

@@ -26,7 +26,7 @@ struct RecognizeArgs {
   std::vector<std::string> recognizers;
   std::string train;
   std::string gallery;
-  std::vector<std::string> inputs;
+  InputArgs inputs;
   std::string json_path;
   std::string annotate_dir;
   std::optional<double> threshold;
@@ -71,6 +71,7 @@ void Run(RecognizeArgs& args, const GlobalOptions& global) {
   FinishSegmentationOptions(args.options.input.segmentation, args.method);
   args.options.threshold = args.threshold;
   args.options.Check();
+  const std::vector<Input> inputs = MakeInputs(args.inputs);
   if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
   if (args.gallery.empty() == args.train.empty())
     throw Error("recognize: give exactly one of --gallery and --train");
@@ -104,7 +105,7 @@ void Run(RecognizeArgs& args, const GlobalOptions& global) {
   const Recognition recognition(model, args.options);
   bool failed = false;
   const std::vector<InputResult> results = recognition.RecognizeAll(
-      args.inputs, &pool, [&](const InputResult& result, const cv::Mat& color) {
+      inputs, &pool, [&](const InputResult& result, const cv::Mat& color) {
         PrintResult(result);
         failed = failed || result.status != "ok";
         if (args.annotate_dir.empty() || result.status != "ok") return;
@@ -129,11 +130,13 @@ void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global) {
       "recognize",
       "name the objects of images and RGB-D frames with every recognizer and "
       "the learned fusion");
-  command->add_option(
-      "--recognizer", args->recognizers,
-      "recognizer spec NAME[:key=value,...] (one of " + names +
-          "); repeat for several (default: hs_histogram, sift_match, "
-          "bow_fused, silhouette, shape)");
+  command
+      ->add_option(
+          "--recognizer", args->recognizers,
+          "recognizer spec NAME[:key=value,...] (one of " + names +
+              "); repeat for several (default: hs_histogram, sift_match, "
+              "bow_fused, silhouette, shape)")
+      ->allow_extra_args(false);
   command->add_option("--gallery", args->gallery,
                       "recognize with the models stored in this gallery "
                       "(objrec train)");
@@ -141,10 +144,8 @@ void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global) {
                       "instead of a gallery, train on this dataset first "
                       "(labels.csv or <label>__<view>.png files; for "
                       "experiments)");
-  command
-      ->add_option("INPUT", args->inputs,
-                   "images, frame folders or PCD files to recognize")
-      ->required();
+  AddInputOptions(command, args->inputs,
+                  "images, frame folders or PCD files to recognize");
   command->add_option("--json", args->json_path,
                       "write the results as JSON to this file "
                       "(docs/formats.md)");

@@ -16,7 +16,7 @@ namespace objrec::cli {
 namespace {
 
 struct SegmentArgs {
-  std::vector<std::string> frames;
+  InputArgs inputs;
   std::string method = "split";
   SegmentationOptions options;
   std::string json_path;
@@ -85,13 +85,15 @@ void Run(SegmentArgs& args) {
   // Refuse an output folder that cannot be made before any work is done.
   if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
   if (!args.labels_dir.empty()) CreateOutputFolder(args.labels_dir);
+  const std::vector<Input> inputs = MakeInputs(args.inputs);
   nlohmann::json frames_json = nlohmann::json::array();
   int failures = 0;
-  for (const std::string& path : args.frames) {
+  for (const Input& input : inputs) {
+    const std::string& path = input.name;
     Frame frame;
     SegmentationResult result;
     try {
-      frame = ReadFrame(path);
+      frame = input.ReadFrame();
       result = segmenter.Segment(frame);
     } catch (const InternalError&) {
       throw;  // A bug stops the batch.
@@ -121,8 +123,7 @@ void AddSegmentCommand(CLI::App& app, const GlobalOptions& global) {
   auto* command = app.add_subcommand(
       "segment",
       "cut object candidates out of RGB-D frames (support plane + clusters)");
-  command->add_option("FRAME", args->frames, "frame folders or PCD files")
-      ->required();
+  AddInputOptions(command, args->inputs, "frame folders or PCD files");
   command->add_option("--json", args->json_path,
                       "write the candidates as JSON to this file");
   command->add_option(

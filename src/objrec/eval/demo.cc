@@ -128,7 +128,7 @@ DemoReport RunDemo(const DemoOptions& options, ThreadPool* pool,
   learn.input = options.input;
   learn.labelled_by = "demo";
   const std::vector<LearnedInput> learned = LearnFromInputs(
-      gallery, teach_paths,
+      gallery, PathInputs(teach_paths),
       [&](const InputCandidates& input, const cv::Mat&) {
         // The person names the robot's largest candidate.
         CandidateNames names(input.candidates.size());
@@ -192,7 +192,8 @@ DemoReport RunDemo(const DemoOptions& options, ThreadPool* pool,
   const Recognition recognition(model, recognition_options);
   int done = 0;
   report.results = recognition.RecognizeAll(
-      scene_paths, pool, [&](const InputResult& result, const cv::Mat& color) {
+      PathInputs(scene_paths), pool,
+      [&](const InputResult& result, const cv::Mat& color) {
         context.Report("recognizing the test scenes", ++done, n_scenes);
         if (result.status != "ok") return;
         WriteImage(out + "/annotated/" +

@@ -212,14 +212,16 @@ void LearnOptions::Check() const {
     throw Error("learning: labelled_by must have 1 to 64 characters");
 }
 
-std::vector<LearnedInput> LearnFromInputs(
-    Gallery& gallery, const std::vector<std::string>& inputs,
-    const Namer& namer, const LearnOptions& options) {
+std::vector<LearnedInput> LearnFromInputs(Gallery& gallery,
+                                          const std::vector<Input>& input_list,
+                                          const Namer& namer,
+                                          const LearnOptions& options) {
   options.Check();
   std::vector<LearnedInput> learned;
-  for (const std::string& input : inputs) {
+  for (const Input& in : input_list) {
+    const std::string& input = in.name;
     cv::Mat color;
-    InputCandidates read = CandidatesOf(input, options.input, &color);
+    InputCandidates read = CandidatesOf(in, options.input, &color);
     LearnedInput result;
     result.input = input;
     result.num_candidates = static_cast<int>(read.candidates.size());

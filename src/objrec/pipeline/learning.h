@@ -99,8 +99,9 @@ struct LearnedInput {
 // names (see IsValidObjectName) and a names list of the wrong length are
 // errors. Does not train: call TrainGallery afterwards. Throws
 // objrec::Error naming the input that cannot be read.
-std::vector<LearnedInput> LearnFromInputs(
-    Gallery& gallery, const std::vector<std::string>& inputs,
-    const Namer& namer, const LearnOptions& options);
+std::vector<LearnedInput> LearnFromInputs(Gallery& gallery,
+                                          const std::vector<Input>& inputs,
+                                          const Namer& namer,
+                                          const LearnOptions& options);
 
 }  // namespace objrec

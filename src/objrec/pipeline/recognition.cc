@@ -93,11 +93,20 @@ std::vector<CandidateResult> Recognition::RecognizeCandidates(
   return results;
 }
 
-InputResult Recognition::Recognize(const std::string& input, ThreadPool* pool,
+InputResult Recognition::Recognize(const Input& input, ThreadPool* pool,
                                    cv::Mat* color) const {
-  const InputCandidates read = CandidatesOf(input, options_.input, color);
+  return RecognizeRead(CandidatesOf(input, options_.input, color), pool);
+}
+
+InputResult Recognition::RecognizeFrame(const Frame& frame,
+                                        ThreadPool* pool) const {
+  return RecognizeRead(CandidatesOfFrame(frame, options_.input), pool);
+}
+
+InputResult Recognition::RecognizeRead(const InputCandidates& read,
+                                       ThreadPool* pool) const {
   InputResult result;
-  result.input = input;
+  result.input = read.input;
   result.is_scene = read.is_scene;
   result.read_ms = read.read_ms;
   result.segment_ms = read.segment_ms;
@@ -108,10 +117,10 @@ InputResult Recognition::Recognize(const std::string& input, ThreadPool* pool,
 }
 
 std::vector<InputResult> Recognition::RecognizeAll(
-    const std::vector<std::string>& inputs, ThreadPool* pool,
+    const std::vector<Input>& inputs, ThreadPool* pool,
     const ResultCallback& on_result) const {
   std::vector<InputResult> results;
-  for (const std::string& input : inputs) {
+  for (const Input& input : inputs) {
     cv::Mat color;
     InputResult result;
     try {
@@ -120,7 +129,7 @@ std::vector<InputResult> Recognition::RecognizeAll(
       throw;  // A bug, not a bad input: stop.
     } catch (const Error& e) {
       result = InputResult();
-      result.input = input;
+      result.input = input.name;
       result.status = "error";
       result.error = e.what();
     }

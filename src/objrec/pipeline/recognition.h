@@ -35,14 +35,19 @@ class Recognition {
   // Throws objrec::Error for invalid options or an untrained model.
   Recognition(const RecognitionModel& model, RecognitionOptions options);
 
-  // The candidates of `input` (an image crop, frame folder or PCD file; see
-  // CandidatesOf) recognized, candidates in parallel on `pool`. Throws
-  // objrec::Error naming the input when it cannot be read (a frame without
-  // valid depth is such an error; a frame with no candidates is not: it
-  // gives an empty result). `color` receives the colour image the
+  // The candidates of `input` (an image crop, a frame folder, PCD file or
+  // produced frame; see CandidatesOf) recognized, candidates in parallel on
+  // `pool`. Throws objrec::Error naming the input when it cannot be read (a
+  // frame without valid depth is such an error; a frame with no candidates is
+  // not: it gives an empty result). `color` receives the colour image the
   // candidates' boxes refer to (the frame's, or the crop) when given.
-  InputResult Recognize(const std::string& input, ThreadPool* pool = nullptr,
+  InputResult Recognize(const Input& input, ThreadPool* pool = nullptr,
                         cv::Mat* color = nullptr) const;
+
+  // The candidates of a frame in memory recognized (a frame from a sensor
+  // driver); result.input = frame.source, read_ms = 0.
+  InputResult RecognizeFrame(const Frame& frame,
+                             ThreadPool* pool = nullptr) const;
 
   // The results of given candidates, in order, in parallel on `pool`.
   std::vector<CandidateResult> RecognizeCandidates(
@@ -56,7 +61,7 @@ class Recognition {
   // status "error" and its message, and the batch goes on. `on_result` (if
   // any) sees each result as soon as it is done.
   std::vector<InputResult> RecognizeAll(
-      const std::vector<std::string>& inputs, ThreadPool* pool = nullptr,
+      const std::vector<Input>& inputs, ThreadPool* pool = nullptr,
       const ResultCallback& on_result = {}) const;
 
   const RecognitionModel& model() const { return model_; }
@@ -66,6 +71,8 @@ class Recognition {
  private:
   CandidateResult RecognizeOne(const Candidate& candidate,
                                ThreadPool* pool) const;
+  InputResult RecognizeRead(const InputCandidates& read,
+                            ThreadPool* pool) const;
 
   const RecognitionModel& model_;
   RecognitionOptions options_;

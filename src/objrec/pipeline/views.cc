@@ -18,29 +18,45 @@ void ViewLoadOptions::Check() const {
                 std::to_string(log_every_views));
 }
 
-InputCandidates CandidatesOf(const std::string& input_path,
-                             const ViewLoadOptions& options, cv::Mat* color) {
-  using Clock = std::chrono::steady_clock;
-  const auto ms_since = [](Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start)
-        .count();
-  };
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+InputCandidates CandidatesOfFrame(const Frame& frame,
+                                  const ViewLoadOptions& options,
+                                  cv::Mat* color) {
   InputCandidates result;
-  result.input = input_path;
-  auto start = Clock::now();
-  if (DetectInputKind(input_path) == InputKind::kImage) {
-    result.candidates.push_back(ReadCrop(input_path, options.crop));
-    result.read_ms = ms_since(start);
+  result.input = frame.source;
+  result.is_scene = true;
+  const auto start = std::chrono::steady_clock::now();
+  result.candidates = Segmenter(options.segmentation).Segment(frame).candidates;
+  result.segment_ms = MsSince(start);
+  if (color) *color = frame.color;
+  return result;
+}
+
+InputCandidates CandidatesOf(const Input& input, const ViewLoadOptions& options,
+                             cv::Mat* color) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!input.IsFrame()) {
+    InputCandidates result;
+    result.input = input.name;
+    result.candidates.push_back(ReadCrop(input.name, options.crop));
+    result.read_ms = MsSince(start);
     if (color) *color = result.candidates[0].crop;
     return result;
   }
-  result.is_scene = true;
-  const Frame frame = ReadFrame(input_path);
-  result.read_ms = ms_since(start);
-  start = Clock::now();
-  result.candidates = Segmenter(options.segmentation).Segment(frame).candidates;
-  result.segment_ms = ms_since(start);
-  if (color) *color = frame.color;
+  const Frame frame = input.ReadFrame();
+  const double read_ms = MsSince(start);
+  InputCandidates result = CandidatesOfFrame(frame, options, color);
+  result.input = input.name;
+  result.read_ms = read_ms;
   return result;
 }
 

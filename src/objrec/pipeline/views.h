@@ -8,6 +8,7 @@
 #include "objrec/core/thread_pool.h"
 #include "objrec/io/dataset.h"
 #include "objrec/io/image_io.h"
+#include "objrec/io/input.h"
 #include "objrec/recognizers/recognizer.h"
 #include "objrec/segmentation/segmenter.h"
 
@@ -40,7 +41,7 @@ std::vector<View> LoadViews(const Dataset& dataset,
 
 // What one recognition input holds.
 struct InputCandidates {
-  // The input path as given.
+  // The input's name (its path as given).
   std::string input;
   // True for an RGB-D frame (the candidates come from the segmenter, ids
   // 0..n-1, largest first); false for an image (one candidate, id 0, from
@@ -51,14 +52,21 @@ struct InputCandidates {
   double read_ms = 0, segment_ms = 0;
 };
 
-// The candidates of `input_path`: an image gives one crop candidate, a frame
-// folder or PCD file the segmenter's candidates (possibly none). Throws
-// objrec::Error naming the path when it is missing, of an unknown kind or
-// unreadable. `color` (if given) receives the colour image the candidates'
-// boxes refer to: the frame's, or the crop of an image.
-InputCandidates CandidatesOf(const std::string& input_path,
+// The candidates of `input`: an image gives one crop candidate, an RGB-D
+// frame (a frame folder, PCD file or produced frame, see Input) the
+// segmenter's candidates (possibly none). Throws objrec::Error naming the
+// input when it is missing, of an unknown kind or unreadable. `color` (if
+// given) receives the colour image the candidates' boxes refer to: the
+// frame's, or the crop of an image.
+InputCandidates CandidatesOf(const Input& input,
                              const ViewLoadOptions& options = {},
                              cv::Mat* color = nullptr);
+
+// The segmenter's candidates of a frame that is already in memory;
+// result.input = frame.source, read_ms = 0.
+InputCandidates CandidatesOfFrame(const Frame& frame,
+                                  const ViewLoadOptions& options = {},
+                                  cv::Mat* color = nullptr);
 
 // Scores of every candidate by `recognizer`, in candidate order, spread over
 // `pool` (nullptr: on the calling thread). The results do not depend on the
