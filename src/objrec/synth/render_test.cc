@@ -66,6 +66,21 @@ double WorstSurfaceRatio(const RenderedScene& scene,
   return worst;
 }
 
+// FNV-1a over the bytes of the images of a rendered scene.
+uint64_t ImageHash(const RenderedScene& scene) {
+  uint64_t hash = 1469598103934665603ull;
+  for (const cv::Mat* image :
+       {&scene.frame.color, &scene.frame.depth, &scene.frame.labels,
+        &scene.color_labels, &scene.part_labels}) {
+    const cv::Mat m = image->isContinuous() ? *image : image->clone();
+    const uchar* bytes = m.ptr<uchar>();
+    for (size_t i = 0; i < m.total() * m.elemSize(); ++i) {
+      hash = (hash ^ bytes[i]) * 1099511628211ull;
+    }
+  }
+  return hash;
+}
+
 TEST(RenderTest, DepthNoiseSigmaFollowsTheKinectModel) {
   EXPECT_DOUBLE_EQ(DepthNoiseSigma(0.4), 0.0012);
   EXPECT_NEAR(DepthNoiseSigma(1.4), 0.0012 + 0.0019, 1e-15);
@@ -476,6 +491,20 @@ TEST(RenderTest, ArrangedScenesHaveTheirPartGroundTruth) {
                                kPartsPerObject * kLabelFirstObject + 1),
               0);
   }
+}
+
+// Pins the output of the default renderer (x86-64, no FMA contraction):
+// new scene features must leave default scenes bit-identical.
+TEST(RenderTest, DefaultScenesRenderAsBefore) {
+  const std::vector<ObjectModel> catalog = MakeCatalog(6, 7);
+  SceneOptions separate;
+  separate.separate_color_camera = true;
+  separate.occlusion = true;
+  const RenderedScene registered = Render(RandomScene(catalog, 6, 11), catalog);
+  const RenderedScene with_color_camera =
+      Render(RandomScene(catalog, 4, 12, separate), catalog);
+  EXPECT_EQ(ImageHash(registered), 404364792086623960u);
+  EXPECT_EQ(ImageHash(with_color_camera), 6632408712040543593u);
 }
 
 }  // namespace
