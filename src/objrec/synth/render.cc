@@ -6,7 +6,9 @@
 #include <numbers>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <random>
+#include <utility>
 
 #include "objrec/core/error.h"
 
@@ -151,11 +153,52 @@ bool MayHitSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   return oc_sq - along * along / d.squaredNorm() <= radius_sq;
 }
 
+// A room box in one camera's ray-casting frame.
+struct PreparedBox {
+  const RoomBox* box = nullptr;
+  Eigen::Vector3d half_size;
+  // Camera ray direction (camera frame) to box frame rotation, and the
+  // camera centre in the box frame.
+  Eigen::Matrix3d box_from_camera;
+  Eigen::Vector3d origin;
+};
+
+// Entry of the ray o + t d (t > 0) into the box |p_i| <= half_i: its t, and
+// the outward normal of the entry face. Nullopt when the ray misses the box
+// or starts inside it.
+std::optional<std::pair<double, Eigen::Vector3d>> EnterBox(
+    const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+    const Eigen::Vector3d& half) {
+  double t_near = -std::numeric_limits<double>::infinity();
+  double t_far = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] == 0) {
+      if (std::abs(o[i]) > half[i]) return std::nullopt;
+      continue;
+    }
+    double t0 = (-half[i] - o[i]) / d[i];
+    double t1 = (half[i] - o[i]) / d[i];
+    if (t0 > t1) std::swap(t0, t1);
+    if (t0 > t_near) {
+      t_near = t0;
+      normal = Eigen::Vector3d::Zero();
+      normal[i] = d[i] > 0 ? -1.0 : 1.0;
+    }
+    t_far = std::min(t_far, t1);
+  }
+  if (!(t_near <= t_far) || !(t_near > 0)) return std::nullopt;
+  return std::make_pair(t_near, normal);
+}
+
 struct RayHit {
   double t = std::numeric_limits<double>::infinity();
   int label = kLabelBackground;
   int object = -1;  // Index into the prepared objects, -1 for planes.
-  bool floor = false;
+  Surface kind = Surface::kNone;
+  // Index into the room's walls (kWall) or boxes (kTableBody, kFurniture,
+  // kFurnitureObject).
+  int room_index = -1;
   SurfaceHit surface;  // Object hits only.
   Eigen::Vector3d normal_world = Eigen::Vector3d::UnitZ();
 };
@@ -190,6 +233,17 @@ class SceneCaster {
       object.bound_radius_sq = radius * radius * 1.0001 + 1e-12;
       objects_.push_back(object);
     }
+    for (const RoomBox& room_box : spec.room.boxes) {
+      PreparedBox box;
+      box.box = &room_box;
+      box.half_size = 0.5 * room_box.size_m;
+      const Eigen::Isometry3d box_from_world =
+          room_box.world_from_box.inverse();
+      box.box_from_camera =
+          box_from_world.linear() * world_from_camera.linear();
+      box.origin = box_from_world * origin_world_;
+      boxes_.push_back(box);
+    }
   }
 
   const std::vector<PreparedObject>& objects() const { return objects_; }
@@ -207,6 +261,7 @@ class SceneCaster {
             std::abs(p.y()) <= 0.5 * spec_.table.size_m.y()) {
           hit.t = t;
           hit.label = kLabelTable;
+          hit.kind = Surface::kTableTop;
           hit.normal_world = Eigen::Vector3d::UnitZ();
         }
       }
@@ -216,11 +271,12 @@ class SceneCaster {
         if (t_floor > 0 && t_floor < hit.t) {
           hit.t = t_floor;
           hit.label = kLabelBackground;
-          hit.floor = true;
+          hit.kind = Surface::kFloor;
           hit.normal_world = Eigen::Vector3d::UnitZ();
         }
       }
     }
+    CastRoom(ray, d_world, hit);
     for (size_t i = 0; i < objects_.size(); ++i) {
       const PreparedObject& object = objects_[i];
       const Eigen::Vector3d d = object.object_from_camera * ray;
@@ -234,12 +290,45 @@ class SceneCaster {
         hit.t = surface->t;
         hit.label = kLabelFirstObject + static_cast<int>(i);
         hit.object = static_cast<int>(i);
-        hit.floor = false;
+        hit.kind = Surface::kObject;
+        hit.room_index = -1;
         hit.surface = *surface;
         hit.normal_world = object.world_from_object.linear() * surface->normal;
       }
     }
     return hit;
+  }
+
+  // Replaces `hit` by a nearer hit with a wall or box of the room.
+  void CastRoom(const Eigen::Vector3d& ray, const Eigen::Vector3d& d_world,
+                RayHit& hit) const {
+    const std::vector<RoomWall>& walls = spec_.room.walls;
+    for (size_t i = 0; i < walls.size(); ++i) {
+      // Walls are seen from inside the room only.
+      const double along = walls[i].normal.dot(d_world);
+      if (!(along < 0)) continue;
+      const double t =
+          (walls[i].offset_m - walls[i].normal.dot(origin_world_)) / along;
+      if (t > 0 && t < hit.t) {
+        hit.t = t;
+        hit.label = kLabelBackground;
+        hit.kind = Surface::kWall;
+        hit.room_index = static_cast<int>(i);
+        hit.normal_world = walls[i].normal;
+      }
+    }
+    for (size_t i = 0; i < boxes_.size(); ++i) {
+      const PreparedBox& box = boxes_[i];
+      const auto entry =
+          EnterBox(box.origin, box.box_from_camera * ray, box.half_size);
+      if (entry && entry->first < hit.t) {
+        hit.t = entry->first;
+        hit.label = kLabelBackground;
+        hit.kind = box.box->surface;
+        hit.room_index = static_cast<int>(i);
+        hit.normal_world = box.box->world_from_box.linear() * entry->second;
+      }
+    }
   }
 
   // True when the segment from world point `p` towards the light meets an
@@ -264,6 +353,7 @@ class SceneCaster {
   Eigen::Isometry3d world_from_camera_;
   Eigen::Vector3d origin_world_;
   std::vector<PreparedObject> objects_;
+  std::vector<PreparedBox> boxes_;
 };
 
 // Renders colour and labels of one camera, and when `depth_m` is given also
@@ -272,13 +362,15 @@ void RenderColor(const SceneSpec& spec, const SceneCaster& caster,
                  const Camera& camera,
                  const Eigen::Isometry3d& world_from_camera,
                  const RenderOptions& options, cv::Mat& color, cv::Mat& labels,
-                 cv::Mat* depth_m = nullptr, cv::Mat* cosine = nullptr) {
+                 cv::Mat* depth_m = nullptr, cv::Mat* cosine = nullptr,
+                 cv::Mat* surfaces = nullptr) {
   const std::vector<Eigen::Vector3d> rays = PixelRays(camera);
   color.create(camera.height, camera.width, CV_8UC3);
   labels.create(camera.height, camera.width, CV_32SC1);
   if (depth_m) {
     depth_m->create(camera.height, camera.width, CV_64FC1);
     cosine->create(camera.height, camera.width, CV_64FC1);
+    surfaces->create(camera.height, camera.width, CV_8UC1);
   }
   const TablePattern pattern(spec.table.texture_seed);
   const Lighting& light = spec.lighting;
@@ -298,6 +390,7 @@ void RenderColor(const SceneSpec& spec, const SceneCaster& caster,
       const RayHit hit = caster.Cast(ray);
       label_row[u] = hit.label;
       if (depth_m) {
+        surfaces->at<uint8_t>(v, u) = static_cast<uint8_t>(hit.kind);
         const bool surface = std::isfinite(hit.t);
         depth_m->at<double>(v, u) = surface ? hit.t : 0.0;
         cosine->at<double>(v, u) =
@@ -330,8 +423,13 @@ void RenderColor(const SceneSpec& spec, const SceneCaster& caster,
           }
           albedo =
               SampleTexture(mips[level], hit.surface.uv, hit.surface.uv_bounds);
-        } else if (hit.floor) {
+        } else if (hit.kind == Surface::kFloor) {
           const cv::Vec3b& c = spec.table.floor_color;
+          albedo = Eigen::Vector3d(c[0], c[1], c[2]);
+        } else if (hit.kind != Surface::kTableTop) {
+          const cv::Vec3b& c = hit.kind == Surface::kWall
+                                   ? spec.room.walls[hit.room_index].color
+                                   : spec.room.boxes[hit.room_index].color;
           albedo = Eigen::Vector3d(c[0], c[1], c[2]);
         } else {
           const cv::Vec3b& c = spec.table.color;
@@ -363,11 +461,12 @@ void RenderColor(const SceneSpec& spec, const SceneCaster& caster,
 // |cos| of the angle between ray and surface normal.
 void RenderDepth(const SceneCaster& caster, const Camera& camera,
                  const Eigen::Isometry3d& world_from_camera, cv::Mat& depth_m,
-                 cv::Mat& labels, cv::Mat& cosine) {
+                 cv::Mat& labels, cv::Mat& cosine, cv::Mat& surfaces) {
   const std::vector<Eigen::Vector3d> rays = PixelRays(camera);
   depth_m.create(camera.height, camera.width, CV_64FC1);
   labels.create(camera.height, camera.width, CV_32SC1);
   cosine.create(camera.height, camera.width, CV_64FC1);
+  surfaces.create(camera.height, camera.width, CV_8UC1);
   size_t index = 0;
   for (int v = 0; v < camera.height; ++v) {
     double* depth_row = depth_m.ptr<double>(v);
@@ -376,6 +475,7 @@ void RenderDepth(const SceneCaster& caster, const Camera& camera,
     for (int u = 0; u < camera.width; ++u, ++index) {
       const RayHit hit = caster.Cast(rays[index]);
       label_row[u] = hit.label;
+      surfaces.at<uint8_t>(v, u) = static_cast<uint8_t>(hit.kind);
       depth_row[u] = std::isfinite(hit.t) ? hit.t : 0.0;
       cosine_row[u] =
           std::isfinite(hit.t)
@@ -529,14 +629,14 @@ RenderedScene Render(const SceneSpec& spec,
   cv::Mat true_depth, cosine;
   if (spec.color_camera) {
     RenderDepth(depth_caster, spec.depth_camera, spec.world_from_depth_camera,
-                true_depth, frame.labels, cosine);
+                true_depth, frame.labels, cosine, scene.surfaces);
     const SceneCaster color_caster(spec, catalog, mips, world_from_color);
     RenderColor(spec, color_caster, *spec.color_camera, world_from_color,
                 options, frame.color, scene.color_labels);
   } else {
     RenderColor(spec, depth_caster, spec.depth_camera,
                 spec.world_from_depth_camera, options, frame.color,
-                scene.color_labels, &true_depth, &cosine);
+                scene.color_labels, &true_depth, &cosine, &scene.surfaces);
     // The same grid: the depth labels are a copy of the colour labels.
     frame.labels = scene.color_labels.clone();
   }

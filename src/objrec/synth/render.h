@@ -14,7 +14,10 @@
 namespace objrec {
 
 // Label image convention (CV_32SC1) of every synthetic scene:
-//   0      no surface: background, or the floor when TableSpec::floor is on
+//   0      no surface, or any surface that is neither the table top nor a
+//          scene object: the floor, and all of the room (SceneSpec::room:
+//          walls, the table's edges and legs, background furniture and the
+//          boxes on it)
 //   1      the table top
 //   2 + i  scene object i (SceneSpec::objects[i])
 constexpr int kLabelBackground = 0;
@@ -108,6 +111,10 @@ struct RenderedScene {
   // geometrically disjoint visible pieces of each object (an object half
   // hidden behind a nearer one has two).
   cv::Mat part_labels;
+  // What each depth pixel shows (CV_8UC1 of Surface values, depth grid,
+  // noise-free like the labels): tells the room's walls, floor, table body
+  // and furniture apart where the labels say kLabelBackground.
+  cv::Mat surfaces;
 };
 
 // The visible pieces of the objects of a label image (CV_32SC1, the label
@@ -120,12 +127,12 @@ cv::Mat VisiblePieces(const cv::Mat& labels, int min_pixels = 20);
 
 // Ray-casts `spec` with the models of `catalog`: one ray per pixel centre
 // (pixel (u, v) at integer coordinates, direction Camera::Unproject(u, v, 1)
-// in the camera frame), nearest hit among the table rectangle, the floor and
-// the objects' primitives. Depth is z in the depth camera's frame. Colour is
-// albedo (bilinear texture lookup) x lighting, clamped to [0, 255], plus
-// noise. Deterministic: the same spec and options give bit-identical images.
-// Single-threaded; thread-safe (no shared state). Throws objrec::Error when
-// the spec or the options are invalid.
+// in the camera frame), nearest hit among the table rectangle, the floor,
+// the room's walls and boxes, and the objects' primitives. Depth is z in the
+// depth camera's frame. Colour is albedo (bilinear texture lookup) x lighting,
+// clamped to [0, 255], plus noise. Deterministic: the same spec and options
+// give bit-identical images. Single-threaded; thread-safe (no shared state).
+// Throws objrec::Error when the spec or the options are invalid.
 RenderedScene Render(const SceneSpec& spec,
                      const std::vector<ObjectModel>& catalog,
                      const RenderOptions& options = {});

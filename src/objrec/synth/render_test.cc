@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -505,6 +506,128 @@ TEST(RenderTest, DefaultScenesRenderAsBefore) {
       Render(RandomScene(catalog, 4, 12, separate), catalog);
   EXPECT_EQ(ImageHash(registered), 404364792086623960u);
   EXPECT_EQ(ImageHash(with_color_camera), 6632408712040543593u);
+}
+
+bool IsRoomSurface(int surface) {
+  return surface >= static_cast<int>(Surface::kTableBody);
+}
+
+// The room is drawn, and all of it is background: walls, floor, the table's
+// body and the furniture have label 0 and lie outside the table top, the
+// walls beyond its far edge or beside it.
+TEST(RenderTest, RoomIsRenderedAsBackground) {
+  const std::vector<ObjectModel> catalog = MakeCatalog(5, 7);
+  const SceneOptions options;
+  const double hx = 0.5 * options.table.size_m.x();
+  const double hy = 0.5 * options.table.size_m.y();
+  std::array<int, 8> seeds_with{};  // Seeds showing each Surface.
+  const int num_seeds = 10;
+  for (int seed = 0; seed < num_seeds; ++seed) {
+    const RenderedScene scene =
+        Render(RoomScene(catalog, 5, seed), catalog, Exact());
+    const Frame& frame = scene.frame;
+    ASSERT_EQ(scene.surfaces.type(), CV_8UC1);
+    std::array<int, 8> count{};
+    int wall_depth_pixels = 0;
+    for (int v = 0; v < frame.labels.rows; ++v) {
+      for (int u = 0; u < frame.labels.cols; ++u) {
+        const int surface = scene.surfaces.at<uint8_t>(v, u);
+        const int label = frame.labels.at<int>(v, u);
+        ASSERT_LT(surface, 8);
+        ++count[surface];
+        if (surface == static_cast<int>(Surface::kTableTop)) {
+          ASSERT_EQ(label, kLabelTable);
+        } else if (surface == static_cast<int>(Surface::kObject)) {
+          ASSERT_GE(label, kLabelFirstObject);
+        } else {
+          ASSERT_EQ(label, kLabelBackground)
+              << "seed " << seed << " pixel " << u << "," << v;
+        }
+        const double z = frame.DepthAt(u, v);
+        if (!IsRoomSurface(surface) || z <= 0) continue;
+        const Eigen::Vector3d p = scene.world_from_depth_camera *
+                                  frame.depth_camera.Unproject(u, v, z);
+        if (surface == static_cast<int>(Surface::kWall)) {
+          ++wall_depth_pixels;
+          ASSERT_TRUE(p.y() >= hy - 1e-4 || std::abs(p.x()) >= hx)
+              << "seed " << seed << ": a wall point on the table";
+        } else {
+          // Nothing of the room rises above the table top within its
+          // rectangle.
+          ASSERT_FALSE(std::abs(p.x()) < hx - 1e-4 &&
+                       std::abs(p.y()) < hy - 1e-4 && p.z() > -1e-4)
+              << "seed " << seed;
+        }
+      }
+    }
+    EXPECT_GT(wall_depth_pixels, 2000) << "seed " << seed;
+    for (int k = 0; k < 8; ++k) seeds_with[k] += count[k] > 100;
+  }
+  EXPECT_EQ(seeds_with[static_cast<int>(Surface::kNone)], 0)
+      << "the room leaves no hole";
+  EXPECT_EQ(seeds_with[static_cast<int>(Surface::kWall)], num_seeds);
+  EXPECT_GE(seeds_with[static_cast<int>(Surface::kFloor)], 3);
+  EXPECT_GE(seeds_with[static_cast<int>(Surface::kTableBody)], 3);
+  EXPECT_GE(seeds_with[static_cast<int>(Surface::kFurniture)], 6);
+  EXPECT_GE(seeds_with[static_cast<int>(Surface::kFurnitureObject)], 1);
+}
+
+// The room is behind and below what stands on the table: removing it
+// changes no label, no part and no colour of the table and the objects.
+TEST(RenderTest, RoomLeavesTableAndObjectsUnchanged) {
+  const std::vector<ObjectModel> catalog = MakeCatalog(6, 21);
+  SceneOptions separate;
+  separate.separate_color_camera = true;
+  for (int seed = 0; seed < 4; ++seed) {
+    const SceneSpec spec =
+        RoomScene(catalog, 6, seed, seed % 2 ? separate : SceneOptions{});
+    SceneSpec bare = spec;
+    bare.room = Room{};
+    bare.table.floor = false;
+    const RenderedScene room = Render(spec, catalog);
+    const RenderedScene without = Render(bare, catalog);
+    EXPECT_EQ(cv::countNonZero(room.frame.labels != without.frame.labels), 0)
+        << "seed " << seed;
+    EXPECT_EQ(cv::countNonZero(room.color_labels != without.color_labels), 0);
+    EXPECT_EQ(cv::countNonZero(room.part_labels != without.part_labels), 0);
+    for (size_t i = 0; i < spec.objects.size(); ++i) {
+      EXPECT_EQ(room.objects[i].visible_pixels,
+                without.objects[i].visible_pixels);
+      EXPECT_EQ(room.objects[i].bbox, without.objects[i].bbox);
+    }
+    cv::Mat differs;
+    cv::compare(room.frame.color.reshape(1), without.frame.color.reshape(1),
+                differs, cv::CMP_NE);
+    differs = differs.reshape(3);
+    const cv::Mat foreground = room.color_labels != kLabelBackground;
+    int changed = 0;
+    for (int v = 0; v < differs.rows; ++v)
+      for (int u = 0; u < differs.cols; ++u)
+        changed += foreground.at<uint8_t>(v, u) &&
+                   differs.at<cv::Vec3b>(v, u) != cv::Vec3b(0, 0, 0);
+    EXPECT_EQ(changed, 0) << "seed " << seed;
+    // And the room is really there.
+    EXPECT_GT(cv::countNonZero(room.frame.depth != without.frame.depth), 20000);
+  }
+}
+
+TEST(RenderTest, RoomScenesAreDeterministicPerSeed) {
+  const std::vector<ObjectModel> catalog = MakeCatalog(4, 3);
+  const uint64_t a = ImageHash(Render(RoomScene(catalog, 4, 5), catalog));
+  EXPECT_EQ(ImageHash(Render(RoomScene(catalog, 4, 5), catalog)), a);
+  EXPECT_NE(ImageHash(Render(RoomScene(catalog, 4, 6), catalog)), a);
+}
+
+// A room that is turned off explicitly gives the default scene.
+TEST(RenderTest, RoomOffIsTheDefaultScene) {
+  const std::vector<ObjectModel> catalog = MakeCatalog(4, 3);
+  SceneOptions off;
+  off.room.enabled = false;
+  const SceneSpec spec = RandomScene(catalog, 4, 9, off);
+  EXPECT_TRUE(spec.room.empty());
+  EXPECT_FALSE(spec.table.floor);
+  EXPECT_EQ(ImageHash(Render(spec, catalog)),
+            ImageHash(Render(RandomScene(catalog, 4, 9), catalog)));
 }
 
 }  // namespace

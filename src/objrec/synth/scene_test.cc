@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "objrec/core/error.h"
 
 namespace objrec {
@@ -144,6 +147,148 @@ TEST(SceneTest, ErrorsForImpossibleRequests) {
   SceneSpec spec = RandomScene(catalog, 2, 0);
   spec.objects[0].model = 7;
   EXPECT_THROW(spec.Check(3), Error);
+}
+
+// Horizontal gap between the axis-aligned footprint of `box` and the table
+// rectangle |x| <= hx, |y| <= hy (0 when they overlap).
+double GapToTable(const RoomBox& box, double hx, double hy) {
+  const Eigen::Vector3d c = box.world_from_box.translation();
+  const double dx = std::max(0.0, std::abs(c.x()) - 0.5 * box.size_m.x() - hx);
+  const double dy = std::max(0.0, std::abs(c.y()) - 0.5 * box.size_m.y() - hy);
+  return std::hypot(dx, dy);
+}
+
+TEST(SceneTest, RoomSceneHasAHeadCameraAndAVariedRoom) {
+  const std::vector<ObjectModel> catalog = MakeCatalog(4, 4);
+  const SceneOptions options;
+  const RoomOptions& room = options.room;
+  const double hx = 0.5 * options.table.size_m.x();
+  const double hy = 0.5 * options.table.size_m.y();
+  int touching = 0, side_walls = 0, shelves = 0, same_height = 0,
+      solid_fronts = 0;
+  const int num_seeds = 50;
+  for (int seed = 0; seed < num_seeds; ++seed) {
+    const SceneSpec spec = RoomScene(catalog, 4, seed);
+    EXPECT_NO_THROW(spec.Check(4));
+    ASSERT_EQ(spec.objects.size(), 4u);
+    // The head camera: in front of the table, looking down along +y.
+    const Eigen::Vector3d eye = spec.world_from_depth_camera.translation();
+    const Eigen::Vector3d forward =
+        spec.world_from_depth_camera.linear().col(2);
+    const double jitter = std::sqrt(2.0) * options.target_jitter_m;
+    EXPECT_GE(eye.norm(), room.min_camera_distance_m - jitter);
+    EXPECT_LE(eye.norm(), room.max_camera_distance_m + jitter);
+    const double down_deg = std::asin(-forward.z()) * 180 / std::numbers::pi;
+    EXPECT_GE(down_deg, room.min_elevation_deg - 1e-9);
+    EXPECT_LE(down_deg, room.max_elevation_deg + 1e-9);
+    const double heading_deg =
+        std::atan2(forward.y(), forward.x()) * 180 / std::numbers::pi;
+    EXPECT_LE(std::abs(heading_deg - 90), room.max_azimuth_offset_deg + 1e-9);
+    // The floor under the table.
+    EXPECT_TRUE(spec.table.floor);
+    EXPECT_GE(-spec.table.floor_z_m, room.min_table_height_m);
+    EXPECT_LE(-spec.table.floor_z_m, room.max_table_height_m);
+    // The back wall first, then maybe a side wall.
+    ASSERT_GE(spec.room.walls.size(), 1u);
+    ASSERT_LE(spec.room.walls.size(), 2u);
+    EXPECT_EQ(spec.room.walls[0].normal, -Eigen::Vector3d::UnitY());
+    const double gap = -spec.room.walls[0].offset_m - hy;
+    EXPECT_GT(gap, 0);
+    EXPECT_TRUE(gap < 1e-5 || (gap >= room.min_wall_gap_m &&
+                               gap <= room.max_wall_gap_m + 1e-5));
+    touching += gap < 1e-5;
+    side_walls += spec.room.walls.size() == 2;
+    bool shelf = false, same = false, front = false;
+    for (const RoomBox& box : spec.room.boxes) {
+      const Eigen::Vector3d c = box.world_from_box.translation();
+      // Nothing of the room stands on the table top.
+      EXPECT_TRUE(c.z() + 0.5 * box.size_m.z() <= 0 ||
+                  GapToTable(box, hx, hy) > 0);
+      if (box.surface == Surface::kTableBody) {
+        front = front || (box.size_m.y() < 0.05 && box.size_m.x() > hx);
+        continue;
+      }
+      // The furniture and what stands on it keep their distance from the
+      // table (boxes on it at their centre: they may be turned).
+      if (box.surface == Surface::kFurniture) {
+        EXPECT_GE(GapToTable(box, hx, hy), room.min_furniture_gap_m - 1e-9)
+            << "seed " << seed;
+      } else {
+        EXPECT_EQ(box.surface, Surface::kFurnitureObject);
+        EXPECT_TRUE(std::abs(c.x()) > hx + room.min_furniture_gap_m ||
+                    c.y() > hy + room.min_furniture_gap_m);
+      }
+      shelf = shelf || (box.size_m.x() < 0.03 && box.size_m.z() >= 1.0);
+      // A second table's top exactly as high as the main table's.
+      same = same ||
+             (box.surface == Surface::kFurniture && box.size_m.z() < 0.05 &&
+              box.size_m.x() >= 0.6 && c.z() + 0.5 * box.size_m.z() == 0.0);
+    }
+    shelves += shelf;
+    same_height += same;
+    solid_fronts += front;
+  }
+  // The variety the options promise (expected 20, 25, 20, 9 and 15 of 50).
+  EXPECT_GE(touching, 10);
+  EXPECT_GE(side_walls, 12);
+  EXPECT_GE(shelves, 10);
+  EXPECT_GE(same_height, 3);
+  EXPECT_GE(solid_fronts, 6);
+}
+
+TEST(SceneTest, RoomSceneIsDeterministicPerSeed) {
+  const std::vector<ObjectModel> catalog = MakeCatalog(4, 4);
+  auto summary = [&](uint64_t seed) {
+    const SceneSpec spec = RoomScene(catalog, 3, seed);
+    std::vector<double> values;
+    for (const RoomBox& box : spec.room.boxes) {
+      for (int i = 0; i < 16; ++i)
+        values.push_back(box.world_from_box.matrix()(i));
+      for (int i = 0; i < 3; ++i) values.push_back(box.size_m[i]);
+      for (int i = 0; i < 3; ++i) values.push_back(box.color[i]);
+    }
+    for (const RoomWall& wall : spec.room.walls)
+      values.push_back(wall.offset_m);
+    for (int i = 0; i < 16; ++i)
+      values.push_back(spec.world_from_depth_camera.matrix()(i));
+    return values;
+  };
+  EXPECT_EQ(summary(8), summary(8));
+  EXPECT_NE(summary(8), summary(9));
+}
+
+TEST(SceneTest, RoomChecksRefuseBadValues) {
+  const std::vector<ObjectModel> catalog = MakeCatalog(3, 4);
+  const auto refused = [&](auto change) {
+    SceneOptions options;
+    change(options.room);
+    EXPECT_THROW(options.room.Check(), Error);
+    EXPECT_THROW(RoomScene(catalog, 1, 0, options), Error);
+  };
+  refused([](RoomOptions& r) { r.min_camera_distance_m = std::nan(""); });
+  refused([](RoomOptions& r) { r.max_camera_distance_m = 0.5; });
+  refused([](RoomOptions& r) { r.max_elevation_deg = 90; });
+  refused([](RoomOptions& r) { r.max_azimuth_offset_deg = 100; });
+  refused([](RoomOptions& r) { r.min_table_height_m = 0.1; });
+  refused([](RoomOptions& r) { r.max_top_thickness_m = 0.5; });
+  refused([](RoomOptions& r) { r.wall_touch_probability = 1.5; });
+  refused([](RoomOptions& r) { r.shelf_probability = std::nan(""); });
+  refused([](RoomOptions& r) { r.min_wall_gap_m = -0.1; });
+  refused([](RoomOptions& r) { r.min_furniture_gap_m = 0; });
+  refused([](RoomOptions& r) { r.max_furniture_objects = 11; });
+  // Bad room geometry in a spec.
+  SceneSpec spec = RoomScene(catalog, 1, 0);
+  EXPECT_NO_THROW(spec.Check(3));
+  SceneSpec bent = spec;
+  bent.room.walls[0].normal = Eigen::Vector3d(0, -2, 0);
+  EXPECT_THROW(bent.Check(3), Error);
+  SceneSpec flat = spec;
+  flat.room.boxes[0].size_m.z() = 0;
+  EXPECT_THROW(flat.Check(3), Error);
+  SceneSpec outside = spec;
+  outside.room.walls[0].offset_m =
+      -outside.world_from_depth_camera.translation().y() + 0.1;
+  EXPECT_THROW(outside.Check(3), Error);
 }
 
 }  // namespace
