@@ -33,6 +33,9 @@ void AddSynthCommand(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   command->add_flag("--occlusion", options->occlusion,
                     "put one object partly behind another");
+  command->add_flag("--room", options->room,
+                    "put the table in a room (walls, floor, table legs, "
+                    "background furniture), seen by a robot's head camera");
   command->add_flag("!--no-noise", options->depth_noise,
                     "exact depth without sensor noise");
   command->callback([options, out, seed, &global] {

@@ -57,6 +57,7 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir,
 
   SceneOptions scene_options;
   scene_options.occlusion = options.occlusion;
+  scene_options.room.enabled = options.room;
   if (options.color_scale > 0) {
     scene_options.separate_color_camera = true;
     scene_options.color_scale = options.color_scale;
@@ -74,6 +75,7 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir,
     const std::string scene_dir = dir + "/scenes/" + name;
     WriteFrameFolder(scene.frame, scene_dir);
     WriteImage(scene_dir + "/labels_color.png", To16U(scene.color_labels));
+    if (options.room) WriteImage(scene_dir + "/surfaces.png", scene.surfaces);
     nlohmann::json objects = nlohmann::json::array();
     for (const ObjectGroundTruth& o : scene.objects) {
       objects.push_back({{"label", o.label},
@@ -83,12 +85,21 @@ SynthDatasetSummary WriteSynthDataset(const std::string& dir,
                          {"visible_pixels", o.visible_pixels},
                          {"visible_color_pixels", o.visible_color_pixels}});
     }
-    WriteJson(
-        scene_dir + "/scene.json",
-        {{"seed", seed},
-         {"labels", "0 = no surface, 1 = table, label_value = object"},
-         {"world_from_depth_camera", Matrix(scene.world_from_depth_camera)},
-         {"objects", objects}});
+    nlohmann::json scene_json = {
+        {"seed", seed},
+        {"labels", "0 = no surface, 1 = table, label_value = object"},
+        {"world_from_depth_camera", Matrix(scene.world_from_depth_camera)},
+        {"objects", objects}};
+    if (options.room) {
+      scene_json["labels"] =
+          "0 = background (no surface, floor, walls, table edges and legs, "
+          "background furniture and the boxes on it), 1 = table top, "
+          "label_value = object";
+      scene_json["surfaces"] =
+          "surfaces.png: 0 none, 1 table top, 2 object, 3 table body, "
+          "4 floor, 5 wall, 6 furniture, 7 box on the furniture";
+    }
+    WriteJson(scene_dir + "/scene.json", scene_json);
     summary.scene_dirs.push_back(scene_dir);
     summary.scene_objects.push_back(scene.objects);
     OBJREC_LOG_INFO("scene {}/{} written to {}", s + 1, options.scenes,

@@ -18,6 +18,7 @@ struct SynthDatasetOptions {
   uint64_t seed = 1;        // Everything derives from it.
   double color_scale = 0;   // > 0: a separate colour camera at this scale.
   bool occlusion = false;   // Put one object partly behind another.
+  bool room = false;        // Scenes in a room (SceneOptions::room).
   bool depth_noise = true;  // Kinect-like depth noise.
 };
 
@@ -33,7 +34,8 @@ struct SynthDatasetSummary {
 
 // Writes, under `dir`: catalog.json; scenes/scene_NNN/ frame folders
 // (color.png, depth.png, camera.json, labels.png, labels_color.png,
-// scene.json with the objects' poses); views/<label>__<k>.png with
+// scene.json with the objects' poses; with `room` also surfaces.png, the
+// RenderedScene::surfaces image); views/<label>__<k>.png with
 // <label>__<k>_mask.png (a crop data set in COIL naming); view_frames/
 // <label>__<k>/ (the training views as RGB-D frames, listed in
 // view_frames/labels.csv). Deterministic per seed.
