@@ -102,6 +102,21 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o,
   add("max_height_m", o.max_height_m, "and lower than this");
   add("hull_margin_m", o.hull_margin_m,
       "margin around the plane inliers' hull, metres");
+  add("support_join_gap_m", o.support_join_gap_m,
+      "plane inliers closer than this join one support surface; the one with "
+      "the most inliers is the table, metres");
+  add("support_rim_band_m", o.support_rim_band_m,
+      "a candidate's points count as inside the support polygon this far "
+      "from its rim, metres");
+  add("support_min_inside_share", o.support_min_inside_share,
+      "smallest share of a candidate's points inside the support polygon "
+      "(walls rising from the rim have none; 0 = keep all)");
+  add("support_max_gap_m", o.support_max_gap_m,
+      "a candidate whose bottom is this high above the plane with nothing "
+      "under it hangs in the air and is dropped, metres (0 = keep all)");
+  add("support_floating_rim_m", o.support_floating_rim_m,
+      "... when most of it is this close to the support polygon's rim, "
+      "metres");
   add("voxel_size_m", o.voxel_size_m, "paper: voxel grid leaf size, metres");
   add("cluster_tolerance_m", o.cluster_tolerance_m,
       "paper: Euclidean cluster tolerance, metres");

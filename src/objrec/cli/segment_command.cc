@@ -60,6 +60,10 @@ nlohmann::json PrintResult(const std::string& path,
   if (result.plane) {
     const Eigen::Vector4d& p = *result.plane;
     fj["plane"] = {p[0], p[1], p[2], p[3]};
+    nlohmann::json polygon = nlohmann::json::array();
+    for (const Eigen::Vector3d& corner : result.support_polygon)
+      polygon.push_back(Vec(corner));
+    fj["support_polygon_m"] = polygon;
   } else {
     fj["plane"] = nullptr;
   }
@@ -70,8 +74,10 @@ void WriteImages(const std::string& path, const Frame& frame,
                  const SegmentationResult& result, const SegmentArgs& args) {
   const std::string stem = FrameStem(path);
   if (!args.annotate_dir.empty())
-    WriteImage(args.annotate_dir + "/" + stem + ".png",
-               DrawCandidates(frame.color, result.candidates));
+    WriteImage(
+        args.annotate_dir + "/" + stem + ".png",
+        DrawSupportPolygon(DrawCandidates(frame.color, result.candidates),
+                           frame.color_camera, result.support_polygon));
   if (!args.labels_dir.empty()) {
     cv::Mat labels16;
     result.labels.convertTo(labels16, CV_16UC1);

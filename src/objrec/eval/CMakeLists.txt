@@ -5,3 +5,4 @@ objrec_add_library(eval
 
 objrec_add_test(segmentation_eval_test SRCS segmentation_eval_test.cc LINK objrec_eval)
 objrec_add_test(views_eval_test SRCS views_eval_test.cc LINK objrec_eval)
+objrec_add_test(raw_frames_test SRCS raw_frames_test.cc LINK objrec_eval objrec_io objrec_segmentation)

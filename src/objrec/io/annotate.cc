@@ -39,6 +39,30 @@ cv::Mat DrawCandidates(const cv::Mat& color,
   return out;
 }
 
+cv::Mat DrawSupportPolygon(cv::Mat image, const Camera& camera,
+                           const std::vector<Eigen::Vector3d>& polygon) {
+  const size_t n = polygon.size();
+  for (size_t i = 0; i < n && n >= 2; ++i) {
+    const Eigen::Vector3d& a = polygon[i];
+    const Eigen::Vector3d& b = polygon[(i + 1) % n];
+    // Dashes: 40 steps along the 3-D edge, every other one drawn.
+    constexpr int kSteps = 40;
+    for (int s = 0; s < kSteps; s += 2) {
+      const Eigen::Vector3d p = a + (b - a) * (double(s) / kSteps);
+      const Eigen::Vector3d q = a + (b - a) * (double(s + 1) / kSteps);
+      if (!(p.z() > 0.01 && q.z() > 0.01)) continue;
+      const Eigen::Vector2d u = camera.Project(p), v = camera.Project(q);
+      if (!u.allFinite() || !v.allFinite() || u.cwiseAbs().maxCoeff() > 1e5 ||
+          v.cwiseAbs().maxCoeff() > 1e5)
+        continue;
+      cv::line(image, cv::Point(cvRound(u.x()), cvRound(u.y())),
+               cv::Point(cvRound(v.x()), cvRound(v.y())),
+               cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    }
+  }
+  return image;
+}
+
 cv::Mat DrawRecognition(const cv::Mat& color,
                         const std::vector<CandidateResult>& results) {
   cv::Mat out = color.clone();

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "objrec/core/camera.h"
 #include "objrec/core/candidate.h"
 #include "objrec/core/recognition_result.h"
 
@@ -23,6 +24,13 @@ cv::Mat DrawCandidates(const cv::Mat& color,
 // image and moved down until it overlaps no other label.
 cv::Mat DrawRecognition(const cv::Mat& color,
                         const std::vector<CandidateResult>& results);
+
+// `image` (CV_8UC3, seen by `camera`) with the support polygon (3-D
+// corners in the camera's frame, as SegmentationResult::support_polygon)
+// drawn as a thin dashed white outline; edges behind the camera are left
+// out. An empty polygon gives `image` unchanged.
+cv::Mat DrawSupportPolygon(cv::Mat image, const Camera& camera,
+                           const std::vector<Eigen::Vector3d>& polygon);
 
 // A distinct, stable colour (BGR) for index i.
 cv::Scalar IndexColor(int i);

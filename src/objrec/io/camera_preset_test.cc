@@ -57,8 +57,9 @@ TEST(CameraPresetTest, PresetScalesToTheSameAspectRatio) {
   // Pixel centres: (319.5 + 0.5) * 2 - 0.5.
   EXPECT_DOUBLE_EQ(frame.color_camera.cx, 639.5);
   const auto [wide, wide_depth] = WritePair("wide", {640, 360}, {640, 360});
-  EXPECT_NE(ErrorOf([&] { ReadFramePair(wide, wide_depth, {"kinect", {}}); })
-                .find("camera preset kinect is for 640x480"),
+  EXPECT_NE(ErrorOf([&] {
+              ReadFramePair(wide, wide_depth, {"kinect", {}});
+            }).find("camera preset kinect is for 640x480"),
             std::string::npos);
 }
 
@@ -83,30 +84,36 @@ TEST(CameraPresetTest, CameraJsonMustDescribeBothImages) {
   EXPECT_EQ(frame.depth_camera.width, 320);
   EXPECT_FALSE(frame.IsRegistered());
   // The same pair with a preset is not registered: refused.
-  EXPECT_NE(ErrorOf([&] { ReadFramePair(color, depth, {"kinect", {}}); })
-                .find("depth image is 320x240"),
+  EXPECT_NE(ErrorOf([&] {
+              ReadFramePair(color, depth, {"kinect", {}});
+            }).find("depth image is 320x240"),
             std::string::npos);
 }
 
 TEST(CameraPresetTest, BadCamerasAreRefusedWithTheReason) {
   const auto [color, depth] = WritePair("bad", {64, 48}, {64, 48});
-  EXPECT_NE(ErrorOf([&] { ReadFramePair(color, depth, {}); })
-                .find("needs its camera"),
+  EXPECT_NE(ErrorOf([&] {
+              ReadFramePair(color, depth, {});
+            }).find("needs its camera"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] {
               ReadFramePair(color, depth, {"kinect", {1, 1, 1, 1}});
             }).find("not both"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ReadFramePair(color, depth, {"kinnect", {}}); })
-                .find("neither a camera preset (kinect, xtion"),
+  EXPECT_NE(ErrorOf([&] {
+              ReadFramePair(color, depth, {"kinnect", {}});
+            }).find("neither a camera preset (kinect, xtion"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ReadFramePair(color, depth, {"", {1, 2, 3}}); })
-                .find("4 or 5 numbers"),
+  EXPECT_NE(ErrorOf([&] {
+              ReadFramePair(color, depth, {"", {1, 2, 3}});
+            }).find("4 or 5 numbers"),
             std::string::npos);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const std::vector<double>& bad :
-       {std::vector<double>{nan, 1, 1, 1}, {-5, 1, 1, 1}, {1, 1, 1e300, 1},
-        {1, 1, 1, 1, 0}, {1, 1, 1, 1, 2}}) {
+  for (const std::vector<double>& bad : {std::vector<double>{nan, 1, 1, 1},
+                                         {-5, 1, 1, 1},
+                                         {1, 1, 1e300, 1},
+                                         {1, 1, 1, 1, 0},
+                                         {1, 1, 1, 1, 2}}) {
     EXPECT_THROW(ReadFramePair(color, depth, {"", bad}), Error);
   }
   // Missing and broken images name the file.

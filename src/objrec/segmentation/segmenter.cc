@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <queue>
@@ -39,10 +40,75 @@ void PlaneBasis(const Eigen::Vector4d& plane, Eigen::Vector3d& e1,
 struct Workspace {
   cv::Mat points;      // CV_32FC3, depth camera frame, NaN = invalid.
   cv::Mat foreground;  // CV_8UC1, 1 = object point candidate.
+  // The support region, when there is a plane: a point's foot on the plane
+  // has plane coordinates (e1.p, e2.p); `polygon` is the support polygon in
+  // those coordinates and `inside_distance` (CV_32FC1, on a kSupportCell
+  // grid whose cell (0, 0) is at `origin`) each cell's distance inside the
+  // polygon in metres (0 outside).
+  Eigen::Vector3d e1, e2;
+  std::vector<cv::Point2f> polygon;
+  cv::Point2f origin;
+  cv::Mat inside_distance;
 };
 
+constexpr double kSupportCell = 0.005;
+
+// The plane inliers that form the support surface: the inliers' feet are
+// rasterized on a 1 cm grid, cells closer than options.support_join_gap_m
+// join unless the gap between them is seen to be empty (`free`: where rays
+// pass through the plane to a point beyond it, such as the floor between
+// two tables), and the connected region holding the most inliers wins. A
+// gap that a nearer object hides joins; a second table at the same height
+// or a window sill apart from the table is not support.
+std::vector<cv::Point2f> SupportInliers(const SegmentationOptions& options,
+                                        const std::vector<cv::Point2f>& feet,
+                                        const std::vector<cv::Point2f>& free) {
+  if (feet.size() < 3) return feet;
+  constexpr double kCell = 0.01;
+  const cv::Rect2f box = cv::boundingRect(feet);
+  const int pad =
+      static_cast<int>(std::ceil(options.support_join_gap_m / 2 / kCell)) + 1;
+  const int cols = static_cast<int>(box.width / kCell) + 2 * pad + 1;
+  const int rows = static_cast<int>(box.height / kCell) + 2 * pad + 1;
+  const auto cell_of = [&](const cv::Point2f& p) {
+    return cv::Point(static_cast<int>((p.x - box.x) / kCell) + pad,
+                     static_cast<int>((p.y - box.y) / kCell) + pad);
+  };
+  cv::Mat occupied = cv::Mat::zeros(rows, cols, CV_8UC1);
+  for (const auto& p : feet) occupied.at<uint8_t>(cell_of(p)) = 1;
+  cv::Mat empty = cv::Mat::zeros(rows, cols, CV_8UC1);
+  for (const auto& p : free) {
+    const cv::Point c = cell_of(p);
+    if (c.x >= 0 && c.y >= 0 && c.x < cols && c.y < rows)
+      empty.at<uint8_t>(c) = 1;
+  }
+  cv::Mat joined = occupied;
+  const int grow = pad - 1;
+  if (grow > 0) {
+    const cv::Mat disc = cv::getStructuringElement(
+        cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1));
+    cv::dilate(occupied, joined, disc);
+    // No bridge comes near empty space: it could not go around the end of
+    // a gap seen to be empty (where the view of the gap ends).
+    cv::dilate(empty, empty, disc);
+    joined.setTo(0, empty);
+    joined |= occupied;
+  }
+  cv::Mat components;
+  const int n = cv::connectedComponents(joined, components, 8, CV_32S);
+  if (n <= 2) return feet;  // One region (label 0 is empty space).
+  std::vector<int> count(n, 0);
+  for (const auto& p : feet) ++count[components.at<int>(cell_of(p))];
+  const int best = static_cast<int>(
+      std::max_element(count.begin() + 1, count.end()) - count.begin());
+  std::vector<cv::Point2f> support;
+  for (const auto& p : feet)
+    if (components.at<int>(cell_of(p)) == best) support.push_back(p);
+  return support;
+}
+
 // Marks the object points above the plane and inside the table's hull.
-void MarkForeground(const SegmentationOptions& options,
+void MarkForeground(const SegmentationOptions& options, const Camera& camera,
                     std::optional<Eigen::Vector4d>& plane, Workspace& ws) {
   const cv::Mat& points = ws.points;
   ws.foreground = cv::Mat::zeros(points.size(), CV_8UC1);
@@ -52,47 +118,105 @@ void MarkForeground(const SegmentationOptions& options,
         ws.foreground.at<uint8_t>(v, u) = Finite(points.at<cv::Vec3f>(v, u));
     return;
   }
-  Eigen::Vector3d e1, e2;
+  Eigen::Vector3d& e1 = ws.e1;
+  Eigen::Vector3d& e2 = ws.e2;
   PlaneBasis(*plane, e1, e2);
-  std::vector<cv::Point2f> inliers;
+  std::vector<cv::Point2f> inliers, free;
+  const double below = -std::max(3 * options.plane_threshold_m, 0.02);
   for (int v = 0; v < points.rows; v += 2) {
     for (int u = 0; u < points.cols; u += 2) {
       const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
       if (!Finite(q)) continue;
       const Eigen::Vector3f p(q[0], q[1], q[2]);
-      if (std::abs(Height(*plane, p)) < options.plane_threshold_m) {
+      const double h = Height(*plane, p);
+      if (std::abs(h) < options.plane_threshold_m) {
         inliers.emplace_back(e1.dot(p.cast<double>()),
                              e2.dot(p.cast<double>()));
+      } else if (h < below) {
+        // The ray to p crossed the plane at t p, t = -d / (n . p), in
+        // (0, 1): there the plane is empty.
+        const Eigen::Vector3d pd = p.cast<double>();
+        const double np = plane->head<3>().dot(pd);
+        if (std::abs(np) < 1e-9) continue;
+        const double t = -(*plane)[3] / np;
+        if (t > 0 && t < 1) free.emplace_back(e1.dot(t * pd), e2.dot(t * pd));
       }
     }
   }
+  inliers = SupportInliers(options, inliers, free);
   std::vector<cv::Point2f> hull;
   if (inliers.size() >= 3) cv::convexHull(inliers, hull);
   // A support surface is large: a plane that covers less is an object's face
   // (a frame without the table), not what the objects stand on.
   if (hull.size() < 3 || cv::contourArea(hull) < options.plane_min_area_m2) {
     plane.reset();
-    MarkForeground(options, plane, ws);
+    MarkForeground(options, camera, plane, ws);
     return;
   }
   // The hull grown by the margin, rasterized on a 5 mm grid of the plane:
   // one lookup per pixel instead of a polygon distance test.
-  constexpr double kCell = 0.005;
+  constexpr double kCell = kSupportCell;
   cv::Mat inside;
-  cv::Point2f origin;
+  cv::Point2f& origin = ws.origin;
+  ws.polygon = hull;
   if (hull.size() >= 3) {
     const cv::Rect2f box = cv::boundingRect(hull);
-    const float margin = static_cast<float>(options.hull_margin_m);
-    origin = {box.x - margin - float(kCell), box.y - margin - float(kCell)};
-    const int cols = static_cast<int>((box.width + 2 * margin) / kCell) + 3;
-    const int rows = static_cast<int>((box.height + 2 * margin) / kCell) + 3;
+    // Room beyond the polygon for the rim distances (they matter up to
+    // support_floating_rim_m).
+    const float pad = static_cast<float>(
+        std::max(options.hull_margin_m, std::max(options.support_floating_rim_m,
+                                                 options.support_rim_band_m)) +
+        kCell);
+    origin = {box.x - pad - float(kCell), box.y - pad - float(kCell)};
+    const int cols = static_cast<int>((box.width + 2 * pad) / kCell) + 3;
+    const int rows = static_cast<int>((box.height + 2 * pad) / kCell) + 3;
     inside = cv::Mat::zeros(rows, cols, CV_8UC1);
+    const auto cell_of = [&](const cv::Point2f& p) {
+      return cv::Point(cvRound((p.x - origin.x) / kCell),
+                       cvRound((p.y - origin.y) / kCell));
+    };
     std::vector<cv::Point> cells;
-    for (const auto& p : hull)
-      cells.emplace_back(cvRound((p.x - origin.x) / kCell),
-                         cvRound((p.y - origin.y) / kCell));
+    for (const auto& p : hull) cells.push_back(cell_of(p));
     cv::fillConvexPoly(inside, cells, cv::Scalar(1));
-    const int grow = static_cast<int>(std::ceil(margin / kCell));
+    // Distances to the rim count only the edges where the table ends in
+    // view: beyond a real edge the sensor sees something (a wall, the
+    // floor); beyond the image border or a cloud's crop it sees nothing, and
+    // the table may go on. Those edges are pushed out before measuring.
+    cv::Mat rim = inside.clone();
+    const cv::Point2f centre =
+        std::accumulate(hull.begin(), hull.end(), cv::Point2f(0, 0)) /
+        static_cast<float>(hull.size());
+    const Eigen::Vector3d base = -(*plane)[3] * plane->head<3>();
+    for (size_t i = 0; i < hull.size(); ++i) {
+      const cv::Point2f a = hull[i], b = hull[(i + 1) % hull.size()];
+      const cv::Point2f along = b - a;
+      const float length = std::hypot(along.x, along.y);
+      if (length < 1e-6f) continue;
+      cv::Point2f out(along.y / length, -along.x / length);
+      if (out.dot(a - centre) < 0) out = -out;
+      constexpr int kSamples = 10;
+      int seen = 0;
+      for (int k = 0; k < kSamples; ++k) {
+        const cv::Point2f q = a + along * ((k + 0.5f) / kSamples) + out * 0.04f;
+        const Eigen::Vector3d x = base + double(q.x) * e1 + double(q.y) * e2;
+        if (!(x.z() > 0)) continue;
+        const int u = cvRound(camera.fx * x.x() / x.z() + camera.cx);
+        const int v = cvRound(camera.fy * x.y() / x.z() + camera.cy);
+        if (u >= 0 && v >= 0 && u < points.cols && v < points.rows &&
+            Finite(points.at<cv::Vec3f>(v, u)))
+          ++seen;
+      }
+      if (2 * seen >= kSamples) continue;
+      const std::vector<cv::Point> beyond = {cell_of(a), cell_of(b),
+                                             cell_of(b + out * pad),
+                                             cell_of(a + out * pad)};
+      cv::fillConvexPoly(rim, beyond, cv::Scalar(1));
+    }
+    cv::distanceTransform(rim, ws.inside_distance, cv::DIST_L2,
+                          cv::DIST_MASK_PRECISE);
+    ws.inside_distance *= kCell;
+    ws.inside_distance.setTo(0, inside == 0);
+    const int grow = static_cast<int>(std::ceil(options.hull_margin_m / kCell));
     if (grow > 0)
       cv::dilate(inside, inside,
                  cv::getStructuringElement(
@@ -404,6 +528,149 @@ void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws,
     if (*it >= 0) *it = resolve(*it);
 }
 
+// The label DropRimPieces gives the pixels of the pieces it drops, so that
+// DropFloatingPieces sees them; ForgetRimPieces turns them into -1.
+constexpr int kRimLabel = -2;
+
+void ForgetRimPieces(cv::Mat& labels) { labels.setTo(-1, labels == kRimLabel); }
+
+// Drops the pieces of `labels` (-1 = none) that do not stand inside the
+// support polygon: fewer than options.support_min_inside_share of their
+// points have a foot at least options.support_rim_band_m inside it. Those
+// rise from the polygon's rim: a wall or cupboard behind the table's far
+// edge, furniture beside it. Nothing is dropped without a support polygon.
+void DropRimPieces(const SegmentationOptions& options, const Workspace& ws,
+                   cv::Mat& labels) {
+  if (ws.inside_distance.empty() || options.support_min_inside_share <= 0)
+    return;
+  std::unordered_map<int, std::pair<int, int>> counts;  // (inside, all)
+  for (int v = 0; v < labels.rows; ++v) {
+    for (int u = 0; u < labels.cols; ++u) {
+      const int label = labels.at<int>(v, u);
+      if (label < 0) continue;
+      const Eigen::Vector3d p = At(ws.points, u, v).cast<double>();
+      const int cu = cvRound((ws.e1.dot(p) - ws.origin.x) / kSupportCell);
+      const int cv_ = cvRound((ws.e2.dot(p) - ws.origin.y) / kSupportCell);
+      auto& [inside, all] = counts[label];
+      ++all;
+      if (cu >= 0 && cv_ >= 0 && cu < ws.inside_distance.cols &&
+          cv_ < ws.inside_distance.rows &&
+          ws.inside_distance.at<float>(cv_, cu) >= options.support_rim_band_m)
+        ++inside;
+    }
+  }
+  std::unordered_map<int, bool> drop;
+  for (const auto& [label, c] : counts) {
+    drop[label] = c.first < options.support_min_inside_share * c.second;
+  }
+  for (int v = 0; v < labels.rows; ++v)
+    for (int u = 0; u < labels.cols; ++u) {
+      int& label = labels.at<int>(v, u);
+      if (label >= 0 && drop[label]) label = kRimLabel;
+    }
+}
+
+// Drops the pieces of `labels` (-1 = none, kRimLabel = a piece rising from
+// the rim) that hang in the air near the rim: their bottom (5th percentile
+// of their heights above `plane`) is more than options.support_max_gap_m
+// above it, most of their feet lie within options.support_floating_rim_m of
+// a real rim, and below them in the image (along the plane normal's image
+// direction) lies mostly the table itself or a piece rising from the rim,
+// rarely another piece. An object on another object, or one whose bottom a
+// nearer object hides, has a piece or an unknown surface below it instead.
+// A shelf board or a ledge on the wall above the table is what this drops.
+void DropFloatingPieces(const SegmentationOptions& options,
+                        const std::optional<Eigen::Vector4d>& plane,
+                        const Camera& camera, const Workspace& ws,
+                        cv::Mat& labels) {
+  if (!plane || options.support_max_gap_m <= 0 || ws.inside_distance.empty())
+    return;
+  const Eigen::Vector3d n = plane->head<3>();
+  struct Piece {
+    std::vector<float> heights;
+    std::vector<float> inside;  // Distances of the feet inside the polygon.
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int open = 0, held = 0;
+  };
+  std::unordered_map<int, Piece> pieces;
+  for (int v = 0; v < labels.rows; ++v)
+    for (int u = 0; u < labels.cols; ++u) {
+      const int label = labels.at<int>(v, u);
+      if (label < 0) continue;
+      const Eigen::Vector3f p = At(ws.points, u, v);
+      Piece& piece = pieces[label];
+      piece.heights.push_back(static_cast<float>(Height(*plane, p)));
+      piece.sum += p.cast<double>();
+      const Eigen::Vector3d pd = p.cast<double>();
+      const int cu = cvRound((ws.e1.dot(pd) - ws.origin.x) / kSupportCell);
+      const int cv_ = cvRound((ws.e2.dot(pd) - ws.origin.y) / kSupportCell);
+      piece.inside.push_back(cu >= 0 && cv_ >= 0 &&
+                                     cu < ws.inside_distance.cols &&
+                                     cv_ < ws.inside_distance.rows
+                                 ? ws.inside_distance.at<float>(cv_, cu)
+                                 : 0.f);
+    }
+  std::unordered_map<int, cv::Point2d> down;  // Image direction of -n.
+  for (auto& [label, piece] : pieces) {
+    auto nth = piece.heights.begin() + piece.heights.size() / 20;
+    std::nth_element(piece.heights.begin(), nth, piece.heights.end());
+    if (*nth <= options.support_max_gap_m) continue;
+    // Only near the rim, where walls and shelves are: most of the feet
+    // within support_floating_rim_m of it.
+    auto mid = piece.inside.begin() + piece.inside.size() / 2;
+    std::nth_element(piece.inside.begin(), mid, piece.inside.end());
+    if (*mid > options.support_floating_rim_m) continue;
+    const Eigen::Vector3d c = piece.sum / piece.heights.size();
+    const Eigen::Vector3d below = c - 0.05 * n;
+    if (!(c.z() > 0 && below.z() > 0)) continue;
+    const cv::Point2d a(camera.fx * c.x() / c.z(), camera.fy * c.y() / c.z());
+    const cv::Point2d b(camera.fx * below.x() / below.z(),
+                        camera.fy * below.y() / below.z());
+    const double length = cv::norm(b - a);
+    if (length > 1e-9) down[label] = (b - a) / length;
+  }
+  if (down.empty()) return;
+  constexpr int kSearchPx = 6;
+  for (int v = 0; v < labels.rows; ++v)
+    for (int u = 0; u < labels.cols; ++u) {
+      const int label = labels.at<int>(v, u);
+      const auto it = label < 0 ? down.end() : down.find(label);
+      if (it == down.end()) continue;
+      const cv::Point2d d = it->second;
+      // Bottom pixels only: the next pixel down is not of this piece.
+      for (int step = 1; step <= kSearchPx; ++step) {
+        const int x = cvRound(u + step * d.x), y = cvRound(v + step * d.y);
+        if (x < 0 || y < 0 || x >= labels.cols || y >= labels.rows) break;
+        const int other = labels.at<int>(y, x);
+        if (other == label) break;
+        if (other >= 0) {
+          ++pieces[label].held;
+          break;
+        }
+        if (other == kRimLabel) {
+          ++pieces[label].open;
+          break;
+        }
+        const cv::Vec3f& q = ws.points.at<cv::Vec3f>(y, x);
+        if (Finite(q)) {
+          // The table in view right below: open; anything else (an object
+          // outside the polygon, the room) tells nothing.
+          if (std::abs(Height(*plane, Eigen::Vector3f(q[0], q[1], q[2]))) <
+              options.plane_threshold_m)
+            ++pieces[label].open;
+          break;
+        }
+      }
+    }
+  for (int v = 0; v < labels.rows; ++v)
+    for (int u = 0; u < labels.cols; ++u) {
+      int& label = labels.at<int>(v, u);
+      if (label < 0 || !down.count(label)) continue;
+      const Piece& piece = pieces[label];
+      if (piece.open >= 10 && piece.open > 2 * piece.held) label = -1;
+    }
+}
+
 // Renumbers raw labels to 0..n-1 by decreasing size, dropping those smaller
 // than `min_size`; -1 stays background. Raw labels are pixel indices (union-
 // find roots) or small cluster numbers, so all lie in [0, labels.total()).
@@ -562,6 +829,12 @@ void FillExtent(const std::optional<Eigen::Vector4d>& plane_color,
 
 }  // namespace
 
+static std::string FormatNumber(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
+
 SegmentationMethod ParseSegmentationMethod(const std::string& name) {
   if (name == "paper") return SegmentationMethod::kPaper;
   if (name == "organized") return SegmentationMethod::kOrganized;
@@ -599,6 +872,11 @@ void SegmentationOptions::Check() const {
       {"min_height_slope_per_m", min_height_slope_per_m},
       {"max_height_m", max_height_m},
       {"hull_margin_m", hull_margin_m},
+      {"support_join_gap_m", support_join_gap_m},
+      {"support_rim_band_m", support_rim_band_m},
+      {"support_min_inside_share", support_min_inside_share},
+      {"support_max_gap_m", support_max_gap_m},
+      {"support_floating_rim_m", support_floating_rim_m},
       {"voxel_size_m", voxel_size_m},
       {"cluster_tolerance_m", cluster_tolerance_m},
       {"neighbor_distance_m", neighbor_distance_m},
@@ -666,6 +944,43 @@ void SegmentationOptions::Check() const {
   require(mask_growth_factor >= 0, "mask_growth_factor must be non-negative");
   require(occlusion_tolerance_m >= 0,
           "occlusion_tolerance_m must be non-negative");
+  // Upper (and some lower) bounds that keep the work finite: grids PCL and
+  // the rasters can index, searches that end (docs/limits.md).
+  struct Range {
+    const char* name;
+    double value, lo, hi;
+  };
+  const Range ranges[] = {
+      {"max_depth_m", max_depth_m, 0, 100},
+      {"plane_threshold_m", plane_threshold_m, 0, 0.5},
+      {"plane_max_iterations", double(plane_max_iterations), 1, 1e6},
+      {"plane_min_area_m2", plane_min_area_m2, 0, 100},
+      {"min_height_m", min_height_m, -0.5, 1},
+      {"min_height_slope_per_m", min_height_slope_per_m, 0, 1},
+      {"max_height_m", max_height_m, -0.5, 10},
+      {"hull_margin_m", hull_margin_m, 0, 1},
+      {"support_join_gap_m", support_join_gap_m, 0, 2},
+      {"support_rim_band_m", support_rim_band_m, 0, 1},
+      {"support_min_inside_share", support_min_inside_share, 0, 1},
+      {"support_max_gap_m", support_max_gap_m, 0, 2},
+      {"support_floating_rim_m", support_floating_rim_m, 0, 5},
+      {"voxel_size_m", voxel_size_m, 0.003, 0.5},
+      {"cluster_tolerance_m", cluster_tolerance_m, 0, 1},
+      {"min_cluster_voxels", double(min_cluster_voxels), 1, 1e7},
+      {"min_cluster_pixels", double(min_cluster_pixels), 1, 1e8},
+      {"plane_subsample_step", double(plane_subsample_step), 1, 64},
+      {"neighbor_distance_m", neighbor_distance_m, 0, 1},
+      {"neighbor_distance_slope_per_m", neighbor_distance_slope_per_m, 0, 1},
+      {"normal_radius_m", normal_radius_m, 0, 0.5},
+      {"min_piece_area_m2", min_piece_area_m2, 0, 10},
+      {"mask_growth_factor", mask_growth_factor, 0, 10},
+      {"occlusion_tolerance_m", occlusion_tolerance_m, 0, 10},
+  };
+  for (const Range& r : ranges)
+    if (r.value < r.lo || r.value > r.hi)
+      throw Error(std::string("segmentation option ") + r.name +
+                  " must be in [" + FormatNumber(r.lo) + ", " +
+                  FormatNumber(r.hi) + "] (got " + FormatNumber(r.value) + ")");
 }
 
 Segmenter::Segmenter(const SegmentationOptions& options) : options_(options) {
@@ -713,7 +1028,7 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       plane = fit->plane;
     }
   }
-  MarkForeground(options_, plane, ws);
+  MarkForeground(options_, frame.depth_camera, plane, ws);
 
   cv::Mat raw;
   std::vector<double> spacing;
@@ -740,6 +1055,9 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     for (size_t c = 0; c < clusters.cluster_voxels.size(); ++c)
       voxel_spacing[c] =
           internal::MeanNearestNeighborDistance(clusters.cluster_voxels[c]);
+    DropRimPieces(options_, ws, raw);
+    DropFloatingPieces(options_, plane, frame.depth_camera, ws, raw);
+    ForgetRimPieces(raw);
     cv::Mat before = raw.clone();
     num = RelabelBySize(raw, 1);
     spacing.assign(num, 0.0);
@@ -776,7 +1094,12 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       internal::MergeObjectPieces(options_, ws.points, colors, plane, raw,
                                   pieces);
     }
-    num = RelabelBySize(raw, options_.min_cluster_pixels);
+    // Small pieces go first so that the rim test sees whole candidates.
+    RelabelBySize(raw, options_.min_cluster_pixels);
+    DropRimPieces(options_, ws, raw);
+    DropFloatingPieces(options_, plane, frame.depth_camera, ws, raw);
+    ForgetRimPieces(raw);
+    num = RelabelBySize(raw, 1);
     // Only the projection into a separate colour camera needs the spacing.
     if (!frame.IsRegistered())
       spacing = MeanNeighborSpacing(raw, ws.points, num);
@@ -790,6 +1113,12 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     const Eigen::Vector3d n = R * plane->head<3>();
     const double d = (*plane)[3] - n.dot(frame.color_from_depth.translation());
     result.plane = Eigen::Vector4d(n.x(), n.y(), n.z(), d);
+    // Corners: foot coordinates (x, y) are the point -d n + x e1 + y e2.
+    const Eigen::Vector3d base = -(*plane)[3] * plane->head<3>();
+    for (const cv::Point2f& corner : ws.polygon)
+      result.support_polygon.push_back(
+          frame.color_from_depth *
+          (base + double(corner.x) * ws.e1 + double(corner.y) * ws.e2));
   }
   const auto segmented = std::chrono::steady_clock::now();
   result.time_ms =

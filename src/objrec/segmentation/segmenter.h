@@ -63,6 +63,31 @@ struct SegmentationOptions {
   // plane's inliers, grown by this margin, are kept (the "region around the
   // plane's inliers").
   double hull_margin_m = 0.02;
+  // The support surface is the region of the plane's inliers that holds
+  // the most of them, inliers closer than support_join_gap_m (metres)
+  // joining unless the gap is seen to be empty (rays pass through the plane
+  // there, to the floor beyond): a gap that nearer objects hide joins, a
+  // coplanar surface apart from the table (a second table, a window sill)
+  // is not support. Its convex hull is the support polygon.
+  double support_join_gap_m = 0.3;
+  // A candidate must stand inside the support polygon: at least
+  // support_min_inside_share of its points have their foot more than
+  // support_rim_band_m (metres) inside the polygon. A wall or cupboard that
+  // rises from the table's rim has its feet on the rim and is dropped
+  // (0 = keep everything).
+  double support_rim_band_m = 0.03;
+  double support_min_inside_share = 0.2;
+  // A candidate must not hang in the air at the rim: one whose bottom (5th
+  // height percentile) is more than support_max_gap_m (metres) above the
+  // plane, with no other candidate below it in the image (the table, a wall
+  // or nothing is), is dropped: a shelf board, a ledge on the wall. Objects
+  // on objects and objects whose bottom a nearer one hides mostly stay
+  // (0 = keep everything).
+  double support_max_gap_m = 0.05;
+  // ... when most of its feet lie within support_floating_rim_m (metres) of
+  // the polygon's rim: a ledge or shelf stands out from a wall, while an
+  // object whose bottom is hidden can stand anywhere.
+  double support_floating_rim_m = 0.15;
 
   // Paper pipeline: voxel size (paper B: 5 mm) and Euclidean cluster
   // tolerance (paper B: 4 cm).
@@ -146,6 +171,10 @@ struct SegmentationResult {
   // The support plane in the colour camera's frame: a·x + b·y + c·z + d = 0,
   // unit normal pointing towards the camera. Empty when none was found.
   std::optional<Eigen::Vector4d> plane;
+  // The support polygon (see support_join_gap_m): the convex hull of the
+  // support surface's inliers, corners on the plane in the colour camera's
+  // frame, in order around the hull. Empty when there is no plane.
+  std::vector<Eigen::Vector3d> support_polygon;
   // The candidates, ids 0..n-1, largest first.
   std::vector<Candidate> candidates;
   // Candidate of every depth pixel: CV_32SC1 in the depth grid, 0 for

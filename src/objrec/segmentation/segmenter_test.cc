@@ -317,6 +317,68 @@ TEST(SegmenterTest, OptionsAreChecked) {
   EXPECT_THROW(Segmenter{o}, Error);
 }
 
+TEST(SegmenterTest, OptionRangesBoundTheWork) {
+  // Each out of range value is refused with the option's name.
+  const std::vector<std::pair<double SegmentationOptions::*, double>> bad = {
+      {&SegmentationOptions::voxel_size_m, 1e-30},
+      {&SegmentationOptions::voxel_size_m, 1e-4},
+      {&SegmentationOptions::hull_margin_m, -0.01},
+      {&SegmentationOptions::hull_margin_m, 1e6},
+      {&SegmentationOptions::max_depth_m, 1e9},
+      {&SegmentationOptions::normal_radius_m, 5},
+      {&SegmentationOptions::support_join_gap_m, -1},
+      {&SegmentationOptions::support_min_inside_share, 1.5},
+      {&SegmentationOptions::support_max_gap_m, 1e3},
+      {&SegmentationOptions::support_floating_rim_m,
+       std::numeric_limits<double>::quiet_NaN()},
+      {&SegmentationOptions::occlusion_tolerance_m,
+       std::numeric_limits<double>::quiet_NaN()},
+      {&SegmentationOptions::min_height_slope_per_m,
+       std::numeric_limits<double>::quiet_NaN()},
+      {&SegmentationOptions::neighbor_distance_slope_per_m,
+       std::numeric_limits<double>::infinity()},
+  };
+  for (const auto& [field, value] : bad) {
+    SegmentationOptions o;
+    o.*field = value;
+    EXPECT_THROW(Segmenter{o}, Error) << value;
+  }
+  SegmentationOptions o;
+  o.plane_subsample_step = 1000;
+  EXPECT_THROW(Segmenter{o}, Error);
+  o = {};
+  o.voxel_size_m = 0.003;  // The smallest PCL can index over the workspace.
+  EXPECT_NO_THROW(Segmenter{o});
+}
+
+// A room around the table (walls, a wall touching the table's far edge,
+// floor, the table's body, furniture with boxes on it): no candidate may
+// lie on the background. Every candidate's depth pixels are mostly pixels
+// of the objects on the table.
+TEST(SegmenterTest, RoomScenesGiveNoBackgroundCandidate) {
+  const auto catalog = ThreeObjects();
+  int candidates = 0, objects = 0;
+  for (uint64_t seed = 0; seed < 50; ++seed) {
+    const RenderedScene scene = Render(RoomScene(catalog, 3, seed), catalog);
+    const SegmentationResult result = Segmenter().Segment(scene.frame);
+    ASSERT_TRUE(result.plane.has_value()) << "seed " << seed;
+    EXPECT_GE(result.support_polygon.size(), 3u) << "seed " << seed;
+    for (size_t i = 0; i < result.candidates.size(); ++i) {
+      const cv::Mat mask = result.labels == static_cast<int>(i + 1);
+      const int all = cv::countNonZero(mask);
+      const int on_objects = cv::countNonZero(mask & (scene.frame.labels >= 2));
+      EXPECT_GE(on_objects, 0.5 * all)
+          << "seed " << seed << ": candidate " << i << " at "
+          << result.candidates[i].bbox << " is background";
+    }
+    candidates += static_cast<int>(result.candidates.size());
+    for (int label = 2; label < 2 + 3; ++label)
+      objects += cv::countNonZero(scene.frame.labels == label) > 150;
+  }
+  // And the objects are still found (a few are hidden behind others).
+  EXPECT_GE(candidates, 0.9 * objects);
+}
+
 // The object-level cases of issue 11: each scene must give exactly the
 // ground-truth objects, each covered with IoU >= 0.9 over the pixels with
 // depth.
