@@ -67,6 +67,25 @@ if(OBJREC_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
+# ROS 1 (docs/ros.md): the objrec_ros node, the objrec_ros library (bag
+# reader) and recognize/learn --bag. AUTO builds them when Debian's ROS 1
+# packages are installed (scripts/install-deps.sh --ros).
+set(OBJREC_WITH_ROS AUTO CACHE STRING "Build the ROS 1 adapter: AUTO, ON or OFF")
+set_property(CACHE OBJREC_WITH_ROS PROPERTY STRINGS AUTO ON OFF)
+set(OBJREC_ROS_FOUND FALSE)
+if(NOT OBJREC_WITH_ROS STREQUAL "OFF")
+  include(${PROJECT_SOURCE_DIR}/cmake/ObjrecROS.cmake)
+  if(OBJREC_ROS_FOUND)
+    message(STATUS "ROS 1 found: building the objrec_ros node and --bag input")
+  elseif(OBJREC_WITH_ROS STREQUAL "ON")
+    message(FATAL_ERROR "OBJREC_WITH_ROS=ON but ROS 1 is incomplete, missing: "
+                        "${OBJREC_ROS_MISSING} (scripts/install-deps.sh --ros)")
+  else()
+    message(STATUS "ROS 1 not found (missing ${OBJREC_ROS_MISSING}): no objrec_ros "
+                   "node; scripts/install-deps.sh --ros installs it")
+  endif()
+endif()
+
 # Where tests and benchmarks look for the real data sets.
 get_filename_component(OBJREC_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 

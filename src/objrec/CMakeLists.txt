@@ -5,6 +5,9 @@ foreach(module io synth segmentation features recognizers fusion gallery pipelin
     list(APPEND OBJREC_MODULE_TARGETS objrec_${module})
   endif()
 endforeach()
+if(OBJREC_ROS_FOUND)
+  add_subdirectory(ros)
+endif()
 add_subdirectory(cli)
 
 # objrec::objrec: the whole library, for projects that use objrec.
