@@ -21,3 +21,17 @@ add_test(NAME integration/gallery
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gallery_test.sh ${OBJREC_BIN} ${INTEGRATION_TMP}/gallery)
 add_test(NAME integration/learn
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/learn_test.sh ${OBJREC_BIN} ${INTEGRATION_TMP}/learn)
+# ROS 1 (docs/ros.md): skipped (77) when objrec is built without it.
+if(TARGET objrec_ros_node)
+  set(OBJREC_ROS_NODE_BIN $<TARGET_FILE:objrec_ros_node>)
+  set(OBJREC_ROS_TOOL_BIN $<TARGET_FILE:objrec_ros_tool>)
+else()
+  set(OBJREC_ROS_NODE_BIN none)
+  set(OBJREC_ROS_TOOL_BIN none)
+endif()
+foreach(test ros_node ros_bag)
+  add_test(NAME integration/${test}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${test}_test.sh ${OBJREC_BIN} ${OBJREC_ROS_NODE_BIN}
+            ${OBJREC_ROS_TOOL_BIN} ${INTEGRATION_TMP}/${test})
+  set_tests_properties(integration/${test} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endforeach()

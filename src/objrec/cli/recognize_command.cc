@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "objrec/cli/bag_input.h"
 #include "objrec/cli/commands.h"
 #include "objrec/cli/options.h"
 #include "objrec/core/error.h"
@@ -27,6 +28,7 @@ struct RecognizeArgs {
   std::string train;
   std::string gallery;
   InputArgs inputs;
+  BagArgs bag;
   std::string json_path;
   std::string annotate_dir;
   std::optional<double> threshold;
@@ -71,7 +73,11 @@ void Run(RecognizeArgs& args, const GlobalOptions& global) {
   FinishSegmentationOptions(args.options.input.segmentation, args.method);
   args.options.threshold = args.threshold;
   args.options.Check();
-  const std::vector<Input> inputs = MakeInputs(args.inputs);
+  RequireBagSupport(args.bag);
+  if (!args.bag.path.empty() && !args.inputs.paths.empty())
+    throw Error("recognize: give INPUT... or --bag FILE, not both");
+  const std::vector<Input> inputs =
+      args.bag.path.empty() ? MakeInputs(args.inputs) : BagInputs(args.bag);
   if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
   if (args.gallery.empty() == args.train.empty())
     throw Error("recognize: give exactly one of --gallery and --train");
@@ -146,6 +152,7 @@ void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global) {
                       "experiments)");
   AddInputOptions(command, args->inputs,
                   "images, frame folders or PCD files to recognize");
+  AddBagOptions(command, args->bag);
   command->add_option("--json", args->json_path,
                       "write the results as JSON to this file "
                       "(docs/formats.md)");

@@ -17,7 +17,6 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -294,7 +293,7 @@ class RecognitionNode {
                            std::chrono::steady_clock::now() - start)
                            .count();
       const double read_ms = result.read_ms;
-      result = Recognize(frame);
+      result = recognition_->RecognizeFrame(frame, &pool_);
       result.read_ms = read_ms;
       color = frame.color;
       last_frame_ = std::move(frame);
@@ -314,24 +313,6 @@ class RecognitionNode {
           ImageFromColor(DrawRecognition(color, result.candidates), header));
   }
 
-  // TODO(ros): Recognition::RecognizeFrame once the pipeline takes frames.
-  InputResult Recognize(const Frame& frame) {
-    using Clock = std::chrono::steady_clock;
-    InputResult result;
-    result.input = frame.source;
-    result.is_scene = true;
-    auto start = Clock::now();
-    const std::vector<Candidate> candidates =
-        Segmenter(params_.options.input.segmentation).Segment(frame).candidates;
-    result.segment_ms =
-        std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-    start = Clock::now();
-    result.candidates = recognition_->RecognizeCandidates(candidates, &pool_);
-    result.recognize_ms =
-        std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-    return result;
-  }
-
   // Names the candidates of the last frame (as `objrec learn --names`),
   // stores them, retrains as the stored models were trained and reloads the
   // models.
@@ -340,13 +321,6 @@ class RecognitionNode {
     try {
       if (!last_frame_)
         throw Error("no frame has been recognized yet: nothing to learn");
-      // TODO(ros): learn from the frame in memory once the pipeline takes
-      // frames; until then it goes through a frame folder.
-      const std::filesystem::path dir =
-          std::filesystem::temp_directory_path() /
-          ("objrec_ros_learn_" + std::to_string(::getpid()));
-      std::filesystem::remove_all(dir);
-      WriteFrameFolder(*last_frame_, dir.string());
       Gallery gallery =
           Gallery::Open(params_.gallery, Gallery::Mode::kReadWrite);
       const std::vector<std::string> list = request.names;
@@ -364,8 +338,10 @@ class RecognitionNode {
       options.input = params_.options.input;
       options.labelled_by = "ros";
       const std::vector<LearnedInput> learned =
-          LearnFromInputs(gallery, {dir.string()}, namer, options);
-      std::filesystem::remove_all(dir);
+          LearnFromInputs(gallery,
+                          {Input(last_frame_->source,
+                                 [frame = *last_frame_] { return frame; })},
+                          namer, options);
       std::string message;
       int stored = 0;
       for (const auto& [id, name] : learned.at(0).named) {
