@@ -46,7 +46,7 @@ fuzz-build: deps
 	  echo "==> configuring $(FUZZ_DIR) (clang, libFuzzer, ASan, UBSan)"; \
 	  cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DOBJREC_FUZZ=ON \
-	    -DOBJREC_BUILD_TESTS=OFF -DOBJREC_BUILD_BENCHMARKS=OFF -DBUILD_SHARED_LIBS=OFF; \
+	    -DOBJREC_BUILD_TESTS=OFF -DOBJREC_BUILD_BENCHMARKS=OFF -DBUILD_SHARED_LIBS=OFF -DOBJREC_WITH_ROS=OFF; \
 	fi
 	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzzers
 

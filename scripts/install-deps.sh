@@ -2,7 +2,16 @@
 # Installs the Debian packages objrec needs to build, test and benchmark.
 # Does nothing when every package is already present. Runs apt-get as root
 # directly, otherwise through sudo.
+#   --ros   also Debian 12's ROS 1 packages for the objrec_ros node and --bag
+#           input (docs/ros.md); they leave OpenCV and PCL as they are
 set -euo pipefail
+with_ros=0
+for arg in "$@"; do
+  case $arg in
+    --ros) with_ros=1 ;;
+    *) echo "install-deps: unknown option $arg (--ros)" >&2; exit 2 ;;
+  esac
+done
 
 packages=(
   build-essential cmake ninja-build ccache pkg-config clang-format
@@ -11,6 +20,14 @@ packages=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+if [ "$with_ros" -eq 1 ]; then
+  packages+=(
+    libroscpp-dev libsensor-msgs-dev libstd-msgs-dev libvisualization-msgs-dev
+    libmessage-filters-dev libtf2-ros-dev librosbag-storage-dev librosbag-dev
+    libcv-bridge-dev libimage-transport-dev libstd-srvs-dev
+    python3-genmsg python3-gencpp python3-rosmaster python3-roslaunch python3-rosbag
+  )
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "objrec/cli/bag_input.h"
 #include "objrec/cli/commands.h"
 #include "objrec/cli/options.h"
 #include "objrec/cli/progress.h"
@@ -25,6 +26,7 @@ namespace {
 struct LearnArgs {
   std::string gallery;
   InputArgs inputs;
+  BagArgs bag;
   std::string name;
   std::vector<std::string> names;
   std::string labels_file;
@@ -164,6 +166,9 @@ Namer MakeNamer(const LearnArgs& args) {
 }
 
 void Run(LearnArgs& args, const GlobalOptions& global) {
+  RequireBagSupport(args.bag);
+  if (!args.bag.path.empty() && !args.inputs.paths.empty())
+    throw Error("learn: give INPUT... or --bag FILE, not both");
   const int ways = !args.name.empty() + !args.names.empty() +
                    !args.labels_file.empty() + args.interactive;
   if (ways != 1)
@@ -177,7 +182,8 @@ void Run(LearnArgs& args, const GlobalOptions& global) {
                              : !args.labels_file.empty() ? "labels-file"
                                                          : "cli";
   args.options.Check();
-  const std::vector<Input> inputs = MakeInputs(args.inputs);
+  const std::vector<Input> inputs =
+      args.bag.path.empty() ? MakeInputs(args.inputs) : BagInputs(args.bag);
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
   for (const std::string& spec : args.recognizers) registry.Create(spec);
   if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
@@ -244,6 +250,7 @@ void AddLearnCommand(CLI::App& app, const GlobalOptions& global) {
       ->required();
   AddInputOptions(command, args->inputs,
                   "RGB-D frame folders, PCD files or image crops");
+  AddBagOptions(command, args->bag);
   command->add_option("--name", args->name,
                       "the name of each input's largest candidate (one "
                       "object, shown in every input)");
