@@ -47,6 +47,7 @@ del c["color"]["fx"]
 json.dump(c, open(p, "w"))
 PY
 expect_fail "camera.json without fx" "fx" "$objrec" info "$tmp/nofx"
+expect_error "--bag of a missing file" "(needs objrec built with ROS 1|nothing\.bag)" "$objrec" recognize --train "$tmp" --bag "$tmp/nothing.bag"
 expect_error "pair without camera" "needs its camera" "$objrec" segment --color "$frame/color.png" --depth "$frame/depth.png"
 expect_error "pair with an unknown camera" "neither a camera preset" "$objrec" segment --color "$frame/color.png" --depth "$frame/depth.png" --camera kinnect
 expect_error "pair counts differ" "one depth image per colour image" "$objrec" segment --color "$frame/color.png" "$frame/color.png" --depth "$frame/depth.png" --camera kinect

@@ -167,8 +167,11 @@ Namer MakeNamer(const LearnArgs& args) {
 
 void Run(LearnArgs& args, const GlobalOptions& global) {
   RequireBagSupport(args.bag);
-  if (!args.bag.path.empty() && !args.inputs.paths.empty())
-    throw Error("learn: give INPUT... or --bag FILE, not both");
+  if (!args.bag.path.empty() &&
+      (!args.inputs.paths.empty() || !args.inputs.colors.empty()))
+    throw Error(
+        "learn: give INPUT... (or --color/--depth pairs) or --bag FILE, not "
+        "both");
   const int ways = !args.name.empty() + !args.names.empty() +
                    !args.labels_file.empty() + args.interactive;
   if (ways != 1)

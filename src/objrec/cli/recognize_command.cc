@@ -74,8 +74,11 @@ void Run(RecognizeArgs& args, const GlobalOptions& global) {
   args.options.threshold = args.threshold;
   args.options.Check();
   RequireBagSupport(args.bag);
-  if (!args.bag.path.empty() && !args.inputs.paths.empty())
-    throw Error("recognize: give INPUT... or --bag FILE, not both");
+  if (!args.bag.path.empty() &&
+      (!args.inputs.paths.empty() || !args.inputs.colors.empty()))
+    throw Error(
+        "recognize: give INPUT... (or --color/--depth pairs) or --bag FILE, "
+        "not both");
   const std::vector<Input> inputs =
       args.bag.path.empty() ? MakeInputs(args.inputs) : BagInputs(args.bag);
   if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
