@@ -24,6 +24,6 @@ expect_error "a topic of another type" "/camera/color/camera_info holds sensor_m
   "$objrec" recognize --gallery "$g" --bag "$tmp/frames.bag" --depth-topic /camera/color/camera_info
 printf 'not a bag' > "$tmp/broken.bag"
 expect_error "not a bag" "broken.bag: cannot read the bag" "$objrec" recognize --gallery "$g" --bag "$tmp/broken.bag"
-expect_error "INPUT and --bag" "give INPUT... or --bag" \
+expect_error "INPUT and --bag" "give INPUT.*or --bag FILE, not both" \
   "$objrec" recognize --gallery "$g" --bag "$tmp/frames.bag" "${scenes[0]}"
 finish
