@@ -49,9 +49,22 @@ struct Workspace {
   std::vector<cv::Point2f> polygon;
   cv::Point2f origin;
   cv::Mat inside_distance;
+
+  // How far the foot of `p` lies inside the support polygon, metres (0
+  // outside it or without a polygon).
+  float InsideDistance(const Eigen::Vector3d& p) const;
 };
 
 constexpr double kSupportCell = 0.005;
+
+float Workspace::InsideDistance(const Eigen::Vector3d& p) const {
+  const int cu = cvRound((e1.dot(p) - origin.x) / kSupportCell);
+  const int cv_ = cvRound((e2.dot(p) - origin.y) / kSupportCell);
+  if (cu < 0 || cv_ < 0 || cu >= inside_distance.cols ||
+      cv_ >= inside_distance.rows)
+    return 0.f;
+  return inside_distance.at<float>(cv_, cu);
+}
 
 // The plane inliers that form the support surface: the inliers' feet are
 // rasterized on a 1 cm grid, cells closer than options.support_join_gap_m
@@ -548,14 +561,10 @@ void DropRimPieces(const SegmentationOptions& options, const Workspace& ws,
     for (int u = 0; u < labels.cols; ++u) {
       const int label = labels.at<int>(v, u);
       if (label < 0) continue;
-      const Eigen::Vector3d p = At(ws.points, u, v).cast<double>();
-      const int cu = cvRound((ws.e1.dot(p) - ws.origin.x) / kSupportCell);
-      const int cv_ = cvRound((ws.e2.dot(p) - ws.origin.y) / kSupportCell);
       auto& [inside, all] = counts[label];
       ++all;
-      if (cu >= 0 && cv_ >= 0 && cu < ws.inside_distance.cols &&
-          cv_ < ws.inside_distance.rows &&
-          ws.inside_distance.at<float>(cv_, cu) >= options.support_rim_band_m)
+      if (ws.InsideDistance(At(ws.points, u, v).cast<double>()) >=
+          options.support_rim_band_m)
         ++inside;
     }
   }
@@ -601,14 +610,7 @@ void DropFloatingPieces(const SegmentationOptions& options,
       Piece& piece = pieces[label];
       piece.heights.push_back(static_cast<float>(Height(*plane, p)));
       piece.sum += p.cast<double>();
-      const Eigen::Vector3d pd = p.cast<double>();
-      const int cu = cvRound((ws.e1.dot(pd) - ws.origin.x) / kSupportCell);
-      const int cv_ = cvRound((ws.e2.dot(pd) - ws.origin.y) / kSupportCell);
-      piece.inside.push_back(cu >= 0 && cv_ >= 0 &&
-                                     cu < ws.inside_distance.cols &&
-                                     cv_ < ws.inside_distance.rows
-                                 ? ws.inside_distance.at<float>(cv_, cu)
-                                 : 0.f);
+      piece.inside.push_back(ws.InsideDistance(p.cast<double>()));
     }
   std::unordered_map<int, cv::Point2d> down;  // Image direction of -n.
   for (auto& [label, piece] : pieces) {
