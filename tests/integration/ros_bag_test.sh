@@ -8,7 +8,11 @@ source "$(dirname "$0")/ros_common.sh"
 unset ROS_MASTER_URI
 "$tool" write-bag --out "$tmp/frames.bag" --cloud "${scenes[@]}" >/dev/null
 expect_ok "recognize --bag" "frames.bag@1001.000000000: 3 candidates" \
-  "$objrec" --log-level warn recognize --gallery "$g" --bag "$tmp/frames.bag" --json "$tmp/bag.json"
+  "$objrec" --log-level warn recognize --gallery "$g" --bag "$tmp/frames.bag" --json "$tmp/bag.json" --annotate "$tmp/bag_annotated"
+n_frames=$(/usr/bin/python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))["results"]))' "$tmp/bag.json")
+n_images=$(ls "$tmp/bag_annotated" | grep -c '^frames_[0-9]*_[0-9]*\.png$')
+if [ "$n_images" -eq "$n_frames" ] && [ "$n_frames" -ge 2 ]; then echo "ok: one annotated image per bag frame ($n_images)"
+else echo "FAIL: $n_images annotated images for $n_frames bag frames: $(ls "$tmp/bag_annotated")"; failures=$((failures + 1)); fi
 if out=$(compare_results "$tmp/ref.json" "$tmp/bag.json"); then echo "ok: bag = frame folders: $out"
 else echo "FAIL: bag answers: $out"; failures=$((failures + 1)); fi
 "$objrec" --log-level warn recognize --gallery "$g" --bag "$tmp/frames.bag" --cloud-topic /camera/depth/points \

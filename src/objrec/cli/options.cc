@@ -1,5 +1,6 @@
 #include "objrec/cli/options.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -181,6 +182,13 @@ void ReportInputFailure(const std::string& message) {
 }
 
 std::string FrameStem(const std::string& path) {
+  // A bag frame, FILE@SEC.NSEC: the bag's stem and the whole stamp.
+  const size_t at = path.rfind('@');
+  if (at != std::string::npos && path.find('/', at) == std::string::npos) {
+    std::string stamp = path.substr(at + 1);
+    std::replace(stamp.begin(), stamp.end(), '.', '_');
+    return FrameStem(path.substr(0, at)) + "_" + stamp;
+  }
   std::filesystem::path p(path);
   while (!p.empty() && p.filename().empty())
     p = p.parent_path();  // Trailing '/'.

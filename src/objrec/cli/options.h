@@ -52,7 +52,8 @@ std::string JsonText(const Json& root) {
 }
 
 // The file stem a frame's outputs are named after: test0 for test0.pcd, the
-// folder's name for a frame folder.
+// folder's name for a frame folder, run_1000_000000000 for frame
+// run.bag@1000.000000000 of a bag (so frames of one second stay apart).
 std::string FrameStem(const std::string& path);
 
 }  // namespace objrec::cli
