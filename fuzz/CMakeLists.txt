@@ -21,16 +21,18 @@ objrec_add_fuzzer(fuzz_image_crop fuzz_image_crop.cc objrec_io)
 objrec_add_fuzzer(fuzz_dataset fuzz_dataset.cc objrec_io)
 objrec_add_fuzzer(fuzz_recognizer_spec fuzz_recognizer_spec.cc objrec_recognizers)
 objrec_add_fuzzer(fuzz_config fuzz_config.cc objrec_cli_config)
-foreach(recognizer hs_histogram sift_match shape bow bow_fused)
+foreach(recognizer hs_histogram sift_match shape silhouette bow bow_fused)
   objrec_add_fuzzer(fuzz_load_${recognizer} fuzz_recognizer_load.cc objrec_recognizers
                     opencv_imgproc)
   target_compile_definitions(fuzz_load_${recognizer} PRIVATE
                              OBJREC_FUZZ_RECOGNIZER="${recognizer}")
 endforeach()
 
+objrec_add_fuzzer(fuzz_load_fusion fuzz_fusion_load.cc objrec_fusion)
+
 add_executable(make_seeds make_seeds.cc)
 target_include_directories(make_seeds PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(make_seeds PRIVATE objrec_io objrec_recognizers opencv_imgcodecs
+target_link_libraries(make_seeds PRIVATE objrec_io objrec_recognizers objrec_fusion opencv_imgcodecs
                       opencv_imgproc)
 
 # The seed corpora, rewritten whenever make_seeds changes.

@@ -17,6 +17,7 @@
 #include "fuzz/fuzz_util.h"
 #include "fuzz/fuzz_views.h"
 #include "objrec/core/frame.h"
+#include "objrec/fusion/fusion_model.h"
 #include "objrec/io/camera_json.h"
 #include "objrec/io/pcd.h"
 #include "objrec/recognizers/registry.h"
@@ -265,6 +266,7 @@ void ModelSeeds(const fs::path& root) {
       {"hs_histogram", "hs_histogram"},
       {"sift_match", "sift_match"},
       {"shape", "shape"},
+      {"silhouette", "silhouette"},
       {"bow", "bow:words=8,d_step=16"},
       {"bow_fused", "bow_fused:words=8,d_step=16"}};
   int tag = 0;
@@ -280,6 +282,47 @@ void ModelSeeds(const fs::path& root) {
     } catch (const Error& e) {
       std::fprintf(stderr, "make_seeds: %s: %s\n", spec, e.what());
       std::exit(1);
+    }
+  }
+}
+
+// Fusion blobs of each classifier and feature kind, trained on scores of
+// two recognizers over three objects (the first names them right).
+void FusionSeeds(const fs::path& root) {
+  FusionSamples samples;
+  samples.labels = LabelSet({"a", "b", "c"});
+  samples.recognizers = {"first", "second"};
+  for (int t = 0; t < 3; ++t) {
+    for (int k = 0; k < 8; ++k) {
+      std::vector<Scores> scores;
+      for (int r = 0; r < 2; ++r) {
+        Scores s = Scores::Make(3, Polarity::kSimilarity);
+        for (int j = 0; j < 3; ++j) s.values[j] = 0.1 * ((j * 7 + k + r) % 5);
+        s.values[t] += r == 0 ? 1.0 : 0.3;
+        scores.push_back(s);
+      }
+      samples.scores.push_back(scores);
+      samples.truth.push_back(t);
+    }
+  }
+  Corpus corpus(root, "load_fusion", "seed");
+  for (const ClassifierType type :
+       {ClassifierType::kSvm, ClassifierType::kTree, ClassifierType::kMlp}) {
+    for (const FusionFeatures features :
+         {FusionFeatures::kObject, FusionFeatures::kRank}) {
+      FusionOptions options;
+      options.classifier.type = type;
+      options.features = features;
+      FusionModel model(options);
+      try {
+        model.Train(samples, {nullptr, 1});
+      } catch (const Error& e) {
+        std::fprintf(stderr, "make_seeds: fusion: %s\n", e.what());
+        std::exit(1);
+      }
+      const std::vector<uint8_t> blob = model.Save();
+      corpus.Add(std::string_view(reinterpret_cast<const char*>(blob.data()),
+                                  blob.size()));
     }
   }
 }
@@ -300,6 +343,7 @@ int main(int argc, char** argv) {
   objrec::fuzz::ImageSeeds(root);
   objrec::fuzz::TextSeeds(root);
   objrec::fuzz::ModelSeeds(root);
+  objrec::fuzz::FusionSeeds(root);
   fs::remove_all(tmp);
   return 0;
 }
