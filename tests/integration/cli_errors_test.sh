@@ -182,4 +182,26 @@ then
 else
   echo "FAIL: batch: exit $status, stderr $(cat "$tmp/batch.err")"; failures=$((failures + 1))
 fi
+# eval segment: a broken frame is reported and recorded, the others scored.
+mkdir -p "$tmp/evalset"
+cp -r "$frame" "$tmp/evalset/good"
+cp -r "$frame" "$tmp/evalset/broken"
+head -c 2000 "$frame/color.png" > "$tmp/evalset/broken/color.png"
+expect_error "eval segment goes past a broken frame" "evalset/broken/color.png" \
+  "$objrec" --log-level warn eval segment --dataset "$tmp/evalset" --out "$tmp/evalout"
+if [ -f "$tmp/evalout/segment_split.csv" ] && [ -f "$tmp/evalout/segment_split_scenes.csv" ] &&
+   python3 - "$tmp/evalout/segment_split.json" <<'PY'
+import json, sys
+root = json.load(open(sys.argv[1]))
+assert [s["frame"] for s in root["scenes"]] == ["good"], root["scenes"]
+assert len(root["failures"]) == 1, root["failures"]
+assert root["failures"][0]["input"].endswith("evalset/broken"), root["failures"]
+assert "color.png" in root["failures"][0]["error"]
+assert [r["frames"] for r in root["rows"] if r["category"] == "all"] == [1, 1]
+PY
+then
+  echo "ok: eval segment writes its CSV and JSON with the failure recorded"
+else
+  echo "FAIL: eval segment with a broken frame: outputs missing or wrong"; failures=$((failures + 1))
+fi
 finish

@@ -15,6 +15,7 @@
 #include "objrec/core/error.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/io/annotate.h"
+#include "objrec/io/frame_io.h"
 #include "objrec/io/image_io.h"
 #include "objrec/io/output.h"
 #include "objrec/io/text_file.h"

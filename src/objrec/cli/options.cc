@@ -1,7 +1,6 @@
 #include "objrec/cli/options.h"
 
 #include <cstdio>
-#include <filesystem>
 
 #include "objrec/cli/commands.h"
 #include "objrec/core/error.h"
@@ -178,15 +177,6 @@ void FinishSegmentationOptions(SegmentationOptions& options,
 void ReportInputFailure(const std::string& message) {
   std::fprintf(stderr, "objrec: error: %s\n",
                PrintableMessage(message).c_str());
-}
-
-std::string FrameStem(const std::string& path) {
-  std::filesystem::path p(path);
-  while (!p.empty() && p.filename().empty())
-    p = p.parent_path();  // Trailing '/'.
-  std::error_code error;
-  if (std::filesystem::is_directory(p, error)) return p.filename().string();
-  return p.stem().string();
 }
 
 void ApplyGlobalOptions(const GlobalOptions& global) {

@@ -51,8 +51,4 @@ std::string JsonText(const Json& root) {
   return root.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
-// The file stem a frame's outputs are named after: test0 for test0.pcd, the
-// folder's name for a frame folder.
-std::string FrameStem(const std::string& path);
-
 }  // namespace objrec::cli

@@ -14,6 +14,7 @@
 #include "objrec/core/thread_pool.h"
 #include "objrec/io/annotate.h"
 #include "objrec/io/dataset.h"
+#include "objrec/io/frame_io.h"
 #include "objrec/io/image_io.h"
 #include "objrec/io/output.h"
 #include "objrec/io/result_json.h"

@@ -1,14 +1,24 @@
 #include "objrec/eval/segmentation_eval.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <regex>
 #include <set>
 #include <tuple>
 
 #include "objrec/core/error.h"
+#include "objrec/core/logging.h"
+#include "objrec/io/dataset.h"
+#include "objrec/io/frame_io.h"
+#include "objrec/io/image_io.h"
+#include "objrec/io/output.h"
 
 namespace objrec {
 
@@ -246,6 +256,337 @@ int MosdCategoryOrder(const std::string& category) {
   for (int i = 0; i < 6; ++i)
     if (category == kOrder[i]) return i;
   return 6;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+bool AllFound(const std::vector<SegmentOutcome>& outcomes) {
+  for (const SegmentOutcome& o : outcomes)
+    if (o.status != SegmentStatus::kFound) return false;
+  return true;
+}
+
+// "3 5" for the segments of `outcomes` with `status`, "-" for none.
+std::string SegmentsWith(const std::vector<SegmentOutcome>& outcomes,
+                         SegmentStatus status) {
+  std::string out;
+  for (const SegmentOutcome& o : outcomes)
+    if (o.status == status)
+      out += (out.empty() ? "" : " ") + std::to_string(o.segment);
+  return out.empty() ? "-" : out;
+}
+
+// The image to draw a frame's annotation on, in the depth grid.
+cv::Mat AnnotationBase(const Frame& frame) {
+  if (frame.color.size() == frame.labels.size() &&
+      frame.color.type() == CV_8UC3)
+    return frame.color;
+  cv::Mat grey;
+  frame.DepthMetres().convertTo(grey, CV_8UC1, 60.0);
+  cv::Mat bgr;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+// Frames of an evaluation data set: the PCD files of a folder (mOSD's label
+// scheme) or its frame folders (objrec's synthetic scenes).
+std::vector<std::string> ListEvalFrames(const std::string& dir, bool& mosd) {
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) throw Error(dir + ": not a folder");
+  std::vector<std::string> pcds, folders;
+  fs::directory_iterator it(dir, error);
+  for (; !error && it != fs::directory_iterator(); it.increment(error)) {
+    const fs::directory_entry& entry = *it;
+    std::error_code entry_error;
+    if (entry.path().extension() == ".pcd")
+      pcds.push_back(entry.path().string());
+    if (entry.is_directory(entry_error) &&
+        fs::exists(entry.path() / "camera.json", entry_error))
+      folders.push_back(entry.path().string());
+  }
+  if (error)
+    throw Error(dir + ": cannot list the folder (" + error.message() + ")");
+  mosd = !pcds.empty();
+  auto& frames = mosd ? pcds : folders;
+  if (frames.empty())
+    throw Error(
+        dir +
+        ": no PCD files and no frame folders (with camera.json) to evaluate");
+  std::sort(frames.begin(), frames.end(), NaturalLess);  // test2 before test10
+  return frames;
+}
+
+// The outcome of one frame: its scene and counts, or its failure.
+struct FrameEvaluation {
+  std::optional<SceneOutcomes> scene;
+  SegmentationCounts parts, objects;
+  std::optional<FrameFailure> failure;
+};
+
+// Reads, segments and scores one frame; an objrec::Error of the input
+// becomes the failure (an InternalError is rethrown). Writes the annotation
+// (outside the input's try: an output error would hit every frame).
+FrameEvaluation EvaluateFrame(const std::string& path, bool mosd,
+                              const Segmenter& segmenter,
+                              const SegmentationEvalOptions& eval_options) {
+  FrameEvaluation out;
+  Frame frame;
+  SegmentationResult result;
+  SegmentationTruth truth;
+  SegmentationComparison part_detail, object_detail;
+  try {
+    frame = ReadFrame(path);
+    const auto start = std::chrono::steady_clock::now();
+    result = segmenter.Segment(frame);
+    const double ms = std::chrono::duration<double, std::milli>(
+                          std::chrono::steady_clock::now() - start)
+                          .count();
+    truth = mosd ? MosdTruth(frame) : SyntheticTruth(frame);
+    part_detail =
+        CompareSegmentationInDetail(result.labels, truth.parts, truth.valid);
+    object_detail =
+        CompareSegmentationInDetail(result.labels, truth.objects, truth.valid);
+    out.parts = part_detail.counts;
+    out.objects = object_detail.counts;
+    out.parts.time_ms = out.objects.time_ms = ms;
+  } catch (const InternalError&) {
+    throw;
+  } catch (const Error& e) {
+    std::string message = e.what();
+    // Errors of the comparison do not name the frame; the readers' do.
+    if (message.find(path) == std::string::npos)
+      message = path + ": " + message;
+    out.failure = FrameFailure{path, message};
+    return out;
+  }
+  out.scene = SceneOutcomes{path, mosd ? MosdCategory(path) : "synthetic",
+                            object_detail.outcomes, part_detail.outcomes};
+  if (!eval_options.annotate_dir.empty() &&
+      !(AllFound(object_detail.outcomes) && AllFound(part_detail.outcomes)))
+    WriteImage(eval_options.annotate_dir + "/" + FrameStem(path) + ".png",
+               AnnotateSegmentation(AnnotationBase(frame), result.labels,
+                                    truth.objects, object_detail.outcomes));
+  return out;
+}
+
+}  // namespace
+
+SegmentationEvaluation EvaluateSegmentationDataset(
+    const std::string& dataset_dir, const SegmentationOptions& options,
+    const SegmentationEvalOptions& eval_options, ThreadPool& pool) {
+  const Segmenter segmenter(options);
+  bool mosd = false;
+  const std::vector<std::string> frames = ListEvalFrames(dataset_dir, mosd);
+  SegmentationEvaluation evaluation;
+  evaluation.dataset = dataset_dir;
+  evaluation.method = SegmentationMethodName(options.method);
+  evaluation.frames = static_cast<int>(frames.size());
+  OBJREC_LOG_INFO("evaluating {} on {} frames of {}", evaluation.method,
+                  frames.size(), dataset_dir);
+
+  std::vector<FrameEvaluation> results(frames.size());
+  std::mutex mutex;
+  int done = 0;
+  pool.ParallelFor(static_cast<int>(frames.size()), [&](int i) {
+    results[i] = EvaluateFrame(frames[i], mosd, segmenter, eval_options);
+    std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (results[i].failure)
+      OBJREC_LOG_DEBUG("{}/{} {}: failed", done, frames.size(), frames[i]);
+    else
+      OBJREC_LOG_DEBUG(
+          "{}/{} {}: {} segments, {} candidates, {} matched, F1 {:.3f}", done,
+          frames.size(), frames[i], results[i].parts.segments,
+          results[i].parts.candidates, results[i].parts.matched,
+          results[i].parts.F1());
+    if (done % 10 == 0) OBJREC_LOG_INFO("{}/{} frames", done, frames.size());
+  });
+
+  // Summed in data set order, so that the sums do not depend on the threads.
+  std::map<std::pair<std::string, std::string>, SegmentationCounts> table;
+  std::vector<std::string> categories;
+  for (FrameEvaluation& result : results) {
+    if (result.failure) {
+      evaluation.failures.push_back(std::move(*result.failure));
+      continue;
+    }
+    const std::string category = result.scene->category;
+    // MosdCategory says "all" for a PCD not named testN: count it once.
+    if (category != "all" && std::find(categories.begin(), categories.end(),
+                                       category) == categories.end())
+      categories.push_back(category);
+    for (const std::string& c : {category, std::string("all")}) {
+      table[{c, "part"}] += result.parts;
+      table[{c, "object"}] += result.objects;
+      if (c == "all") break;
+    }
+    evaluation.scenes.push_back(std::move(*result.scene));
+  }
+  std::stable_sort(categories.begin(), categories.end(),
+                   [&](const auto& a, const auto& b) {
+                     return MosdCategoryOrder(a) < MosdCategoryOrder(b);
+                   });
+  categories.push_back("all");
+  for (const std::string level : {"part", "object"})
+    for (const std::string& category : categories)
+      evaluation.rows.push_back({category, level, table[{category, level}]});
+  return evaluation;
+}
+
+std::string SegmentationEvalTable(const SegmentationEvaluation& evaluation) {
+  // `text` left-aligned in `width` columns, as printf's %-*s.
+  const auto pad = [](const std::string& text, size_t width) {
+    return text.size() < width ? text + std::string(width - text.size(), ' ')
+                               : text;
+  };
+  std::string out =
+      "method " + evaluation.method + " on " + evaluation.dataset + " (" +
+      std::to_string(evaluation.frames) + " frames, IoU >= 0.5)\n";
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "%-10s %-6s %6s %5s %5s %6s %6s %6s %6s %5s %5s %9s\n",
+                "category", "level", "frames", "segs", "cands", "P", "R", "F1",
+                "mIoU", "over", "under", "ms/frame");
+  out += line;
+  for (const SegmentationEvalRow& row : evaluation.rows) {
+    const SegmentationCounts& c = row.counts;
+    const double ms = c.frames ? c.time_ms / c.frames : 0.0;
+    std::snprintf(line, sizeof line,
+                  " %6d %5d %5d %6.3f %6.3f %6.3f %6.3f %5d %5d %9.1f\n",
+                  c.frames, c.segments, c.candidates, c.Precision(), c.Recall(),
+                  c.F1(), c.MeanIou(), c.over_segmented, c.under_segmented, ms);
+    out += pad(row.category, 10) + " " + pad(row.level, 6) + line;
+  }
+  out +=
+      "\nscenes with objects not found (object level: merged | split "
+      "| missed):\n";
+  int failing = 0;
+  for (const SceneOutcomes& scene : evaluation.scenes) {
+    if (AllFound(scene.objects)) continue;
+    ++failing;
+    out += "  " + pad(FrameStem(scene.frame), 12) + " " +
+           pad(scene.category, 10) + " " +
+           SegmentsWith(scene.objects, SegmentStatus::kMerged) + " | " +
+           SegmentsWith(scene.objects, SegmentStatus::kSplit) + " | " +
+           SegmentsWith(scene.objects, SegmentStatus::kMissed) + "\n";
+  }
+  out += "  " + std::to_string(failing) + " of " +
+         std::to_string(evaluation.scenes.size()) + " scenes\n";
+  if (!evaluation.failures.empty())
+    out += std::to_string(evaluation.failures.size()) + " of " +
+           std::to_string(evaluation.frames) +
+           " frames could not be evaluated\n";
+  return out;
+}
+
+std::string SegmentationEvalCsv(const SegmentationEvaluation& evaluation) {
+  std::string csv =
+      "method,category,level,frames,segments,candidates,matched,precision,"
+      "recall,f1,mean_iou,over_segmented,under_segmented,ms_per_frame\n";
+  for (const SegmentationEvalRow& row : evaluation.rows) {
+    const SegmentationCounts& c = row.counts;
+    const double ms = c.frames ? c.time_ms / c.frames : 0.0;
+    char line[128];
+    std::snprintf(line, sizeof line,
+                  ",%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%d,%.2f\n", c.frames,
+                  c.segments, c.candidates, c.matched, c.Precision(),
+                  c.Recall(), c.F1(), c.MeanIou(), c.over_segmented,
+                  c.under_segmented, ms);
+    csv += evaluation.method + "," + row.category + "," + row.level + line;
+  }
+  return csv;
+}
+
+namespace {
+
+std::string OthersText(const SegmentOutcome& o) {
+  std::string others;
+  for (int x : o.others)
+    others += (others.empty() ? "" : " ") + std::to_string(x);
+  return others;
+}
+
+}  // namespace
+
+std::string SegmentationEvalScenesCsv(
+    const SegmentationEvaluation& evaluation) {
+  std::string csv =
+      "method,frame,category,level,segment,status,best_iou,others\n";
+  for (const SceneOutcomes& scene : evaluation.scenes) {
+    for (const auto& [level, outcomes] :
+         {std::pair<const char*, const std::vector<SegmentOutcome>*>{
+              "object", &scene.objects},
+          {"part", &scene.parts}}) {
+      for (const SegmentOutcome& o : *outcomes) {
+        char numbers[64];
+        std::snprintf(numbers, sizeof numbers, ",%d,%s,%.4f,", o.segment,
+                      SegmentStatusName(o.status), o.best_iou);
+        csv += evaluation.method + "," + FrameStem(scene.frame) + "," +
+               scene.category + "," + level + numbers + OthersText(o) + "\n";
+      }
+    }
+  }
+  return csv;
+}
+
+std::string SegmentationEvalJson(const SegmentationEvaluation& evaluation) {
+  using Json = nlohmann::json;  // Sorted keys, as the files always had.
+  Json rows = Json::array();
+  for (const SegmentationEvalRow& row : evaluation.rows) {
+    const SegmentationCounts& c = row.counts;
+    rows.push_back({{"method", evaluation.method},
+                    {"category", row.category},
+                    {"level", row.level},
+                    {"frames", c.frames},
+                    {"segments", c.segments},
+                    {"candidates", c.candidates},
+                    {"matched", c.matched},
+                    {"precision", c.Precision()},
+                    {"recall", c.Recall()},
+                    {"f1", c.F1()},
+                    {"mean_iou", c.MeanIou()},
+                    {"over_segmented", c.over_segmented},
+                    {"under_segmented", c.under_segmented},
+                    {"ms_per_frame", c.frames ? c.time_ms / c.frames : 0.0}});
+  }
+  Json scenes = Json::array();
+  for (const SceneOutcomes& scene : evaluation.scenes) {
+    Json levels;
+    for (const auto& [level, outcomes] :
+         {std::pair<const char*, const std::vector<SegmentOutcome>*>{
+              "object", &scene.objects},
+          {"part", &scene.parts}}) {
+      Json list = Json::array();
+      for (const SegmentOutcome& o : *outcomes)
+        list.push_back({{"segment", o.segment},
+                        {"status", SegmentStatusName(o.status)},
+                        {"best_iou", o.best_iou},
+                        {"others", o.others}});
+      levels[level] = list;
+    }
+    scenes.push_back({{"frame", FrameStem(scene.frame)},
+                      {"category", scene.category},
+                      {"segments", levels}});
+  }
+  Json failures = Json::array();
+  for (const FrameFailure& f : evaluation.failures)
+    failures.push_back({{"input", f.input}, {"error", f.error}});
+  const Json root = {{"dataset", evaluation.dataset},
+                     {"method", evaluation.method},
+                     {"rows", rows},
+                     {"scenes", scenes},
+                     {"failures", failures}};
+  return root.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
+}
+
+void WriteSegmentationEvalOutputs(const std::string& out_dir,
+                                  const SegmentationEvaluation& evaluation) {
+  const std::string base = out_dir + "/segment_" + evaluation.method;
+  WriteOutputFile(base + ".csv", SegmentationEvalCsv(evaluation));
+  WriteOutputFile(base + "_scenes.csv", SegmentationEvalScenesCsv(evaluation));
+  WriteOutputFile(base + ".json", SegmentationEvalJson(evaluation));
 }
 
 }  // namespace objrec

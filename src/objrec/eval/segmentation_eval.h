@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "objrec/core/frame.h"
+#include "objrec/core/thread_pool.h"
+#include "objrec/segmentation/segmenter.h"
 
 namespace objrec {
 
@@ -106,5 +108,94 @@ std::string MosdCategory(const std::string& path);
 // Position of a category in mOSD's own order (boxes first), for tables;
 // unknown categories sort last.
 int MosdCategoryOrder(const std::string& category);
+
+// Options of EvaluateSegmentationDataset.
+struct SegmentationEvalOptions {
+  // When not empty, an existing folder (see CreateOutputFolder): each frame
+  // with a ground-truth object or part not found is written there as
+  // <frame stem>.png (AnnotateSegmentation on the colour image, or on the
+  // depth in grey when the colour is not in the depth grid). Default empty.
+  std::string annotate_dir;
+};
+
+// What became of the ground-truth segments of one frame, at both levels.
+struct SceneOutcomes {
+  std::string frame;     // The frame's path.
+  std::string category;  // MosdCategory of the path, or "synthetic".
+  std::vector<SegmentOutcome> objects, parts;
+};
+
+// A frame of the data set that could not be evaluated.
+struct FrameFailure {
+  std::string input;  // The frame's path.
+  std::string error;  // The objrec::Error message (it names the file).
+};
+
+// One row of the result table.
+struct SegmentationEvalRow {
+  std::string category;  // An mOSD category, "synthetic" or "all".
+  std::string level;     // "part" or "object".
+  SegmentationCounts counts;
+};
+
+// The result of EvaluateSegmentationDataset.
+struct SegmentationEvaluation {
+  std::string dataset;  // The data set folder, as given.
+  std::string method;   // SegmentationMethodName of the options.
+  int frames = 0;       // Frames found in the data set (evaluated or failed).
+  // The "part" rows, then the "object" rows; in each the categories met in
+  // MosdCategoryOrder, then "all" (every evaluated frame). counts.time_ms
+  // sums the segmentation times.
+  std::vector<SegmentationEvalRow> rows;
+  // The evaluated frames, in data set order.
+  std::vector<SceneOutcomes> scenes;
+  // The frames that could not be evaluated, in data set order.
+  std::vector<FrameFailure> failures;
+};
+
+// Segments every frame of `dataset_dir` with `options` and compares the
+// candidates with the ground truth at the part and object levels (IoU >=
+// 0.5). The frames are the .pcd files of the folder (mOSD's label scheme,
+// MosdTruth, category from the name) or, when it has none, its frame folders
+// with camera.json (objrec's synthetic scenes, SyntheticTruth, category
+// "synthetic"), in natural order (test2 before test10).
+//
+// A frame that cannot be read, segmented or scored (an objrec::Error: a
+// corrupt file, no valid depth, no ground-truth labels) is recorded in
+// `failures` and the others are evaluated; an objrec::InternalError, and an
+// annotation that cannot be written, stop the evaluation and are rethrown.
+// Throws objrec::Error naming the folder when it is not a folder, cannot be
+// listed or holds no frames. Frames are evaluated in parallel on `pool`;
+// everything but the times is independent of its number of threads.
+SegmentationEvaluation EvaluateSegmentationDataset(
+    const std::string& dataset_dir, const SegmentationOptions& options,
+    const SegmentationEvalOptions& eval_options, ThreadPool& pool);
+
+// The table printed by `objrec eval segment`: one line per row (frames,
+// segments, candidates, P, R, F1, mIoU, over, under, ms/frame), then the
+// scenes with an object not found (merged | split | missed segment ids)
+// and, when frames failed, how many.
+std::string SegmentationEvalTable(const SegmentationEvaluation& evaluation);
+
+// CSV of the rows: method,category,level,frames,segments,candidates,matched,
+// precision,recall,f1,mean_iou,over_segmented,under_segmented,ms_per_frame.
+std::string SegmentationEvalCsv(const SegmentationEvaluation& evaluation);
+
+// CSV of every ground-truth segment of every evaluated frame:
+// method,frame,category,level,segment,status,best_iou,others (others:
+// space-separated ids, see SegmentOutcome).
+std::string SegmentationEvalScenesCsv(const SegmentationEvaluation& evaluation);
+
+// JSON text: {"dataset", "method", "rows": [{the CSV's columns}], "scenes":
+// [{"frame", "category", "segments": {"object": [...], "part": [...]}}],
+// "failures": [{"input", "error"}]}. Invalid UTF-8 becomes U+FFFD.
+std::string SegmentationEvalJson(const SegmentationEvaluation& evaluation);
+
+// Writes <out_dir>/segment_<method>.csv, segment_<method>_scenes.csv and
+// segment_<method>.json (the three functions above) with checked writes
+// into the existing folder `out_dir`. Throws objrec::Error naming a file
+// that cannot be written.
+void WriteSegmentationEvalOutputs(const std::string& out_dir,
+                                  const SegmentationEvaluation& evaluation);
 
 }  // namespace objrec

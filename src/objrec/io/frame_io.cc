@@ -223,6 +223,15 @@ InputKind DetectInputKind(const std::string& path) {
               "an image: .png .jpg .jpeg .bmp .tif .tiff)");
 }
 
+std::string FrameStem(const std::string& path) {
+  fs::path p(path);
+  while (!p.empty() && p.filename().empty())
+    p = p.parent_path();  // Trailing '/'.
+  std::error_code error;
+  if (fs::is_directory(p, error)) return p.filename().string();
+  return p.stem().string();
+}
+
 Frame ReadFrame(const std::string& path) {
   switch (DetectInputKind(path)) {
     case InputKind::kImage:

@@ -37,6 +37,11 @@ InputKind DetectInputKind(const std::string& path);
 // not match camera.json.
 Frame ReadFrame(const std::string& path);
 
+// The file stem a frame's outputs are named after: test0 for test0.pcd, the
+// folder's name for a frame folder (a trailing '/' ignored). Looks at the file
+// system only to tell a folder from a file; never throws.
+std::string FrameStem(const std::string& path);
+
 // Writes `frame` as a frame folder `dir` (created when missing): color.png,
 // depth.png (16-bit), camera.json and, when frame.labels is set, labels.png
 // (16-bit). CV_16UC1 depth is written unchanged with the frame's
