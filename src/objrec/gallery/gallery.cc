@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -17,6 +18,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <set>
 
 #include "objrec/core/error.h"
@@ -880,6 +882,85 @@ bool StartsWithSqliteHeader(const std::string& path) {
   return in && std::memcmp(header, "SQLite format 3", 16) == 0;
 }
 
+// The file: URI of `path` (made absolute) for sqlite3_open_v2 with
+// SQLITE_OPEN_URI: every byte but unreserved ones and '/' percent-encoded.
+std::string FileUri(const std::string& path) {
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(path, ec);
+  const std::string text = ec ? path : absolute.string();
+  std::string uri = "file://";
+  for (const unsigned char c : text) {
+    if (std::isalnum(c) || std::strchr("/-._~", c)) {
+      uri += static_cast<char>(c);
+    } else {
+      char escaped[4];
+      std::snprintf(escaped, sizeof escaped, "%%%02X", c);
+      uri += escaped;
+    }
+  }
+  return uri;
+}
+
+bool FolderIsWritable(const std::string& path) {
+  const fs::path parent = fs::path(path).parent_path();
+  return ::access(parent.empty() ? "." : parent.c_str(), W_OK) == 0;
+}
+
+bool HasWalContent(const std::string& path) {
+  std::error_code ec;
+  const uintmax_t size = fs::file_size(path + "-wal", ec);
+  return !ec && size > 0;
+}
+
+// What identifies one state of the gallery file for an immutable reader.
+struct FileStamp {
+  uintmax_t size = 0;
+  fs::file_time_type modified;
+  bool operator==(const FileStamp&) const = default;
+};
+
+std::optional<FileStamp> Stamp(const std::string& path) {
+  std::error_code ec;
+  FileStamp stamp;
+  stamp.size = fs::file_size(path, ec);
+  if (ec) return std::nullopt;
+  stamp.modified = fs::last_write_time(path, ec);
+  if (ec) return std::nullopt;
+  return stamp;
+}
+
+// A connection that only reads `path`. A WAL database needs its -shm and
+// -wal files, or a folder to create them in; when the read-only open fails
+// for want of them (the folder is not writable: read-only media, a system
+// folder) and there is no WAL content to miss, the file is opened with
+// SQLite's immutable=1 instead, which takes no locks and creates no file
+// (docs/gallery.md, "Read-only galleries"). `immutable` says which.
+SQLite::Database OpenForReading(const std::string& path, bool& immutable) {
+  immutable = false;
+  try {
+    SQLite::Database db(path, SQLite::OPEN_READONLY, kBusyTimeoutMs);
+    // The first read opens the WAL index; the open itself is lazy.
+    db.execAndGet("PRAGMA schema_version");
+    return db;
+  } catch (const SQLite::Exception& e) {
+    const int code = e.getErrorCode();
+    if ((code != SQLITE_READONLY && code != SQLITE_CANTOPEN) ||
+        FolderIsWritable(path))
+      throw;
+    if (HasWalContent(path))
+      throw Error(path +
+                  ": cannot read the gallery: its folder is not writable and "
+                  "changes not yet checkpointed wait in " +
+                  path +
+                  "-wal (open it once read-write where it can be written, "
+                  "or copy the gallery, -wal and -shm to a writable folder)");
+  }
+  immutable = true;
+  return SQLite::Database(FileUri(path) + "?immutable=1",
+                          SQLite::OPEN_READONLY | SQLite::OPEN_URI,
+                          kBusyTimeoutMs);
+}
+
 }  // namespace
 
 bool IsValidObjectName(const std::string& name) {
@@ -887,16 +968,31 @@ bool IsValidObjectName(const std::string& name) {
 }
 
 struct Gallery::Impl {
-  Impl(const std::string& path, Mode mode, SQLite::Database db)
-      : path(path), mode(mode), db(std::move(db)) {}
+  Impl(const std::string& path, Mode mode, SQLite::Database db,
+       bool immutable = false)
+      : path(path), mode(mode), immutable(immutable), db(std::move(db)) {
+    if (immutable) opened_as = Stamp(path);
+  }
 
   void CheckWritable() const {
     if (mode != Mode::kReadWrite)
       throw Error(path + ": the gallery is open read-only");
   }
 
+  // The connection. An immutable one first checks that nobody changed the
+  // file since it was opened: SQLite would not notice.
+  SQLite::Database& Db() {
+    if (immutable && (HasWalContent(path) || Stamp(path) != opened_as))
+      throw Error(path +
+                  ": the gallery changed while open read-only without locks "
+                  "(its folder is not writable); open it again");
+    return db;
+  }
+
   std::string path;
   Mode mode;
+  bool immutable;
+  std::optional<FileStamp> opened_as;
   SQLite::Database db;
 };
 
@@ -919,11 +1015,12 @@ Gallery Gallery::Open(const std::string& path, Mode mode) {
   if (!fs::is_regular_file(status))
     throw Error(path + ": not an objrec gallery (not a regular file)");
   const std::string not_a_gallery = path + ": not an objrec gallery";
+  bool immutable = false;
   try {
     // Checked read-only first, so that a file of another kind is never
     // written to (opening it read-write could roll back a journal or change
     // its journal mode).
-    SQLite::Database check(path, SQLite::OPEN_READONLY, kBusyTimeoutMs);
+    SQLite::Database check = OpenForReading(path, immutable);
     const int application_id =
         check.execAndGet("PRAGMA application_id").getInt();
     if (application_id != kApplicationId)
@@ -946,9 +1043,10 @@ Gallery Gallery::Open(const std::string& path, Mode mode) {
   }
   return Guarded(path, [&] {
     if (mode == Mode::kReadOnly) {
-      SQLite::Database db(path, SQLite::OPEN_READONLY, kBusyTimeoutMs);
+      SQLite::Database db = OpenForReading(path, immutable);
       db.exec("PRAGMA query_only = ON");
-      return Gallery(std::make_unique<Impl>(path, mode, std::move(db)));
+      return Gallery(
+          std::make_unique<Impl>(path, mode, std::move(db), immutable));
     }
     SQLite::Database db(path, SQLite::OPEN_READWRITE, kBusyTimeoutMs);
     db.exec("PRAGMA journal_mode = WAL");
@@ -964,16 +1062,16 @@ const std::string& Gallery::path() const { return impl_->path; }
 
 int64_t Gallery::Revision() const {
   return Guarded(impl_->path,
-                 [&] { return MetaValue(impl_->db, "revision", 0); });
+                 [&] { return MetaValue(impl_->Db(), "revision", 0); });
 }
 
 std::vector<GalleryObject> Gallery::Objects() const {
-  return Guarded(impl_->path, [&] { return ReadObjects(impl_->db); });
+  return Guarded(impl_->path, [&] { return ReadObjects(impl_->Db()); });
 }
 
 bool Gallery::HasObject(const std::string& name) const {
   return Guarded(impl_->path,
-                 [&] { return FindObjectId(impl_->db, name) != 0; });
+                 [&] { return FindObjectId(impl_->Db(), name) != 0; });
 }
 
 std::vector<int64_t> Gallery::AddViews(const std::vector<View>& views,
@@ -989,7 +1087,7 @@ std::vector<int64_t> Gallery::AddViews(const std::vector<View>& views,
   for (size_t i = 0; i < views.size(); ++i) CheckView(path, views[i], i);
   if (views.empty()) return {};
   return Guarded(path, [&] {
-    SQLite::Database& db = impl_->db;
+    SQLite::Database& db = impl_->Db();
     SQLite::Transaction transaction(db, SQLite::TransactionBehavior::IMMEDIATE);
     const std::string added_at = NowUtc();
     std::map<std::string, int64_t> object_ids;
@@ -1033,9 +1131,9 @@ std::vector<int64_t> Gallery::AddViews(const std::vector<View>& views,
 
 std::vector<View> Gallery::Views(const std::string& object) const {
   return Guarded(impl_->path, [&] {
-    SQLite::Transaction snapshot(impl_->db);
+    SQLite::Transaction snapshot(impl_->Db());
     std::vector<View> views;
-    for (StoredView& stored : ReadViews(impl_->db, impl_->path, object, true))
+    for (StoredView& stored : ReadViews(impl_->Db(), impl_->path, object, true))
       views.push_back(std::move(stored.view));
     return views;
   });
@@ -1044,9 +1142,10 @@ std::vector<View> Gallery::Views(const std::string& object) const {
 std::vector<GalleryViewInfo> Gallery::ViewInfos(
     const std::string& object) const {
   return Guarded(impl_->path, [&] {
-    SQLite::Transaction snapshot(impl_->db);
+    SQLite::Transaction snapshot(impl_->Db());
     std::vector<GalleryViewInfo> infos;
-    for (StoredView& stored : ReadViews(impl_->db, impl_->path, object, false))
+    for (StoredView& stored :
+         ReadViews(impl_->Db(), impl_->path, object, false))
       infos.push_back(std::move(stored.info));
     return infos;
   });
@@ -1057,7 +1156,7 @@ void Gallery::Rename(const std::string& from, const std::string& to) {
   impl_->CheckWritable();
   CheckObjectName(path, to);
   Guarded(path, [&] {
-    SQLite::Database& db = impl_->db;
+    SQLite::Database& db = impl_->Db();
     SQLite::Transaction transaction(db, SQLite::TransactionBehavior::IMMEDIATE);
     const int64_t id = FindObjectId(db, from);
     if (id == 0) ThrowUnknownObject(db, path, from);
@@ -1076,7 +1175,7 @@ void Gallery::Remove(const std::string& name) {
   const std::string& path = impl_->path;
   impl_->CheckWritable();
   Guarded(path, [&] {
-    SQLite::Database& db = impl_->db;
+    SQLite::Database& db = impl_->Db();
     SQLite::Transaction transaction(db, SQLite::TransactionBehavior::IMMEDIATE);
     const int64_t id = FindObjectId(db, name);
     if (id == 0) ThrowUnknownObject(db, path, name);
@@ -1095,7 +1194,7 @@ void Gallery::SaveModels(const StoredModels& models) {
   const std::string& path = impl_->path;
   impl_->CheckWritable();
   Guarded(path, [&] {
-    SQLite::Database& db = impl_->db;
+    SQLite::Database& db = impl_->Db();
     SQLite::Transaction transaction(db, SQLite::TransactionBehavior::IMMEDIATE);
     CheckModels(path, models, MetaValue(db, "revision", 0));
     WriteModels(db, models);
@@ -1105,8 +1204,8 @@ void Gallery::SaveModels(const StoredModels& models) {
 
 std::optional<StoredModels> Gallery::Models() const {
   return Guarded(impl_->path, [&] {
-    SQLite::Transaction snapshot(impl_->db);
-    return ReadModels(impl_->db);
+    SQLite::Transaction snapshot(impl_->Db());
+    return ReadModels(impl_->Db());
   });
 }
 
@@ -1114,7 +1213,7 @@ void Gallery::Export(const std::string& folder) const {
   const std::string& path = impl_->path;
   CheckEmptyOutputFolder(folder);
   Guarded(path, [&] {
-    SQLite::Database& db = impl_->db;
+    SQLite::Database& db = impl_->Db();
     // One read transaction: the folder shows one revision even while a
     // writer changes the gallery.
     SQLite::Transaction snapshot(db);

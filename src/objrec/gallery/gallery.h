@@ -85,6 +85,13 @@ class Gallery {
   // written, so it stays byte-for-byte unchanged), or has another schema
   // version ("gallery schema N, this objrec reads 1"). kReadOnly never
   // writes to the file; with kReadWrite the change methods below work.
+  // kReadOnly also reads a gallery in a folder this process cannot write
+  // (read-only media, a system folder), where SQLite cannot create its -shm
+  // and -wal files: it then opens the file immutable (no locks, no files
+  // created) and each later read throws objrec::Error ("changed while open
+  // read-only") when the file has changed since; it throws when
+  // uncheckpointed changes wait in a -wal file it cannot use
+  // (docs/gallery.md, "Read-only galleries").
   static Gallery Open(const std::string& path, Mode mode);
 
   Gallery(Gallery&&) noexcept;

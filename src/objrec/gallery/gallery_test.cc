@@ -1,12 +1,19 @@
 #include "objrec/gallery/gallery.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -539,6 +546,154 @@ TEST(Gallery, ReadOnlyGalleryRefusesChanges) {
             std::string::npos);
   EXPECT_EQ(gallery.Views().size(), 1u);
   EXPECT_EQ(FileBytes(path), before);
+}
+
+// Whether this process can create a file in `dir` (root can, whatever the
+// folder's mode says).
+bool CanCreateFileIn(const std::string& dir) {
+  const std::string probe = dir + "/.write_probe";
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+  if (fd < 0) return false;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return true;
+}
+
+std::vector<std::string> FolderListing(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir))
+    names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// Opens the gallery `path` (2 views of "a" and "b", models at revision 1)
+// read-only in its folder that cannot be written, reads everything, checks
+// that no file appeared, then calls `change` (another process with write
+// access changes the gallery) and expects the open gallery to refuse to
+// read on. Returns "" when all is well, else what went wrong (plain text:
+// it may run in a child process, where gtest's checks would be lost).
+std::string CheckGalleryInAReadOnlyFolder(const std::string& path,
+                                          const std::vector<View>& views,
+                                          const std::function<void()>& change) {
+  const std::string dir = fs::path(path).parent_path().string();
+  try {
+    Gallery gallery = Gallery::Open(path, Gallery::Mode::kReadOnly);
+    if (gallery.Revision() != 1)
+      return "revision " + std::to_string(gallery.Revision());
+    if (gallery.Objects().size() != 2) return "objects differ";
+    const std::vector<View> read = gallery.Views();
+    if (read.size() != views.size()) return "number of views differs";
+    for (size_t i = 0; i < read.size(); ++i)
+      if (read[i].label != views[i].label ||
+          !SameMat(read[i].candidate.crop, views[i].candidate.crop))
+        return "view " + std::to_string(i) + " differs";
+    const std::optional<StoredModels> models = gallery.Models();
+    if (!models || models->revision != 1 ||
+        models->parts.at("fusion") != std::vector<uint8_t>{1, 2, 3})
+      return "models differ";
+    if (FolderListing(dir) != std::vector<std::string>{"gallery.db"})
+      return "files appeared beside the gallery";
+    if (!gallery.HasObject("a")) return "object a missing";
+    change();
+    const std::string error = ErrorOf([&] { gallery.Objects(); });
+    if (error.find("changed while open read-only") == std::string::npos)
+      return "after a change: " + error;
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Gallery, ReadsAGalleryInAFolderNobodyMayWrite) {
+  const std::string path = NewGalleryPath("read_only_folder");
+  const std::string dir = fs::path(path).parent_path().string();
+  const std::vector<View> views = {ImageView("a", 1), ImageView("b", 2)};
+  {
+    Gallery gallery = Gallery::Create(path);
+    gallery.AddViews(views, "cli");
+    gallery.SaveModels({{{"fusion", {1, 2, 3}}}, 1});
+  }  // Closing checkpoints: gallery.db alone is left.
+  ASSERT_EQ(FolderListing(dir), std::vector<std::string>{"gallery.db"});
+  const std::string before = FileBytes(path);
+  // Another process with write access adds a view.
+  const auto add_view = [&] {
+    Gallery::Open(path, Gallery::Mode::kReadWrite)
+        .AddViews({ImageView("a", 3)}, "cli");
+  };
+  ASSERT_EQ(::chmod(path.c_str(), 0444), 0);
+  ASSERT_EQ(::chmod(dir.c_str(), 0555), 0);
+  std::string result;
+  if (!CanCreateFileIn(dir)) {
+    result = CheckGalleryInAReadOnlyFolder(path, views, [&] {
+      EXPECT_EQ(FileBytes(path), before);
+      ::chmod(dir.c_str(), 0755);
+      ::chmod(path.c_str(), 0644);
+      add_view();
+      ::chmod(path.c_str(), 0444);
+      ::chmod(dir.c_str(), 0555);
+    });
+  } else {
+    // Root: chmod does not stop it. Read as user nobody in a child process;
+    // this process (root) is the writer.
+    int to_parent[2], to_child[2];
+    ASSERT_EQ(::pipe(to_parent), 0);
+    ASSERT_EQ(::pipe(to_child), 0);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::close(to_parent[0]);
+      ::close(to_child[1]);
+      if (::setgid(65534) != 0 || ::setuid(65534) != 0 ||
+          ::access(path.c_str(), R_OK) != 0)
+        ::_exit(77);
+      std::string outcome = "the folder is writable for user nobody";
+      if (!CanCreateFileIn(dir))
+        outcome = CheckGalleryInAReadOnlyFolder(path, views, [&] {
+          // Ask the parent to change the gallery; its EOF says it did.
+          char c = 'c';
+          ssize_t ignored = ::write(to_parent[1], &c, 1);
+          ignored = ::read(to_child[0], &c, 1);
+          (void)ignored;
+        });
+      outcome = "=" + outcome;
+      const ssize_t written =
+          ::write(to_parent[1], outcome.data(), outcome.size());
+      ::_exit(written == static_cast<ssize_t>(outcome.size()) ? 0 : 1);
+    }
+    ::close(to_parent[1]);
+    ::close(to_child[0]);
+    std::string received;
+    char buffer[512];
+    ssize_t n;
+    while ((n = ::read(to_parent[0], buffer, sizeof buffer)) > 0) {
+      received.append(buffer, n);
+      if (received == "c") {
+        EXPECT_EQ(FileBytes(path), before);
+        add_view();
+        received.clear();
+        ::close(to_child[1]);  // EOF: the change is done.
+      }
+    }
+    ::close(to_parent[0]);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ::chmod(dir.c_str(), 0755);
+    ::chmod(path.c_str(), 0644);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 77)
+      GTEST_SKIP() << "running as root, and user nobody cannot be switched "
+                      "to or cannot read "
+                   << path << ": chmod cannot make the folder read-only";
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+        << "child status " << status;
+    ASSERT_FALSE(received.empty());
+    result = received.substr(1);
+  }
+  ::chmod(dir.c_str(), 0755);
+  ::chmod(path.c_str(), 0644);
+  EXPECT_EQ(result, "");
+  // The writer's view is there for the next reader.
+  EXPECT_EQ(Gallery::Open(path, Gallery::Mode::kReadOnly).Views().size(), 3u);
 }
 
 TEST(Gallery, ReportsACorruptViewInsteadOfCrashing) {
