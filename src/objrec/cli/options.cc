@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 
 #include "objrec/cli/commands.h"
 #include "objrec/core/error.h"
@@ -179,22 +178,6 @@ void FinishSegmentationOptions(SegmentationOptions& options,
 void ReportInputFailure(const std::string& message) {
   std::fprintf(stderr, "objrec: error: %s\n",
                PrintableMessage(message).c_str());
-}
-
-std::string FrameStem(const std::string& path) {
-  // A bag frame, FILE@SEC.NSEC: the bag's stem and the whole stamp.
-  const size_t at = path.rfind('@');
-  if (at != std::string::npos && path.find('/', at) == std::string::npos) {
-    std::string stamp = path.substr(at + 1);
-    std::replace(stamp.begin(), stamp.end(), '.', '_');
-    return FrameStem(path.substr(0, at)) + "_" + stamp;
-  }
-  std::filesystem::path p(path);
-  while (!p.empty() && p.filename().empty())
-    p = p.parent_path();  // Trailing '/'.
-  std::error_code error;
-  if (std::filesystem::is_directory(p, error)) return p.filename().string();
-  return p.stem().string();
 }
 
 void ApplyGlobalOptions(const GlobalOptions& global) {

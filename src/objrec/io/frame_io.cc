@@ -1,5 +1,6 @@
 #include "objrec/io/frame_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -221,6 +222,22 @@ InputKind DetectInputKind(const std::string& path) {
   throw Error(path +
               ": unknown input type (expected a frame folder, a .pcd file or "
               "an image: .png .jpg .jpeg .bmp .tif .tiff)");
+}
+
+std::string FrameStem(const std::string& path) {
+  // A bag frame, FILE@SEC.NSEC: the bag's stem and the whole stamp.
+  const size_t at = path.rfind('@');
+  if (at != std::string::npos && path.find('/', at) == std::string::npos) {
+    std::string stamp = path.substr(at + 1);
+    std::replace(stamp.begin(), stamp.end(), '.', '_');
+    return FrameStem(path.substr(0, at)) + "_" + stamp;
+  }
+  fs::path p(path);
+  while (!p.empty() && p.filename().empty())
+    p = p.parent_path();  // Trailing '/'.
+  std::error_code error;
+  if (fs::is_directory(p, error)) return p.filename().string();
+  return p.stem().string();
 }
 
 Frame ReadFrame(const std::string& path) {
