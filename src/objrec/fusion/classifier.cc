@@ -221,13 +221,13 @@ class OpenCvClassifier : public BinaryClassifier {
   void Load(BlobReader& r) override {
     const double constant = r.Read<double>();
     const int dimension = r.Read<int32_t>();
-    if (dimension < 1 || constant > 1)
+    if (dimension < 1 || dimension > 1000000 || constant > 1)
       throw Error("fusion model: corrupt classifier");
     cv::Ptr<cv::ml::StatModel> model;
     if (constant < 0) {
       const std::string text = r.ReadString();
       try {
-        model = Read(text);
+        model = Read(text, dimension);
       } catch (const cv::Exception&) {
         model.reset();
       }
@@ -240,12 +240,155 @@ class OpenCvClassifier : public BinaryClassifier {
   }
 
  protected:
-  virtual cv::Ptr<cv::ml::StatModel> Read(const std::string& text) const = 0;
+  // The model of `text`, for rows of `dimension` features.
+  virtual cv::Ptr<cv::ml::StatModel> Read(const std::string& text,
+                                          int dimension) const = 0;
 
   double constant_ = -1;
   int dimension_ = 0;
   cv::Ptr<cv::ml::StatModel> model_;
 };
+
+// OpenCV's tree reader trusts its input: a categorical variable without
+// its categories, a split on a variable out of range or a split node
+// without both children make it (or predict()) read out of bounds. So the
+// text is checked first against what TreeClassifier::Train writes: a
+// regression tree over `dimension` ordered variables, one tree of nodes in
+// OpenCV's pre-order, every split ordered and on a variable in range, every
+// split node with two children. Throws objrec::Error otherwise.
+void CheckTreeText(const std::string& text, int dimension) {
+  const auto bad = [](const std::string& why) {
+    throw Error("fusion model: corrupt tree classifier (" + why + ")");
+  };
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
+      bad("not a model");
+  } catch (const cv::Exception&) {
+    bad("not a model");
+  }
+  const cv::FileNode model = fs["model"];
+  if (!model.isMap()) bad("no model");
+  const auto integer = [&](const char* key) {
+    const cv::FileNode n = model[key];
+    if (!n.isInt()) bad(std::string("no ") + key);
+    return static_cast<int>(n);
+  };
+  const int var_all = integer("var_all");
+  const int var_count = integer("var_count");
+  if (var_count != dimension || var_all != dimension + 1 ||
+      integer("cat_var_count") != 0 || integer("is_classifier") != 0)
+    bad("variables");
+  for (const char* key : {"cat_count", "cat_map", "class_labels", "trees"})
+    if (!model[key].empty()) bad(std::string("unexpected ") + key);
+  for (const char* key : {"var_type", "var_idx", "cat_ofs"}) {
+    const cv::FileNode n = model[key];
+    if (n.empty()) continue;
+    if (!n.isSeq() || n.size() > static_cast<size_t>(2 * var_all + 2)) bad(key);
+    for (const cv::FileNode& value : n) {
+      if (!value.isInt()) bad(key);
+      const int v = static_cast<int>(value);
+      if (std::string(key) == "var_idx" ? (v < 0 || v >= var_all) : v != 0)
+        bad(key);
+    }
+  }
+  const cv::FileNode var_idx = model["var_idx"];
+  if (!var_idx.empty() && static_cast<int>(var_idx.size()) != var_count)
+    bad("var_idx");
+  const cv::FileNode nodes = model["nodes"];
+  if (!nodes.isSeq() || nodes.size() == 0 || nodes.size() > 1000000)
+    bad("nodes");
+  // OpenCV's reading order: a split node's children follow it, left first.
+  struct Slot {
+    bool split = false;
+    int children = 0;
+    int parent = -1;
+  };
+  std::vector<Slot> slots;
+  int open = -1;  // The node whose next child comes next.
+  for (const cv::FileNode& node : nodes) {
+    if (!node.isMap()) bad("node");
+    if (!slots.empty() && open < 0) bad("nodes after the tree");
+    const cv::FileNode depth = node["depth"], value = node["value"];
+    if (!depth.isInt() || !(value.isReal() || value.isInt())) bad("node");
+    const double v = static_cast<double>(value);
+    if (!std::isfinite(v)) bad("node value");
+    const cv::FileNode splits = node["splits"];
+    Slot slot;
+    slot.parent = open;
+    if (!splits.empty()) {
+      if (!splits.isSeq() || splits.size() != 1) bad("splits");
+      const cv::FileNode split = *splits.begin();
+      const cv::FileNode var = split["var"], le = split["le"];
+      if (!split.isMap() || !var.isInt() || !split["in"].empty() ||
+          !split["not_in"].empty() || !split["subset"].empty() ||
+          !(le.isReal() || le.isInt()) || !split["gt"].empty())
+        bad("split");
+      const int vi = static_cast<int>(var);
+      if (vi < 0 || vi >= var_count) bad("split variable");
+      slot.split = true;
+    }
+    if (open >= 0) ++slots[open].children;
+    slots.push_back(slot);
+    const int index = static_cast<int>(slots.size()) - 1;
+    if (slot.split) {
+      open = index;
+    } else {
+      while (open >= 0 && slots[open].children == 2) open = slots[open].parent;
+    }
+  }
+  for (const Slot& slot : slots)
+    if (slot.split && slot.children != 2) bad("a split without two children");
+}
+
+// The same for OpenCV's perceptron reader, against what
+// MlpClassifier::Train writes: layer sizes from `dimension` inputs to one
+// output, the scales and every layer's weights (with the bias row) of the
+// sizes the layers give, all finite.
+void CheckMlpText(const std::string& text, int dimension) {
+  const auto bad = [](const std::string& why) {
+    throw Error("fusion model: corrupt perceptron classifier (" + why + ")");
+  };
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
+      bad("not a model");
+  } catch (const cv::Exception&) {
+    bad("not a model");
+  }
+  const cv::FileNode model = fs["model"];
+  if (!model.isMap()) bad("no model");
+  const auto numbers = [&](const cv::FileNode& n, size_t size,
+                           const std::string& what) {
+    if (!n.isSeq() || n.size() != size) bad(what);
+    for (const cv::FileNode& value : n)
+      if (!(value.isReal() || value.isInt()) ||
+          !std::isfinite(static_cast<double>(value)))
+        bad(what);
+  };
+  const cv::FileNode sizes_node = model["layer_sizes"];
+  if (!sizes_node.isSeq() || sizes_node.size() < 2 || sizes_node.size() > 16)
+    bad("layer_sizes");
+  std::vector<int> sizes;
+  for (const cv::FileNode& n : sizes_node) {
+    if (!n.isInt()) bad("layer_sizes");
+    sizes.push_back(static_cast<int>(n));
+    if (sizes.back() < 1 || sizes.back() > 100000) bad("layer_sizes");
+  }
+  if (sizes.front() != dimension || sizes.back() != 1) bad("layer_sizes");
+  numbers(model["input_scale"], 2 * static_cast<size_t>(dimension),
+          "input_scale");
+  numbers(model["output_scale"], 2, "output_scale");
+  numbers(model["inv_output_scale"], 2, "inv_output_scale");
+  const cv::FileNode weights = model["weights"];
+  if (!weights.isSeq() || weights.size() != sizes.size() - 1) bad("weights");
+  size_t layer = 0;
+  for (const cv::FileNode& w : weights) {
+    numbers(w, static_cast<size_t>(sizes[layer] + 1) * sizes[layer + 1],
+            "weights");
+    ++layer;
+  }
+}
 
 class TreeClassifier : public OpenCvClassifier {
  public:
@@ -276,7 +419,9 @@ class TreeClassifier : public OpenCvClassifier {
   }
 
  protected:
-  cv::Ptr<cv::ml::StatModel> Read(const std::string& text) const override {
+  cv::Ptr<cv::ml::StatModel> Read(const std::string& text,
+                                  int dimension) const override {
+    CheckTreeText(text, dimension);
     return cv::Algorithm::loadFromString<cv::ml::DTrees>(text, "model");
   }
 
@@ -317,7 +462,9 @@ class MlpClassifier : public OpenCvClassifier {
   }
 
  protected:
-  cv::Ptr<cv::ml::StatModel> Read(const std::string& text) const override {
+  cv::Ptr<cv::ml::StatModel> Read(const std::string& text,
+                                  int dimension) const override {
+    CheckMlpText(text, dimension);
     return cv::Algorithm::loadFromString<cv::ml::ANN_MLP>(text, "model");
   }
 

@@ -98,6 +98,87 @@ INSTANTIATE_TEST_SUITE_P(AllTypes, ClassifierTest,
                            return ClassifierTypeName(info.param);
                          });
 
+// The model text of an OpenCV classifier's blob (constant, dimension,
+// text), and a blob with another text.
+std::string ModelText(const BinaryClassifier& classifier) {
+  BlobWriter writer("test", 1);
+  classifier.Save(writer);
+  const std::vector<uint8_t> blob = writer.Finish();
+  BlobReader reader(blob, "test", 1);
+  reader.Read<double>();
+  reader.Read<int32_t>();
+  return reader.ReadString();
+}
+
+std::vector<uint8_t> BlobWithText(int dimension, const std::string& text) {
+  BlobWriter writer("test", 1);
+  writer.Write<double>(-1.0);
+  writer.Write<int32_t>(dimension);
+  writer.WriteString(text);
+  return writer.Finish();
+}
+
+// Replaces the first `from` in `text` (which must hold it) by `to`.
+std::string Replaced(std::string text, const std::string& from,
+                     const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// OpenCV's readers trust their input (a categorical variable without its
+// categories crashed DTrees; fuzz_load_fusion found it): hostile model texts
+// are refused before OpenCV reads them, and the model stays unchanged.
+TEST(ClassifierTest, HostileOpenCvModelTextsAreRefused) {
+  std::vector<std::vector<float>> rows;
+  std::vector<int> labels;
+  Disc(200, 3, rows, labels);
+  for (const ClassifierType type :
+       {ClassifierType::kTree, ClassifierType::kMlp}) {
+    ClassifierOptions options;
+    options.type = type;
+    auto classifier = MakeClassifier(options);
+    classifier->Train(rows, labels, 5);
+    const std::string text = ModelText(*classifier);
+    std::vector<std::string> hostile;
+    if (type == ClassifierType::kTree) {
+      hostile = {Replaced(text, "var_type: [ 0", "var_type: [ 1"),
+                 Replaced(text, "var:0", "var:2"),
+                 Replaced(text, "var:0", "var:-1"),
+                 Replaced(text, "var_count: 2", "var_count: 3"),
+                 Replaced(text, "splits:", "splitz:")};
+    } else {
+      hostile = {Replaced(text, "layer_sizes: [ 2,", "layer_sizes: [ 3,"),
+                 Replaced(text, "weights:", "weightz:")};
+    }
+    // Cut in the middle: nodes or weights missing.
+    hostile.push_back(text.substr(0, text.size() / 2));
+    for (const std::string& bad : hostile) {
+      const std::vector<uint8_t> blob = BlobWithText(2, bad);
+      auto loaded = MakeClassifier(options);
+      loaded->Train(rows, labels, 5);
+      const double before = loaded->Probability({0, 0});
+      EXPECT_THROW(
+          {
+            BlobReader reader(blob, "test", 1);
+            loaded->Load(reader);
+          },
+          Error)
+          << ClassifierTypeName(type) << ":\n"
+          << bad;
+      EXPECT_EQ(loaded->Probability({0, 0}), before);
+    }
+    // The real text still loads.
+    auto loaded = MakeClassifier(options);
+    const std::vector<uint8_t> blob = BlobWithText(2, text);
+    BlobReader reader(blob, "test", 1);
+    loaded->Load(reader);
+    EXPECT_EQ(loaded->Probability({0.1f, 0.2f}),
+              classifier->Probability({0.1f, 0.2f}));
+  }
+}
+
 TEST(ClassifierOptionsTest, RangesAreChecked) {
   ClassifierOptions options;
   EXPECT_NO_THROW(options.Check());
