@@ -130,13 +130,30 @@ double ColorSimilarity(const Piece& a, const Piece& b) {
   return sum;
 }
 
-// Share of the smaller footprint that the two footprints have in common.
+// Share of the smaller footprint that the two footprints have in common,
+// counted on a 2 mm raster of the plane: cv::intersectConvexConvex returns
+// the whole of one hull for hulls that touch along an edge (two boxes side
+// by side) or have repeated corners.
 double FootprintOverlap(const Piece& a, const Piece& b) {
   if (a.hull.size() < 3 || b.hull.size() < 3) return 0.0;
-  std::vector<cv::Point2f> common;
-  const float area = cv::intersectConvexConvex(a.hull, b.hull, common, true);
-  const double smaller = std::min(a.hull_area, b.hull_area);
-  return smaller > 0 ? area / smaller : 0.0;
+  constexpr float kCell = 0.002f;
+  const cv::Rect2f box = cv::boundingRect(a.hull) & cv::boundingRect(b.hull);
+  if (box.width <= 0 || box.height <= 0) return 0.0;
+  const cv::Rect2f all = cv::boundingRect(a.hull) | cv::boundingRect(b.hull);
+  const cv::Size size(static_cast<int>(all.width / kCell) + 2,
+                      static_cast<int>(all.height / kCell) + 2);
+  const auto raster = [&](const std::vector<cv::Point2f>& hull) {
+    std::vector<cv::Point> cells;
+    for (const auto& p : hull)
+      cells.emplace_back(cvRound((p.x - all.x) / kCell),
+                         cvRound((p.y - all.y) / kCell));
+    cv::Mat mask = cv::Mat::zeros(size, CV_8UC1);
+    cv::fillConvexPoly(mask, cells, cv::Scalar(1));
+    return mask;
+  };
+  const cv::Mat ma = raster(a.hull), mb = raster(b.hull);
+  const int smaller = std::min(cv::countNonZero(ma), cv::countNonZero(mb));
+  return smaller > 0 ? double(cv::countNonZero(ma & mb)) / smaller : 0.0;
 }
 
 bool OnTopOf(const Piece& upper, const Piece& lower, double tolerance_m) {
