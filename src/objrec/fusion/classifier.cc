@@ -249,6 +249,30 @@ class OpenCvClassifier : public BinaryClassifier {
   cv::Ptr<cv::ml::StatModel> model_;
 };
 
+// Opens the YAML text of an OpenCV model as OpenCV writes it: printable
+// ASCII and newlines after a "%YAML:1.0" line. Anything else is refused
+// before OpenCV's parser sees it (NUL and other bytes can make it loop for
+// minutes). `what` names the model in the error.
+cv::FileNode OpenModelText(const std::string& text, cv::FileStorage& fs,
+                           const char* what) {
+  const auto bad = [&](const std::string& why) {
+    throw Error(std::string("fusion model: corrupt ") + what + " (" + why +
+                ")");
+  };
+  if (text.rfind("%YAML:1.0\n", 0) != 0) bad("not OpenCV YAML");
+  for (const char c : text)
+    if (c != '\n' && (c < 0x20 || c > 0x7e)) bad("not printable text");
+  try {
+    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
+      bad("not a model");
+  } catch (const cv::Exception&) {
+    bad("not a model");
+  }
+  const cv::FileNode model = fs["model"];
+  if (!model.isMap()) bad("no model");
+  return model;
+}
+
 // OpenCV's tree reader trusts its input: a categorical variable without
 // its categories, a split on a variable out of range or a split node
 // without both children make it (or predict()) read out of bounds. So the
@@ -261,14 +285,7 @@ void CheckTreeText(const std::string& text, int dimension) {
     throw Error("fusion model: corrupt tree classifier (" + why + ")");
   };
   cv::FileStorage fs;
-  try {
-    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
-      bad("not a model");
-  } catch (const cv::Exception&) {
-    bad("not a model");
-  }
-  const cv::FileNode model = fs["model"];
-  if (!model.isMap()) bad("no model");
+  const cv::FileNode model = OpenModelText(text, fs, "tree classifier");
   const auto integer = [&](const char* key) {
     const cv::FileNode n = model[key];
     if (!n.isInt()) bad(std::string("no ") + key);
@@ -350,14 +367,7 @@ void CheckMlpText(const std::string& text, int dimension) {
     throw Error("fusion model: corrupt perceptron classifier (" + why + ")");
   };
   cv::FileStorage fs;
-  try {
-    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
-      bad("not a model");
-  } catch (const cv::Exception&) {
-    bad("not a model");
-  }
-  const cv::FileNode model = fs["model"];
-  if (!model.isMap()) bad("no model");
+  const cv::FileNode model = OpenModelText(text, fs, "perceptron classifier");
   const auto numbers = [&](const cv::FileNode& n, size_t size,
                            const std::string& what) {
     if (!n.isSeq() || n.size() != size) bad(what);

@@ -154,6 +154,9 @@ TEST(ClassifierTest, HostileOpenCvModelTextsAreRefused) {
     }
     // Cut in the middle: nodes or weights missing.
     hostile.push_back(text.substr(0, text.size() / 2));
+    // Bytes OpenCV never writes (a NUL made its parser loop for minutes).
+    hostile.push_back(Replaced(text, "model:", std::string("model:\0\x94", 8)));
+    hostile.push_back("model: 1\n" + text);
     for (const std::string& bad : hostile) {
       const std::vector<uint8_t> blob = BlobWithText(2, bad);
       auto loaded = MakeClassifier(options);
