@@ -293,9 +293,24 @@ void CheckTreeText(const std::string& text, int dimension) {
   };
   const int var_all = integer("var_all");
   const int var_count = integer("var_count");
-  if (var_count != dimension || var_all != dimension + 1 ||
+  if (integer("format") != 3 || var_count != dimension ||
+      var_all != dimension + 1 || integer("ord_var_count") != var_all ||
       integer("cat_var_count") != 0 || integer("is_classifier") != 0)
     bad("variables");
+  // One type (ordered: 0) and one substitute per variable: OpenCV indexes
+  // them by variable without checking their lengths.
+  const cv::FileNode var_type = model["var_type"];
+  if (!var_type.isSeq() || static_cast<int>(var_type.size()) != var_all)
+    bad("var_type");
+  const cv::FileNode missing = model["missing_subst"];
+  if (!missing.empty()) {
+    if (!missing.isSeq() || static_cast<int>(missing.size()) != var_all)
+      bad("missing_subst");
+    for (const cv::FileNode& value : missing)
+      if (!(value.isReal() || value.isInt()) ||
+          !std::isfinite(static_cast<double>(value)))
+        bad("missing_subst");
+  }
   for (const char* key : {"cat_count", "cat_map", "class_labels", "trees"})
     if (!model[key].empty()) bad(std::string("unexpected ") + key);
   for (const char* key : {"var_type", "var_idx", "cat_ofs"}) {
