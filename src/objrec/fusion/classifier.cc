@@ -262,6 +262,15 @@ cv::FileNode OpenModelText(const std::string& text, cv::FileStorage& fs,
   if (text.rfind("%YAML:1.0\n", 0) != 0) bad("not OpenCV YAML");
   for (const char c : text)
     if (c != '\n' && (c < 0x20 || c > 0x7e)) bad("not printable text");
+  // An empty key (": 54" after '{', ',', '-' or at the start of a line)
+  // makes OpenCV's parser abort the process; OpenCV never writes one.
+  char before = '\n';
+  for (const char c : text) {
+    if (c == ':' &&
+        (before == '{' || before == ',' || before == '-' || before == '\n'))
+      bad("empty key");
+    if (c != ' ') before = c;
+  }
   try {
     if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
       bad("not a model");

@@ -149,7 +149,8 @@ TEST(ClassifierTest, HostileOpenCvModelTextsAreRefused) {
                  Replaced(text, "var_count: 2", "var_count: 3"),
                  Replaced(text, "splits:", "splitz:"),
                  Replaced(text, "var_type: [ 0,", "var_type: [ 0,#"),
-                 Replaced(text, "format: 3", "format: 2")};
+                 Replaced(text, "format: 3", "format: 2"),
+                 Replaced(text, "{ var:0,", "{ : 54,")};
     } else {
       hostile = {Replaced(text, "layer_sizes: [ 2,", "layer_sizes: [ 3,"),
                  Replaced(text, "weights:", "weightz:")};
