@@ -45,11 +45,18 @@ struct Workspace {
   // those coordinates and `inside_distance` (CV_32FC1, on a kSupportCell
   // grid whose cell (0, 0) is at `origin`) each cell's distance inside the
   // polygon in metres (0 outside).
-  Eigen::Vector3d e1, e2;
+  // `base` is the plane's point nearest the camera (-d n).
+  Eigen::Vector3d e1, e2, base;
   std::vector<cv::Point2f> polygon;
   cv::Point2f origin;
   cv::Mat inside_distance;
 
+  // The grid cell (column, row) of the foot of `p`.
+  cv::Point Cell(const Eigen::Vector3d& p) const;
+  // The point on the plane at plane coordinates `q`.
+  Eigen::Vector3d OnPlane(const cv::Point2f& q) const {
+    return base + double(q.x) * e1 + double(q.y) * e2;
+  }
   // How far the foot of `p` lies inside the support polygon, metres (0
   // outside it or without a polygon).
   float InsideDistance(const Eigen::Vector3d& p) const;
@@ -57,13 +64,16 @@ struct Workspace {
 
 constexpr double kSupportCell = 0.005;
 
+cv::Point Workspace::Cell(const Eigen::Vector3d& p) const {
+  return {cvRound((e1.dot(p) - origin.x) / kSupportCell),
+          cvRound((e2.dot(p) - origin.y) / kSupportCell)};
+}
+
 float Workspace::InsideDistance(const Eigen::Vector3d& p) const {
-  const int cu = cvRound((e1.dot(p) - origin.x) / kSupportCell);
-  const int cv_ = cvRound((e2.dot(p) - origin.y) / kSupportCell);
-  if (cu < 0 || cv_ < 0 || cu >= inside_distance.cols ||
-      cv_ >= inside_distance.rows)
+  const cv::Point c = Cell(p);
+  if (!cv::Rect(0, 0, inside_distance.cols, inside_distance.rows).contains(c))
     return 0.f;
-  return inside_distance.at<float>(cv_, cu);
+  return inside_distance.at<float>(c);
 }
 
 // The plane inliers that form the support surface: the inliers' feet are
@@ -134,6 +144,7 @@ void MarkForeground(const SegmentationOptions& options, const Camera& camera,
   Eigen::Vector3d& e1 = ws.e1;
   Eigen::Vector3d& e2 = ws.e2;
   PlaneBasis(*plane, e1, e2);
+  ws.base = -(*plane)[3] * plane->head<3>();
   std::vector<cv::Point2f> inliers, free;
   const double below = -std::max(3 * options.plane_threshold_m, 0.02);
   for (int v = 0; v < points.rows; v += 2) {
@@ -199,7 +210,6 @@ void MarkForeground(const SegmentationOptions& options, const Camera& camera,
     const cv::Point2f centre =
         std::accumulate(hull.begin(), hull.end(), cv::Point2f(0, 0)) /
         static_cast<float>(hull.size());
-    const Eigen::Vector3d base = -(*plane)[3] * plane->head<3>();
     for (size_t i = 0; i < hull.size(); ++i) {
       const cv::Point2f a = hull[i], b = hull[(i + 1) % hull.size()];
       const cv::Point2f along = b - a;
@@ -211,7 +221,7 @@ void MarkForeground(const SegmentationOptions& options, const Camera& camera,
       int seen = 0;
       for (int k = 0; k < kSamples; ++k) {
         const cv::Point2f q = a + along * ((k + 0.5f) / kSamples) + out * 0.04f;
-        const Eigen::Vector3d x = base + double(q.x) * e1 + double(q.y) * e2;
+        const Eigen::Vector3d x = ws.OnPlane(q);
         if (!(x.z() > 0)) continue;
         const int u = cvRound(camera.fx * x.x() / x.z() + camera.cx);
         const int v = cvRound(camera.fy * x.y() / x.z() + camera.cy);
@@ -247,10 +257,9 @@ void MarkForeground(const SegmentationOptions& options, const Camera& camera,
           options.min_height_m + options.min_height_slope_per_m * q[2] * q[2];
       if (h <= min_height || h >= options.max_height_m) continue;
       if (!inside.empty()) {
-        const int cu = cvRound((e1.dot(p.cast<double>()) - origin.x) / kCell);
-        const int cv_ = cvRound((e2.dot(p.cast<double>()) - origin.y) / kCell);
-        if (cu < 0 || cv_ < 0 || cu >= inside.cols || cv_ >= inside.rows ||
-            !inside.at<uint8_t>(cv_, cu))
+        const cv::Point c = ws.Cell(p.cast<double>());
+        if (!cv::Rect(0, 0, inside.cols, inside.rows).contains(c) ||
+            !inside.at<uint8_t>(c))
           continue;
       }
       ws.foreground.at<uint8_t>(v, u) = 1;
@@ -1115,12 +1124,9 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     const Eigen::Vector3d n = R * plane->head<3>();
     const double d = (*plane)[3] - n.dot(frame.color_from_depth.translation());
     result.plane = Eigen::Vector4d(n.x(), n.y(), n.z(), d);
-    // Corners: foot coordinates (x, y) are the point -d n + x e1 + y e2.
-    const Eigen::Vector3d base = -(*plane)[3] * plane->head<3>();
     for (const cv::Point2f& corner : ws.polygon)
-      result.support_polygon.push_back(
-          frame.color_from_depth *
-          (base + double(corner.x) * ws.e1 + double(corner.y) * ws.e2));
+      result.support_polygon.push_back(frame.color_from_depth *
+                                       ws.OnPlane(corner));
   }
   const auto segmented = std::chrono::steady_clock::now();
   result.time_ms =
