@@ -1,12 +1,13 @@
 objrec_add_library(fusion
-  SRCS augment.cc classifier.cc cross_validation.cc fusion_model.cc score_features.cc
-       stacking.cc
+  SRCS augment.cc classifier.cc cross_validation.cc fusion_model.cc ml_models.cc
+       score_features.cc stacking.cc
   PUBLIC_LINK objrec_core objrec_recognizers opencv_core
   PRIVATE_LINK objrec_features opencv_imgproc opencv_ml ${LIBSVM_LIBRARY})
 target_include_directories(objrec_fusion PRIVATE ${LIBSVM_INCLUDE_DIR})
 
 objrec_add_test(score_features_test SRCS score_features_test.cc LINK objrec_fusion)
 objrec_add_test(classifier_test SRCS classifier_test.cc LINK objrec_fusion)
+objrec_add_test(ml_models_test SRCS ml_models_test.cc LINK objrec_fusion opencv_ml)
 objrec_add_test(fusion_model_test SRCS fusion_model_test.cc LINK objrec_fusion)
 objrec_add_test(stacking_test SRCS stacking_test.cc LINK objrec_fusion)
 objrec_add_test(fusion_synthetic_test SRCS fusion_synthetic_test.cc

@@ -9,6 +9,7 @@
 
 #include "objrec/core/error.h"
 #include "objrec/core/random.h"
+#include "objrec/fusion/ml_models.h"
 
 namespace objrec {
 namespace {
@@ -189,18 +190,19 @@ cv::Mat RowsToMat(const std::vector<std::vector<float>>& rows) {
   return m;
 }
 
-// A tree or an MLP: trained by a subclass, kept as an OpenCV StatModel and
-// stored as OpenCV's own YAML text.
-class OpenCvClassifier : public BinaryClassifier {
+// A tree or an MLP: OpenCV ml trains it, objrec's own form (ml_models.h)
+// keeps, stores and evaluates it, so that no model file reaches OpenCV's
+// readers.
+template <typename Model>
+class OpenCvTrainedClassifier : public BinaryClassifier {
  public:
   double Probability(const std::vector<float>& row) const override {
     if (constant_ >= 0) return constant_;
     OBJREC_CHECK(static_cast<int>(row.size()) == dimension_,
                  "feature length " << row.size() << " != " << dimension_);
-    const cv::Mat x(1, dimension_, CV_32F, const_cast<float*>(row.data()));
-    cv::Mat out;
-    model_->predict(x, out);
-    return std::clamp(static_cast<double>(out.at<float>(0, 0)), 0.0, 1.0);
+    const double p = model_.Predict(row.data());
+    // NaN only from a model whose sums overflow (a corrupt one).
+    return std::isnan(p) ? 0.0 : std::clamp(p, 0.0, 1.0);
   }
 
   int Dimension() const override { return dimension_; }
@@ -208,237 +210,53 @@ class OpenCvClassifier : public BinaryClassifier {
   void Save(BlobWriter& w) const override {
     w.Write(constant_);
     w.Write<int32_t>(dimension_);
-    if (constant_ >= 0) return;
-    cv::FileStorage fs(".yml",
-                       cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-    fs << "model"
-       << "{";
-    model_->write(fs);
-    fs << "}";
-    w.WriteString(fs.releaseAndGetString());
+    if (constant_ < 0) model_.Save(w);
   }
 
   void Load(BlobReader& r) override {
     const double constant = r.Read<double>();
     const int dimension = r.Read<int32_t>();
-    if (dimension < 1 || dimension > 1000000 || constant > 1)
+    if (dimension < 1 || dimension > 1000000 || !(constant <= 1))
       throw Error("fusion model: corrupt classifier");
-    cv::Ptr<cv::ml::StatModel> model;
-    if (constant < 0) {
-      const std::string text = r.ReadString();
-      try {
-        model = Read(text, dimension);
-      } catch (const cv::Exception&) {
-        model.reset();
-      }
-      if (!model || !model->isTrained() || model->getVarCount() != dimension)
-        throw Error("fusion model: corrupt classifier");
-    }
+    Model model;
+    if (constant < 0) model = Model::Load(r, dimension);
     constant_ = constant;
     dimension_ = dimension;
-    model_ = model;
+    model_ = std::move(model);
   }
 
  protected:
-  // The model of `text`, for rows of `dimension` features.
-  virtual cv::Ptr<cv::ml::StatModel> Read(const std::string& text,
-                                          int dimension) const = 0;
+  // Starts a Train(): checks the samples, sets the dimension and the
+  // constant answer. False when the labels leave nothing to train.
+  bool BeginTraining(const std::vector<std::vector<float>>& rows,
+                     const std::vector<int>& labels) {
+    CheckRows(rows, labels);
+    dimension_ = static_cast<int>(rows[0].size());
+    constant_ = ConstantAnswer(labels);
+    model_ = Model();
+    return constant_ < 0;
+  }
 
   double constant_ = -1;
   int dimension_ = 0;
-  cv::Ptr<cv::ml::StatModel> model_;
+  Model model_;
 };
 
-// Opens the YAML text of an OpenCV model as OpenCV writes it: printable
-// ASCII and newlines after a "%YAML:1.0" line. Anything else is refused
-// before OpenCV's parser sees it (NUL and other bytes can make it loop for
-// minutes). `what` names the model in the error.
-cv::FileNode OpenModelText(const std::string& text, cv::FileStorage& fs,
-                           const char* what) {
-  const auto bad = [&](const std::string& why) {
-    throw Error(std::string("fusion model: corrupt ") + what + " (" + why +
-                ")");
-  };
-  if (text.rfind("%YAML:1.0\n", 0) != 0) bad("not OpenCV YAML");
-  for (const char c : text)
-    if (c != '\n' && (c < 0x20 || c > 0x7e)) bad("not printable text");
-  // An empty key (": 54" after '{', ',', '-' or at the start of a line)
-  // makes OpenCV's parser abort the process; OpenCV never writes one.
-  char before = '\n';
-  for (const char c : text) {
-    if (c == ':' &&
-        (before == '{' || before == ',' || before == '-' || before == '\n'))
-      bad("empty key");
-    if (c != ' ') before = c;
-  }
-  try {
-    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
-      bad("not a model");
-  } catch (const cv::Exception&) {
-    bad("not a model");
-  }
-  const cv::FileNode model = fs["model"];
-  if (!model.isMap()) bad("no model");
-  return model;
+cv::Mat LabelsToMat(const std::vector<int>& labels) {
+  cv::Mat responses(static_cast<int>(labels.size()), 1, CV_32F);
+  for (size_t i = 0; i < labels.size(); ++i)
+    responses.at<float>(static_cast<int>(i)) = static_cast<float>(labels[i]);
+  return responses;
 }
 
-// OpenCV's tree reader trusts its input: a categorical variable without
-// its categories, a split on a variable out of range or a split node
-// without both children make it (or predict()) read out of bounds. So the
-// text is checked first against what TreeClassifier::Train writes: a
-// regression tree over `dimension` ordered variables, one tree of nodes in
-// OpenCV's pre-order, every split ordered and on a variable in range, every
-// split node with two children. Throws objrec::Error otherwise.
-void CheckTreeText(const std::string& text, int dimension) {
-  const auto bad = [](const std::string& why) {
-    throw Error("fusion model: corrupt tree classifier (" + why + ")");
-  };
-  cv::FileStorage fs;
-  const cv::FileNode model = OpenModelText(text, fs, "tree classifier");
-  const auto integer = [&](const char* key) {
-    const cv::FileNode n = model[key];
-    if (!n.isInt()) bad(std::string("no ") + key);
-    return static_cast<int>(n);
-  };
-  const int var_all = integer("var_all");
-  const int var_count = integer("var_count");
-  if (integer("format") != 3 || var_count != dimension ||
-      var_all != dimension + 1 || integer("ord_var_count") != var_all ||
-      integer("cat_var_count") != 0 || integer("is_classifier") != 0)
-    bad("variables");
-  // One type (ordered: 0) and one substitute per variable: OpenCV indexes
-  // them by variable without checking their lengths.
-  const cv::FileNode var_type = model["var_type"];
-  if (!var_type.isSeq() || static_cast<int>(var_type.size()) != var_all)
-    bad("var_type");
-  const cv::FileNode missing = model["missing_subst"];
-  if (!missing.empty()) {
-    if (!missing.isSeq() || static_cast<int>(missing.size()) != var_all)
-      bad("missing_subst");
-    for (const cv::FileNode& value : missing)
-      if (!(value.isReal() || value.isInt()) ||
-          !std::isfinite(static_cast<double>(value)))
-        bad("missing_subst");
-  }
-  for (const char* key : {"cat_count", "cat_map", "class_labels", "trees"})
-    if (!model[key].empty()) bad(std::string("unexpected ") + key);
-  for (const char* key : {"var_type", "var_idx", "cat_ofs"}) {
-    const cv::FileNode n = model[key];
-    if (n.empty()) continue;
-    if (!n.isSeq() || n.size() > static_cast<size_t>(2 * var_all + 2)) bad(key);
-    for (const cv::FileNode& value : n) {
-      if (!value.isInt()) bad(key);
-      const int v = static_cast<int>(value);
-      if (std::string(key) == "var_idx" ? (v < 0 || v >= var_all) : v != 0)
-        bad(key);
-    }
-  }
-  const cv::FileNode var_idx = model["var_idx"];
-  if (!var_idx.empty() && static_cast<int>(var_idx.size()) != var_count)
-    bad("var_idx");
-  const cv::FileNode nodes = model["nodes"];
-  if (!nodes.isSeq() || nodes.size() == 0 || nodes.size() > 1000000)
-    bad("nodes");
-  // OpenCV's reading order: a split node's children follow it, left first.
-  struct Slot {
-    bool split = false;
-    int children = 0;
-    int parent = -1;
-  };
-  std::vector<Slot> slots;
-  int open = -1;  // The node whose next child comes next.
-  for (const cv::FileNode& node : nodes) {
-    if (!node.isMap()) bad("node");
-    if (!slots.empty() && open < 0) bad("nodes after the tree");
-    const cv::FileNode depth = node["depth"], value = node["value"];
-    if (!depth.isInt() || !(value.isReal() || value.isInt())) bad("node");
-    const double v = static_cast<double>(value);
-    if (!std::isfinite(v)) bad("node value");
-    const cv::FileNode splits = node["splits"];
-    Slot slot;
-    slot.parent = open;
-    if (!splits.empty()) {
-      if (!splits.isSeq() || splits.size() != 1) bad("splits");
-      const cv::FileNode split = *splits.begin();
-      const cv::FileNode var = split["var"], le = split["le"];
-      if (!split.isMap() || !var.isInt() || !split["in"].empty() ||
-          !split["not_in"].empty() || !split["subset"].empty() ||
-          !(le.isReal() || le.isInt()) || !split["gt"].empty())
-        bad("split");
-      const int vi = static_cast<int>(var);
-      if (vi < 0 || vi >= var_count) bad("split variable");
-      slot.split = true;
-    }
-    if (open >= 0) ++slots[open].children;
-    slots.push_back(slot);
-    const int index = static_cast<int>(slots.size()) - 1;
-    if (slot.split) {
-      open = index;
-    } else {
-      while (open >= 0 && slots[open].children == 2) open = slots[open].parent;
-    }
-  }
-  for (const Slot& slot : slots)
-    if (slot.split && slot.children != 2) bad("a split without two children");
-}
-
-// The same for OpenCV's perceptron reader, against what
-// MlpClassifier::Train writes: layer sizes from `dimension` inputs to one
-// output, the scales and every layer's weights (with the bias row) of the
-// sizes the layers give, all finite.
-void CheckMlpText(const std::string& text, int dimension) {
-  const auto bad = [](const std::string& why) {
-    throw Error("fusion model: corrupt perceptron classifier (" + why + ")");
-  };
-  cv::FileStorage fs;
-  const cv::FileNode model = OpenModelText(text, fs, "perceptron classifier");
-  const auto numbers = [&](const cv::FileNode& n, size_t size,
-                           const std::string& what) {
-    if (!n.isSeq() || n.size() != size) bad(what);
-    for (const cv::FileNode& value : n)
-      if (!(value.isReal() || value.isInt()) ||
-          !std::isfinite(static_cast<double>(value)))
-        bad(what);
-  };
-  const cv::FileNode sizes_node = model["layer_sizes"];
-  if (!sizes_node.isSeq() || sizes_node.size() < 2 || sizes_node.size() > 16)
-    bad("layer_sizes");
-  std::vector<int> sizes;
-  for (const cv::FileNode& n : sizes_node) {
-    if (!n.isInt()) bad("layer_sizes");
-    sizes.push_back(static_cast<int>(n));
-    if (sizes.back() < 1 || sizes.back() > 100000) bad("layer_sizes");
-  }
-  if (sizes.front() != dimension || sizes.back() != 1) bad("layer_sizes");
-  numbers(model["input_scale"], 2 * static_cast<size_t>(dimension),
-          "input_scale");
-  numbers(model["output_scale"], 2, "output_scale");
-  numbers(model["inv_output_scale"], 2, "inv_output_scale");
-  const cv::FileNode weights = model["weights"];
-  if (!weights.isSeq() || weights.size() != sizes.size() - 1) bad("weights");
-  size_t layer = 0;
-  for (const cv::FileNode& w : weights) {
-    numbers(w, static_cast<size_t>(sizes[layer] + 1) * sizes[layer + 1],
-            "weights");
-    ++layer;
-  }
-}
-
-class TreeClassifier : public OpenCvClassifier {
+class TreeClassifier : public OpenCvTrainedClassifier<RegressionTree> {
  public:
   explicit TreeClassifier(const ClassifierOptions& options)
       : options_(options) {}
 
   void Train(const std::vector<std::vector<float>>& rows,
              const std::vector<int>& labels, uint64_t seed) override {
-    CheckRows(rows, labels);
-    dimension_ = static_cast<int>(rows[0].size());
-    constant_ = ConstantAnswer(labels);
-    model_.reset();
-    if (constant_ >= 0) return;
-    cv::Mat responses(static_cast<int>(labels.size()), 1, CV_32F);
-    for (size_t i = 0; i < labels.size(); ++i)
-      responses.at<float>(static_cast<int>(i)) = static_cast<float>(labels[i]);
+    if (!BeginTraining(rows, labels)) return;
     auto tree = cv::ml::DTrees::create();
     tree->setMaxDepth(options_.tree_max_depth);
     tree->setMinSampleCount(options_.tree_min_samples);
@@ -448,40 +266,27 @@ class TreeClassifier : public OpenCvClassifier {
     tree->setMaxCategories(2);
     cv::theRNG().state = seed ? seed : 1;
     tree->train(cv::ml::TrainData::create(RowsToMat(rows), cv::ml::ROW_SAMPLE,
-                                          responses));
-    model_ = tree;
-  }
-
- protected:
-  cv::Ptr<cv::ml::StatModel> Read(const std::string& text,
-                                  int dimension) const override {
-    CheckTreeText(text, dimension);
-    return cv::Algorithm::loadFromString<cv::ml::DTrees>(text, "model");
+                                          LabelsToMat(labels)));
+    model_ = RegressionTree::FromOpenCv(*tree);
   }
 
  private:
   ClassifierOptions options_;
 };
 
-class MlpClassifier : public OpenCvClassifier {
+class MlpClassifier : public OpenCvTrainedClassifier<Perceptron> {
  public:
   explicit MlpClassifier(const ClassifierOptions& options)
       : options_(options) {}
 
   void Train(const std::vector<std::vector<float>>& rows,
              const std::vector<int>& labels, uint64_t seed) override {
-    CheckRows(rows, labels);
-    dimension_ = static_cast<int>(rows[0].size());
-    constant_ = ConstantAnswer(labels);
-    model_.reset();
-    if (constant_ >= 0) return;
-    cv::Mat responses(static_cast<int>(labels.size()), 1, CV_32F);
-    for (size_t i = 0; i < labels.size(); ++i)
-      responses.at<float>(static_cast<int>(i)) = static_cast<float>(labels[i]);
+    if (!BeginTraining(rows, labels)) return;
     auto mlp = cv::ml::ANN_MLP::create();
     const cv::Mat layers = (cv::Mat_<int>(1, 4) << dimension_,
                             options_.mlp_hidden, options_.mlp_hidden, 1);
     mlp->setLayerSizes(layers);
+    // 0, 0: OpenCV's alpha 2/3 and beta 1.7159.
     mlp->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 0, 0);
     mlp->setTrainMethod(cv::ml::ANN_MLP::RPROP, 0.1, FLT_EPSILON);
     mlp->setTermCriteria(
@@ -490,16 +295,9 @@ class MlpClassifier : public OpenCvClassifier {
     // The initial weights come from this thread's cv::RNG.
     cv::theRNG().state = seed ? seed : 1;
     mlp->train(cv::ml::TrainData::create(RowsToMat(rows), cv::ml::ROW_SAMPLE,
-                                         responses),
+                                         LabelsToMat(labels)),
                cv::ml::ANN_MLP::NO_INPUT_SCALE);
-    model_ = mlp;
-  }
-
- protected:
-  cv::Ptr<cv::ml::StatModel> Read(const std::string& text,
-                                  int dimension) const override {
-    CheckMlpText(text, dimension);
-    return cv::Algorithm::loadFromString<cv::ml::ANN_MLP>(text, "model");
+    model_ = Perceptron::FromOpenCv(*mlp, 0, 0);
   }
 
  private:

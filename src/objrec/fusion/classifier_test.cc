@@ -98,39 +98,12 @@ INSTANTIATE_TEST_SUITE_P(AllTypes, ClassifierTest,
                            return ClassifierTypeName(info.param);
                          });
 
-// The model text of an OpenCV classifier's blob (constant, dimension,
-// text), and a blob with another text.
-std::string ModelText(const BinaryClassifier& classifier) {
-  BlobWriter writer("test", 1);
-  classifier.Save(writer);
-  const std::vector<uint8_t> blob = writer.Finish();
-  BlobReader reader(blob, "test", 1);
-  reader.Read<double>();
-  reader.Read<int32_t>();
-  return reader.ReadString();
-}
-
-std::vector<uint8_t> BlobWithText(int dimension, const std::string& text) {
-  BlobWriter writer("test", 1);
-  writer.Write<double>(-1.0);
-  writer.Write<int32_t>(dimension);
-  writer.WriteString(text);
-  return writer.Finish();
-}
-
-// Replaces the first `from` in `text` (which must hold it) by `to`.
-std::string Replaced(std::string text, const std::string& from,
-                     const std::string& to) {
-  const size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
-
-// OpenCV's readers trust their input (a categorical variable without its
-// categories crashed DTrees; fuzz_load_fusion found it): hostile model texts
-// are refused before OpenCV reads them, and the model stays unchanged.
-TEST(ClassifierTest, HostileOpenCvModelTextsAreRefused) {
+// Every single-byte change of a stored tree or MLP classifier either loads
+// a model that still answers probabilities, or is refused with an
+// objrec::Error that leaves the classifier as it was. (OpenCV's own YAML
+// readers, which objrec used before, crashed, hung or aborted on such
+// inputs; fuzz_load_fusion found four.)
+TEST(ClassifierTest, CorruptTreeAndMlpBlobsAreRefusedOrHarmless) {
   std::vector<std::vector<float>> rows;
   std::vector<int> labels;
   Disc(200, 3, rows, labels);
@@ -138,50 +111,43 @@ TEST(ClassifierTest, HostileOpenCvModelTextsAreRefused) {
        {ClassifierType::kTree, ClassifierType::kMlp}) {
     ClassifierOptions options;
     options.type = type;
+    options.mlp_hidden = 4;
     auto classifier = MakeClassifier(options);
     classifier->Train(rows, labels, 5);
-    const std::string text = ModelText(*classifier);
-    std::vector<std::string> hostile;
-    if (type == ClassifierType::kTree) {
-      hostile = {Replaced(text, "var_type: [ 0", "var_type: [ 1"),
-                 Replaced(text, "var:0", "var:2"),
-                 Replaced(text, "var:0", "var:-1"),
-                 Replaced(text, "var_count: 2", "var_count: 3"),
-                 Replaced(text, "splits:", "splitz:"),
-                 Replaced(text, "var_type: [ 0,", "var_type: [ 0,#"),
-                 Replaced(text, "format: 3", "format: 2"),
-                 Replaced(text, "{ var:0,", "{ : 54,")};
-    } else {
-      hostile = {Replaced(text, "layer_sizes: [ 2,", "layer_sizes: [ 3,"),
-                 Replaced(text, "weights:", "weightz:")};
-    }
-    // Cut in the middle: nodes or weights missing.
-    hostile.push_back(text.substr(0, text.size() / 2));
-    // Bytes OpenCV never writes (a NUL made its parser loop for minutes).
-    hostile.push_back(Replaced(text, "model:", std::string("model:\0\x94", 8)));
-    hostile.push_back("model: 1\n" + text);
-    for (const std::string& bad : hostile) {
-      const std::vector<uint8_t> blob = BlobWithText(2, bad);
-      auto loaded = MakeClassifier(options);
-      loaded->Train(rows, labels, 5);
-      const double before = loaded->Probability({0, 0});
-      EXPECT_THROW(
-          {
-            BlobReader reader(blob, "test", 1);
-            loaded->Load(reader);
-          },
-          Error)
-          << ClassifierTypeName(type) << ":\n"
-          << bad;
-      EXPECT_EQ(loaded->Probability({0, 0}), before);
-    }
-    // The real text still loads.
+    BlobWriter writer("test", 1);
+    classifier->Save(writer);
+    const std::vector<uint8_t> blob = writer.Finish();
     auto loaded = MakeClassifier(options);
-    const std::vector<uint8_t> blob = BlobWithText(2, text);
-    BlobReader reader(blob, "test", 1);
-    loaded->Load(reader);
-    EXPECT_EQ(loaded->Probability({0.1f, 0.2f}),
-              classifier->Probability({0.1f, 0.2f}));
+    loaded->Train(rows, labels, 6);
+    const double before = loaded->Probability({0.1f, 0.2f});
+    int refused = 0, accepted = 0;
+    for (size_t at = 0; at < blob.size(); ++at) {
+      for (const uint8_t change : {0x01, 0x80, 0xff}) {
+        std::vector<uint8_t> bad = blob;
+        bad[at] ^= change;
+        auto target = MakeClassifier(options);
+        target->Train(rows, labels, 6);
+        try {
+          BlobReader reader(bad, "test", 1);
+          target->Load(reader);
+          reader.Finish();
+          ++accepted;
+        } catch (const Error&) {
+          ++refused;
+          ASSERT_EQ(target->Probability({0.1f, 0.2f}), before);
+          continue;
+        }
+        for (const auto& row :
+             {std::vector<float>{0, 0}, std::vector<float>{0.9f, -0.9f}}) {
+          const double p = target->Probability(row);
+          ASSERT_TRUE(p >= 0 && p <= 1) << "byte " << at << ": " << p;
+        }
+      }
+    }
+    std::printf("%s: %zu bytes, %d changes refused, %d harmless\n",
+                ClassifierTypeName(type).c_str(), blob.size(), refused,
+                accepted);
+    EXPECT_GT(refused, 0);
   }
 }
 

@@ -11,7 +11,9 @@
 namespace objrec {
 namespace {
 
-constexpr uint32_t kVersion = 1;
+// 2: trees and perceptrons in objrec's own form (ml_models.h), not
+// OpenCV's YAML.
+constexpr uint32_t kVersion = 2;
 // Seed purposes (TrainingContext::Derive).
 constexpr uint64_t kClassifierSeed = 0xc1a5;
 constexpr uint64_t kNegativeSeed = 0x4e67;

@@ -577,9 +577,13 @@ void SiftMatchRecognizer::Load(const std::vector<uint8_t>& blob) {
                   [&](int v) { return v >= 0 && v < num_views; }) &&
       std::all_of(db->view_object.begin(), db->view_object.end(),
                   [&](int o) { return o >= 0 && o < labels.size(); }) &&
-      // NaN or infinite descriptors would poison the k-d trees.
+      // OpenCV's SIFT descriptors are unit vectors scaled by 512, so every
+      // value lies in [0, 512]. Others (NaN, inf, -2.7e36:
+      // fuzz_load_sift_match) overflow the squared distances and break the k-d
+      // tree search.
       (rows == 0 ||
-       (cv::checkRange(db->descriptors) && cv::checkRange(image_points)));
+       (cv::checkRange(db->descriptors, true, nullptr, 0.0, 512.5) &&
+        cv::checkRange(image_points)));
   if (!consistent) throw Error("sift_match model: corrupt feature database");
   for (int r = 0; r < rows; ++r) {
     db->image_points.emplace_back(image_points.at<float>(r, 0),

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core/persistence.hpp>
@@ -327,6 +329,37 @@ TEST(SiftMatchTest, SaveLoadAndThreadsGiveIdenticalScores) {
   SiftMatchRecognizer threaded;
   threaded.Train(views, {&pool, 1});
   EXPECT_EQ(threaded.Save(), recognizer.Save());
+}
+
+// A stored descriptor value outside OpenCV's SIFT range [0, 512] made the
+// k-d tree search fail an OpenCV assertion when scoring (-2.7e36, found by
+// fuzz_load_sift_match with OBJREC_FUZZ_SCORE=1): Load() refuses it.
+TEST(SiftMatchTest, LoadRefusesDescriptorsOutOfRange) {
+  const auto catalog = TexturedCatalog();
+  const Eigen::Vector3d eye(0.4, -0.32, 0.45);
+  SiftMatchRecognizer recognizer;
+  recognizer.Train({ViewOf(
+      LargestCandidate(RenderObject(catalog, 0, Yawed(0, 0, 0), eye, 1)),
+      catalog[0].label, catalog[0].label)});
+  const std::vector<uint8_t> blob = recognizer.Save();
+  ASSERT_GT(recognizer.NumModelFeatures(0), 0);
+  // The descriptor matrix: rows, 128 columns, CV_32F, then its values.
+  const int32_t header[2] = {128, CV_32F};
+  const auto* h = reinterpret_cast<const uint8_t*>(header);
+  const auto at = std::search(blob.begin(), blob.end(), h, h + sizeof header);
+  ASSERT_NE(at, blob.end());
+  const size_t first_value = (at - blob.begin()) + sizeof header;
+  SiftMatchRecognizer loaded;
+  for (const float bad : {-2.7e36f, -1.0f, 513.0f, std::nanf("")}) {
+    std::vector<uint8_t> hostile = blob;
+    std::memcpy(hostile.data() + first_value, &bad, sizeof bad);
+    EXPECT_THROW(loaded.Load(hostile), Error) << bad;
+  }
+  // In range, it loads.
+  std::vector<uint8_t> edge = blob;
+  const float top = 512.0f;
+  std::memcpy(edge.data() + first_value, &top, sizeof top);
+  EXPECT_NO_THROW(loaded.Load(edge));
 }
 
 TEST(SiftMatchTest, AddIsExactAndOutOfFoldFollowsTheContract) {
