@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
@@ -76,14 +77,27 @@ void BM_SceneEndToEnd(benchmark::State& state) {
   objrec::ThreadPool pool(static_cast<int>(state.range(0)));
   objrec::ThreadPool* use = state.range(0) == 1 ? nullptr : &pool;
   size_t i = 0, candidates = 0;
+  // Where the time goes, ms per scene: reading, segmenting, recognizing,
+  // and each recognizer's share (summed over the candidates; recognizers
+  // run in parallel on all cores, so these add up to more than the wall
+  // time there).
+  std::map<std::string, double> ms;
   for (auto _ : state) {
     const objrec::InputResult result =
         recognition.Recognize(setup.scenes[i++ % setup.scenes.size()], use);
     candidates += result.candidates.size();
+    ms["read_ms"] += result.read_ms;
+    ms["segment_ms"] += result.segment_ms;
+    ms["recognize_ms"] += result.recognize_ms;
+    for (const objrec::CandidateResult& c : result.candidates)
+      for (const auto& answer : c.recognizers)
+        ms[answer.recognizer + "_ms"] += answer.time_ms;
     benchmark::DoNotOptimize(result);
   }
-  state.counters["candidates_per_scene"] =
-      benchmark::Counter(double(candidates) / state.iterations());
+  const double n = static_cast<double>(state.iterations());
+  state.counters["candidates_per_scene"] = benchmark::Counter(candidates / n);
+  for (const auto& [name, total] : ms)
+    state.counters[name] = benchmark::Counter(total / n);
 }
 BENCHMARK(BM_SceneEndToEnd)
     ->Arg(1)

@@ -9,8 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "objrec/core/thread_pool.h"
 #include "objrec/io/dataset.h"
 #include "objrec/io/image_io.h"
+#include "objrec/pipeline/recognition_model.h"
 #include "objrec/recognizers/registry.h"
 
 namespace {
@@ -59,6 +61,34 @@ void BM_Train(benchmark::State& state, const std::string& name) {
   }
   state.counters["views"] = static_cast<double>(coil.train.size());
 }
+
+// Training every default recognizer (pipeline's DefaultRecognizerSpecs(),
+// without shape, which cannot learn from image crops) once on the 396 views,
+// one after the other, each on a pool of all cores (issue 10: target
+// <= 10 s). The out-of-fold training for the fusion is in pipeline_bench.
+void BM_TrainDefaultSet(benchmark::State& state) {
+  const Coil& coil = CoilData();
+  if (coil.train.empty()) {
+    state.SkipWithError("../shared/data/coil100_15deg is absent");
+    return;
+  }
+  const objrec::RecognizerRegistry registry =
+      objrec::DefaultRecognizerRegistry();
+  objrec::ThreadPool pool(0);
+  for (auto _ : state) {
+    for (const std::string& spec : objrec::DefaultRecognizerSpecs()) {
+      if (spec == "shape") continue;
+      auto recognizer = registry.Create(spec);
+      recognizer->Train(coil.train, {&pool, 1});
+      benchmark::DoNotOptimize(recognizer);
+    }
+  }
+  state.counters["views"] = static_cast<double>(coil.train.size());
+}
+BENCHMARK(BM_TrainDefaultSet)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 void BM_ScoreOneCandidate(benchmark::State& state, const std::string& name) {
   const Coil& coil = CoilData();

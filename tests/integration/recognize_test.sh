@@ -45,7 +45,8 @@ for c in cs:
     assert len(c["extent_m"]) == 3
     names = [a["recognizer"] for a in c["recognizers"]]
     # The training views are image crops: shape (3-D) is left out.
-    assert names == ["hs_histogram", "sift_match", "bow_fused", "silhouette"], names
+    assert names == ["hs_histogram", "sift_match", "bow_fused:sift_scale=octave",
+                     "silhouette"], names
     for a in c["recognizers"]:
         assert a["status"] in ("ok", "cannot_score", "no_evidence")
         assert len(a["top"]) <= 5

@@ -14,6 +14,7 @@
 #include "objrec/io/image_io.h"
 #include "objrec/io/output.h"
 #include "objrec/io/text_file.h"
+#include "objrec/pipeline/recognition_model.h"
 
 namespace objrec::cli {
 namespace {
@@ -182,9 +183,9 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                       "seed of the draws (default: the global --seed)");
   command->add_option(
       "--recognizer", args->recognizers,
-      "recognizer spec NAME[:key=value,...]; repeat for several (default: "
-      "hs_histogram, sift_match, bow_fused, silhouette, shape; those that "
-      "cannot learn from the views are left out)");
+      "recognizer spec NAME[:key=value,...]; repeat for several (default: " +
+          DefaultRecognizerSpecsText() +
+          "; those that cannot learn from the views are left out)");
   command
       ->add_option("--classifier", args->classifiers,
                    "fusion classifiers: svm, tree, mlp (comma list)")

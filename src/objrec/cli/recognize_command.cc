@@ -20,6 +20,7 @@
 #include "objrec/io/result_json.h"
 #include "objrec/pipeline/learning.h"
 #include "objrec/pipeline/recognition.h"
+#include "objrec/pipeline/recognition_model.h"
 
 namespace objrec::cli {
 namespace {
@@ -141,11 +142,10 @@ void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global) {
       "name the objects of images and RGB-D frames with every recognizer and "
       "the learned fusion");
   command
-      ->add_option(
-          "--recognizer", args->recognizers,
-          "recognizer spec NAME[:key=value,...] (one of " + names +
-              "); repeat for several (default: hs_histogram, sift_match, "
-              "bow_fused, silhouette, shape)")
+      ->add_option("--recognizer", args->recognizers,
+                   "recognizer spec NAME[:key=value,...] (one of " + names +
+                       "); repeat for several (default: " +
+                       DefaultRecognizerSpecsText() + ")")
       ->allow_extra_args(false);
   command->add_option("--gallery", args->gallery,
                       "recognize with the models stored in this gallery "

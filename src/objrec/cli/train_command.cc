@@ -8,6 +8,7 @@
 #include "objrec/cli/progress.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/pipeline/learning.h"
+#include "objrec/pipeline/recognition_model.h"
 
 namespace objrec::cli {
 namespace {
@@ -74,9 +75,9 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   command->add_option(
       "--recognizer", args->recognizers,
       "recognizer spec NAME[:key=value,...]; repeat for several (default: "
-      "those of the stored models, else hs_histogram, sift_match, "
-      "bow_fused, silhouette, shape; those that cannot learn from the views "
-      "are left out)");
+      "those of the stored models, else " +
+          DefaultRecognizerSpecsText() +
+          "; those that cannot learn from the views are left out)");
   command->add_option("--classifier", args->classifier,
                       "fusion classifier: svm, tree or mlp (default: the "
                       "stored models', else svm)");

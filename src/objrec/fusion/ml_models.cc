@@ -120,8 +120,7 @@ RegressionTree RegressionTree::FromOpenCv(const cv::ml::DTrees& model) {
     const cv::ml::DTrees::Node& source = nodes[p.source];
     const int index = static_cast<int>(tree.nodes.size());
     if (p.parent >= 0)
-      (p.left ? tree.nodes[p.parent].left : tree.nodes[p.parent].right) =
-          index;
+      (p.left ? tree.nodes[p.parent].left : tree.nodes[p.parent].right) = index;
     Node node;
     node.value = source.value;
     if (source.split >= 0) {
@@ -231,7 +230,8 @@ Perceptron Perceptron::FromOpenCv(const cv::ml::ANN_MLP& mlp, double alpha,
   // (to map training targets), in that order; the test compares with
   // predict().
   p.input_scale = values(mlp.getWeights(0));
-  for (int l = 1; l < layers; ++l) p.weights.push_back(values(mlp.getWeights(l)));
+  for (int l = 1; l < layers; ++l)
+    p.weights.push_back(values(mlp.getWeights(l)));
   p.output_scale = values(mlp.getWeights(layers));
   return p;
 }

@@ -14,8 +14,7 @@ namespace {
 // n rows of `dimension` values in [-1, 1], positive inside a ball of
 // radius 0.8 around the origin of the first two values; the others are
 // noise, so that the tree splits on several variables.
-void Ball(int n, int dimension, uint64_t seed, cv::Mat& rows,
-          cv::Mat& labels) {
+void Ball(int n, int dimension, uint64_t seed, cv::Mat& rows, cv::Mat& labels) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(-1, 1);
   rows.create(n, dimension, CV_32F);
@@ -105,17 +104,17 @@ TEST(RegressionTreeTest, HandMadeTreeAnswersAndHostileTreesAreRefused) {
   EXPECT_EQ(stump.Predict(nan), 0.75);  // NaN is not <= 0.5: right.
 
   std::vector<RegressionTree> hostile(11, Stump());
-  hostile[0].nodes[0].left = 0;                      // a loop onto itself
-  hostile[1].nodes[0].right = 3;                     // out of range
-  hostile[2].nodes[0].left = 2;                      // reached twice
-  hostile[3].nodes[0].variable = 2;                  // no such variable
-  hostile[4].nodes[0].threshold = std::nanf("");     // no threshold
-  hostile[5].nodes[1].value = INFINITY;              // not finite
-  hostile[6].nodes[1].variable = -2;                 // neither leaf nor split
-  hostile[7].nodes[2].left = 1;                      // a leaf with a child
-  hostile[8].nodes.push_back({});                    // a node nothing reaches
-  hostile[9].dimension = 3;                          // another dimension
-  hostile[10].nodes.clear();                         // no node
+  hostile[0].nodes[0].left = 0;                   // a loop onto itself
+  hostile[1].nodes[0].right = 3;                  // out of range
+  hostile[2].nodes[0].left = 2;                   // reached twice
+  hostile[3].nodes[0].variable = 2;               // no such variable
+  hostile[4].nodes[0].threshold = std::nanf("");  // no threshold
+  hostile[5].nodes[1].value = INFINITY;           // not finite
+  hostile[6].nodes[1].variable = -2;              // neither leaf nor split
+  hostile[7].nodes[2].left = 1;                   // a leaf with a child
+  hostile[8].nodes.push_back({});                 // a node nothing reaches
+  hostile[9].dimension = 3;                       // another dimension
+  hostile[10].nodes.clear();                      // no node
   for (size_t i = 0; i < hostile.size(); ++i)
     EXPECT_THROW(LoadTree(Saved(hostile[i]), 2), Error) << "tree " << i;
   // A child before its parent (a loop through two nodes).
@@ -188,12 +187,12 @@ TEST(PerceptronTest, HandMadeNetworkAnswersAndHostileOnesAreRefused) {
   EXPECT_NEAR(tiny.Predict(row), 1.7159 * std::tanh(1.0 / 3.0), 1e-12);
 
   std::vector<Perceptron> hostile(9, Tiny());
-  hostile[0].layer_sizes = {3, 1};                  // another dimension
-  hostile[1].layer_sizes = {2, 2};                  // two outputs
-  hostile[2].layer_sizes = {2};                     // one layer
-  hostile[3].weights[0].push_back(1);               // one weight too many
-  hostile[4].weights[0][1] = NAN;                   // not finite
-  hostile[5].input_scale.pop_back();                // a short scale
+  hostile[0].layer_sizes = {3, 1};     // another dimension
+  hostile[1].layer_sizes = {2, 2};     // two outputs
+  hostile[2].layer_sizes = {2};        // one layer
+  hostile[3].weights[0].push_back(1);  // one weight too many
+  hostile[4].weights[0][1] = NAN;      // not finite
+  hostile[5].input_scale.pop_back();   // a short scale
   hostile[6].output_scale[0] = INFINITY;
   hostile[7].alpha = 0;
   hostile[8].layer_sizes = std::vector<int32_t>(17, 2);

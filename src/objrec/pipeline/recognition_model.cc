@@ -16,8 +16,21 @@ const char kFusionPart[] = "fusion";
 
 }  // namespace
 
+// Paper B's Fused with each SIFT descriptor sampled at its keypoint's
+// octave: as accurate on COIL-100 and 2.4x faster to train, 4.8x to score
+// (bench/results.md, issue 10).
+const char kDefaultBowFused[] = "bow_fused:sift_scale=octave";
+
 std::vector<std::string> DefaultRecognizerSpecs() {
-  return {"hs_histogram", "sift_match", "bow_fused", "silhouette", "shape"};
+  return {"hs_histogram", "sift_match", kDefaultBowFused, "silhouette",
+          "shape"};
+}
+
+std::string DefaultRecognizerSpecsText() {
+  std::string text;
+  for (const std::string& spec : DefaultRecognizerSpecs())
+    text += (text.empty() ? "" : ", ") + spec;
+  return text;
 }
 
 OutOfFoldTraining TrainRecognizersOutOfFold(

@@ -15,9 +15,13 @@
 namespace objrec {
 
 // The recognizers objrec fuses when none are named: hs_histogram,
-// sift_match, bow_fused, silhouette and shape. Those that can learn from
-// none of the training views (shape without depth) are left out.
+// sift_match, bow_fused:sift_scale=octave (paper B's Fused, its SIFT
+// descriptors sampled at each keypoint's octave), silhouette and shape.
+// Those that can learn from none of the training views (shape without
+// depth) are left out.
 std::vector<std::string> DefaultRecognizerSpecs();
+// The same as one line for help texts: "hs_histogram, sift_match, ...".
+std::string DefaultRecognizerSpecsText();
 
 // Recognizers trained out of fold on one set of views (fusion/stacking.h),
 // with the samples the fusion learns from.
