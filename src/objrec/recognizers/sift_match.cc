@@ -170,9 +170,12 @@ void SiftMatchOptions::Check() const {
   if (mask_erosion_px < 0) fail("mask_erosion_px must be >= 0");
   if (min_keypoints < 1) fail("min_keypoints must be >= 1");
   if (!(ratio > 0 && ratio <= 1)) fail("ratio must be in (0, 1]");
-  if (flann_trees < 1) fail("flann_trees must be >= 1");
-  if (flann_checks < 1) fail("flann_checks must be >= 1");
-  if (match_neighbors < 2) fail("match_neighbors must be >= 2");
+  if (flann_trees < 1 || flann_trees > 64)
+    fail("flann_trees must be in [1, 64]");
+  if (flann_checks < 1 || flann_checks > 1000000)
+    fail("flann_checks must be in [1, 1000000]");
+  if (match_neighbors < 2 || match_neighbors > 1000)
+    fail("match_neighbors must be in [2, 1000]");
   if (!(ransac_threshold_px > 0)) fail("ransac_threshold_px must be > 0");
   if (ransac_iterations < 1) fail("ransac_iterations must be >= 1");
   if (!(ransac_confidence > 0 && ransac_confidence < 1))
@@ -370,8 +373,26 @@ SiftMatchRecognizer::MatchToViews(const Database& db,
                                   const cv::Mat& descriptors) const {
   const int k = std::min(options_.match_neighbors, db.descriptors.rows);
   cv::Mat indices, distances;
-  db.index->knnSearch(descriptors, indices, distances, k,
-                      cv::flann::SearchParams(options_.flann_checks));
+  // FLANN's k-d tree search keeps its pending branches in a heap as large
+  // as the database and drops what does not fit, so with few features and
+  // many trees it can come back with fewer than k neighbours and fail an
+  // assertion (fuzz_load_sift_match). A database no larger than the leaves
+  // FLANN would check is searched exactly (same cost), and so is any
+  // search FLANN refuses.
+  const auto exact = [&] {
+    cv::batchDistance(descriptors, db.descriptors, distances, CV_32F, indices,
+                      cv::NORM_L2SQR, k);
+  };
+  if (db.descriptors.rows <= options_.flann_checks) {
+    exact();
+  } else {
+    try {
+      db.index->knnSearch(descriptors, indices, distances, k,
+                          cv::flann::SearchParams(options_.flann_checks));
+    } catch (const cv::Exception&) {
+      exact();
+    }
+  }
   // FLANN's L2 distances are squared.
   const float ratio2 = static_cast<float>(options_.ratio * options_.ratio);
 

@@ -331,6 +331,41 @@ TEST(SiftMatchTest, SaveLoadAndThreadsGiveIdenticalScores) {
   EXPECT_EQ(threaded.Save(), recognizer.Save());
 }
 
+// FLANN's k-d tree search drops pending branches when its heap (as large as
+// the database) fills, so many trees over few features failed its
+// "result.full()" assertion when scoring (fuzz_load_sift_match). Every
+// neighbour of a small database is asked for here with 64 trees and one
+// check: the answer must be that of the exact search.
+TEST(SiftMatchTest, FewFeaturesAndManyTreesStillMatch) {
+  const auto catalog = TexturedCatalog();
+  const Eigen::Vector3d eye(0.4, -0.32, 0.45);
+  std::vector<View> views;
+  for (int model : {0, 1})
+    views.push_back(ViewOf(
+        LargestCandidate(RenderObject(catalog, model, Yawed(0, 0, 0), eye, 1)),
+        catalog[model].label, catalog[model].label));
+  const Candidate query =
+      LargestCandidate(RenderObject(catalog, 0, Yawed(10, 0, 0), eye, 5));
+  SiftMatchOptions hostile;
+  hostile.max_features = 40;
+  hostile.flann_trees = 64;
+  hostile.flann_checks = 1;
+  hostile.match_neighbors = 1000;
+  SiftMatchOptions exact = hostile;
+  exact.flann_checks = 1000000;  // Never fewer features than checks.
+  SiftMatchRecognizer a(hostile), b(exact);
+  a.Train(views);
+  b.Train(views);
+  ASSERT_LT(a.NumModelFeatures(0) + a.NumModelFeatures(1), 1000);
+  const Scores sa = a.Score(query), sb = b.Score(query);
+  EXPECT_EQ(sa.values, sb.values);
+  EXPECT_EQ(sa.valid, sb.valid);
+  for (const char* spec :
+       {"sift_match:flann_trees=65", "sift_match:flann_checks=1000001",
+        "sift_match:match_neighbors=1001"})
+    EXPECT_THROW(DefaultRecognizerRegistry().Create(spec), Error) << spec;
+}
+
 // A stored descriptor value outside OpenCV's SIFT range [0, 512] made the
 // k-d tree search fail an OpenCV assertion when scoring (-2.7e36, found by
 // fuzz_load_sift_match with OBJREC_FUZZ_SCORE=1): Load() refuses it.
