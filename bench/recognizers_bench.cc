@@ -1,6 +1,7 @@
 // Train and score-one-candidate times of every built-in recognizer on the
 // COIL-100 4-view protocol (train on the 0/90/180/270 degree views of the 99
-// objects, score the other views).
+// objects, score the other views); training the default set, the whole
+// fusion (ours and paper A's configuration) and adding one object.
 
 #include <benchmark/benchmark.h>
 
@@ -88,6 +89,75 @@ void BM_TrainDefaultSet(benchmark::State& state) {
 BENCHMARK(BM_TrainDefaultSet)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
+    ->UseRealTime();
+
+// The whole fusion training that `objrec train` runs on the 396 views
+// (every default recognizer out of fold, 4 folds plus the final model, then
+// the fusion classifier): objrec's default (object features, one shared
+// SVM) against a faithful paper-A configuration (rank features, one RBF SVM
+// per object on all negatives, paper A's gamma 5, C 10). Issue 9: target
+// >= 50x faster at equal or better F-measure.
+void BM_TrainFusion(benchmark::State& state, objrec::FusionFeatures features) {
+  const Coil& coil = CoilData();
+  if (coil.train.empty()) {
+    state.SkipWithError("../shared/data/coil100_15deg is absent");
+    return;
+  }
+  const objrec::RecognizerRegistry registry =
+      objrec::DefaultRecognizerRegistry();
+  objrec::RecognitionTrainingOptions options;
+  options.fusion.features = features;
+  if (features == objrec::FusionFeatures::kRank) {
+    options.fusion.classifier.svm_gamma = 5;
+    options.fusion.classifier.svm_cost = 10;
+  }
+  objrec::ThreadPool pool(0);
+  for (auto _ : state) {
+    auto model =
+        objrec::RecognitionModel::Train(coil.train, options, registry, {&pool, 1});
+    benchmark::DoNotOptimize(model);
+  }
+}
+BENCHMARK_CAPTURE(BM_TrainFusion, object_features, objrec::FusionFeatures::kObject)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_TrainFusion, paper_a_rank_features, objrec::FusionFeatures::kRank)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+// Adding one object (its 4 views) to a model of the other 98 with object
+// features, incrementally (RecognitionModel::Add: every recognizer learns
+// the views, the shared fusion is kept). Issue 9: target <= 2 s.
+void BM_AddOneObject(benchmark::State& state) {
+  const Coil& coil = CoilData();
+  if (coil.train.empty()) {
+    state.SkipWithError("../shared/data/coil100_15deg is absent");
+    return;
+  }
+  const std::string last = coil.train.back().label;
+  std::vector<objrec::View> first, added;
+  for (const objrec::View& v : coil.train)
+    (v.label == last ? added : first).push_back(v);
+  const objrec::RecognizerRegistry registry =
+      objrec::DefaultRecognizerRegistry();
+  objrec::ThreadPool pool(0);
+  const auto parts =
+      objrec::RecognitionModel::Train(first, {}, registry, {&pool, 1}).Save();
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto model = objrec::RecognitionModel::Load(parts, registry);
+    state.ResumeTiming();
+    if (!model.Add(added, coil.train, {&pool, 1}))
+      state.SkipWithError("the fusion is tied to its objects");
+    benchmark::DoNotOptimize(model);
+  }
+  state.counters["views_added"] = static_cast<double>(added.size());
+}
+BENCHMARK(BM_AddOneObject)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
     ->UseRealTime();
 
 void BM_ScoreOneCandidate(benchmark::State& state, const std::string& name) {
