@@ -113,16 +113,18 @@ void BM_TrainFusion(benchmark::State& state, objrec::FusionFeatures features) {
   }
   objrec::ThreadPool pool(0);
   for (auto _ : state) {
-    auto model =
-        objrec::RecognitionModel::Train(coil.train, options, registry, {&pool, 1});
+    auto model = objrec::RecognitionModel::Train(coil.train, options, registry,
+                                                 {&pool, 1});
     benchmark::DoNotOptimize(model);
   }
 }
-BENCHMARK_CAPTURE(BM_TrainFusion, object_features, objrec::FusionFeatures::kObject)
+BENCHMARK_CAPTURE(BM_TrainFusion, object_features,
+                  objrec::FusionFeatures::kObject)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_TrainFusion, paper_a_rank_features, objrec::FusionFeatures::kRank)
+BENCHMARK_CAPTURE(BM_TrainFusion, paper_a_rank_features,
+                  objrec::FusionFeatures::kRank)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
