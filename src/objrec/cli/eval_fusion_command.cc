@@ -11,6 +11,7 @@
 #include "objrec/core/thread_pool.h"
 #include "objrec/eval/fusion_eval.h"
 #include "objrec/eval/views_eval.h"
+#include "objrec/fusion/cross_validation.h"
 #include "objrec/io/image_io.h"
 #include "objrec/io/output.h"
 #include "objrec/io/text_file.h"
@@ -36,6 +37,7 @@ struct EvalFusionArgs {
   double target_false_accept = 0.0;
   StackingOptions stacking;
   int cv_folds = 0;
+  std::vector<std::string> cv_classifiers = {"svm", "tree", "mlp"};
   std::string objects;
   std::string save_fusion;
   std::string fusion_model;
@@ -67,6 +69,10 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   options.stacking = args.stacking;
   options.unknown_fraction = args.unknown;
   options.cv_folds = args.cv_folds;
+  for (const std::string& classifier : args.cv_classifiers)
+    for (const ClassifierOptions& c :
+         PaperAGrid(ParseClassifierType(classifier)))
+      options.cv_grid.push_back(c);
   options.fusions.clear();
   for (const std::string& classifier : args.classifiers)
     for (const std::string& features : args.features) {
@@ -236,6 +242,13 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                    "report how their views are rejected (open set)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.9));
+  command
+      ->add_option("--cv-classifiers", args->cv_classifiers,
+                   "with --cv: the classifiers whose paper A grid is "
+                   "cross-validated (comma list of svm, tree, mlp)")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->allow_extra_args(false);
   command
       ->add_option("--cv", args->cv_folds,
                    "also cross-validate each fusion with paper A's Table I "
