@@ -34,10 +34,18 @@ std::string DefaultRecognizerSpecsText() {
 }
 
 OutOfFoldTraining TrainRecognizersOutOfFold(
-    const std::vector<View>& views, const std::vector<std::string>& specs,
+    const std::vector<View>& given, const std::vector<std::string>& specs,
     const RecognizerRegistry& registry, const StackingOptions& stacking,
     const TrainingContext& context) {
-  if (views.empty()) throw Error("training: no views");
+  if (given.empty()) throw Error("training: no views");
+  // Training depends on the order of the views (k-means samples, FLANN's
+  // trees, the folds). Each object's views go together, the objects in label
+  // order, each object's views in the order given: the model then does not
+  // depend on the order in which objects were added to a gallery.
+  std::vector<View> views = given;
+  std::stable_sort(
+      views.begin(), views.end(),
+      [](const View& a, const View& b) { return a.label < b.label; });
   if (specs.empty()) throw Error("training: no recognizers");
   OutOfFoldTraining out;
   for (const std::string& spec : specs) {

@@ -38,7 +38,9 @@ struct OutOfFoldTraining {
 
 // Creates the recognizers of `specs` from `registry`, leaves out (logging
 // it) those that can learn from none of `views`, builds the stacking set of
-// `views` and trains each remaining recognizer out of fold on it, reporting
+// `views` (grouped by object in label order, each object's views in the
+// order given, so the result does not depend on the order of the objects)
+// and trains each remaining recognizer out of fold on it, reporting
 // progress per recognizer through context.progress. Throws objrec::Error
 // for a bad spec, when no recognizer can learn from the views, or like the
 // recognizers' training.

@@ -155,6 +155,24 @@ TEST_F(RecognitionTest, TheSameSeedGivesTheSameModelWithAnyThreads) {
   EXPECT_EQ(serial.Save(), single.Save());
 }
 
+// A gallery holds its objects in the order they were taught; eval reads them
+// sorted by name. The model must not depend on that order (it did: the
+// COIL-100 gallery and eval fusion disagreed by 2 of 1970 views).
+TEST_F(RecognitionTest, TheOrderOfTheObjectsDoesNotChangeTheModel) {
+  const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  std::vector<View> reversed;
+  for (int k = 3; k >= 0; --k)
+    for (const View& v : *train_)
+      if (v.label == (*catalog_)[k].label) reversed.push_back(v);
+  ASSERT_EQ(reversed.size(), train_->size());
+  ASSERT_NE(reversed.front().label, train_->front().label);
+  const auto in_order =
+      RecognitionModel::Train(*train_, FastOptions(), registry, {nullptr, 4});
+  const auto backwards =
+      RecognitionModel::Train(reversed, FastOptions(), registry, {nullptr, 4});
+  EXPECT_EQ(in_order.Save(), backwards.Save());
+}
+
 TEST_F(RecognitionTest, ProgressIsReportedPerStage) {
   std::vector<std::string> stages;
   std::mutex mutex;
