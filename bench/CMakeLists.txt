@@ -17,3 +17,6 @@ target_compile_definitions(bow_bench PRIVATE
   OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")
 add_executable(pipeline_bench pipeline_bench.cc)
 target_link_libraries(pipeline_bench PRIVATE objrec_pipeline objrec_synth benchmark::benchmark)
+# bench/add_object.h
+target_include_directories(pipeline_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(recognizers_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/add_object.h"
 #include "objrec/io/frame_io.h"
 #include "objrec/pipeline/recognition.h"
 #include "objrec/segmentation/segmenter.h"
@@ -124,22 +125,8 @@ BENCHMARK(BM_TrainDefault)
 // Adding one object (2 views) to a model of 7 objects, incrementally.
 void BM_AddOneObject(benchmark::State& state) {
   const Setup& setup = GetSetup();
-  std::vector<objrec::View> first, added;
-  for (const objrec::View& v : setup.views)
-    (v.label == setup.catalog.back().label ? added : first).push_back(v);
-  objrec::ThreadPool pool(0);
-  const objrec::RecognizerRegistry registry =
-      objrec::DefaultRecognizerRegistry();
-  const auto parts =
-      objrec::RecognitionModel::Train(first, {}, registry, {&pool, 1}).Save();
-  for (auto _ : state) {
-    state.PauseTiming();
-    auto model = objrec::RecognitionModel::Load(parts, registry);
-    state.ResumeTiming();
-    if (!model.Add(added, setup.views, {&pool, 1}))
-      state.SkipWithError("the fusion is tied to its objects");
-    benchmark::DoNotOptimize(model);
-  }
+  objrec::bench::TimeAddingOneObject(state, setup.views,
+                                     setup.catalog.back().label);
 }
 BENCHMARK(BM_AddOneObject)
     ->Unit(benchmark::kMillisecond)

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/add_object.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/io/dataset.h"
 #include "objrec/io/image_io.h"
@@ -47,12 +48,19 @@ const Coil& CoilData() {
   return coil;
 }
 
-void BM_Train(benchmark::State& state, const std::string& name) {
+// The COIL-100 views, or nullptr after marking the benchmark skipped when
+// ../shared/data is absent.
+const Coil* CoilOrSkip(benchmark::State& state) {
   const Coil& coil = CoilData();
-  if (coil.train.empty()) {
-    state.SkipWithError("../shared/data/coil100_15deg is absent");
-    return;
-  }
+  if (!coil.train.empty()) return &coil;
+  state.SkipWithError("../shared/data/coil100_15deg is absent");
+  return nullptr;
+}
+
+void BM_Train(benchmark::State& state, const std::string& name) {
+  const Coil* data = CoilOrSkip(state);
+  if (!data) return;
+  const Coil& coil = *data;
   const objrec::RecognizerRegistry registry =
       objrec::DefaultRecognizerRegistry();
   for (auto _ : state) {
@@ -68,11 +76,9 @@ void BM_Train(benchmark::State& state, const std::string& name) {
 // one after the other, each on a pool of all cores (issue 10: target
 // <= 10 s). The out-of-fold training for the fusion is in pipeline_bench.
 void BM_TrainDefaultSet(benchmark::State& state) {
-  const Coil& coil = CoilData();
-  if (coil.train.empty()) {
-    state.SkipWithError("../shared/data/coil100_15deg is absent");
-    return;
-  }
+  const Coil* data = CoilOrSkip(state);
+  if (!data) return;
+  const Coil& coil = *data;
   const objrec::RecognizerRegistry registry =
       objrec::DefaultRecognizerRegistry();
   objrec::ThreadPool pool(0);
@@ -98,11 +104,9 @@ BENCHMARK(BM_TrainDefaultSet)
 // per object on all negatives, paper A's gamma 5, C 10). Issue 9: target
 // >= 50x faster at equal or better F-measure.
 void BM_TrainFusion(benchmark::State& state, objrec::FusionFeatures features) {
-  const Coil& coil = CoilData();
-  if (coil.train.empty()) {
-    state.SkipWithError("../shared/data/coil100_15deg is absent");
-    return;
-  }
+  const Coil* data = CoilOrSkip(state);
+  if (!data) return;
+  const Coil& coil = *data;
   const objrec::RecognizerRegistry registry =
       objrec::DefaultRecognizerRegistry();
   objrec::RecognitionTrainingOptions options;
@@ -133,29 +137,10 @@ BENCHMARK_CAPTURE(BM_TrainFusion, paper_a_rank_features,
 // features, incrementally (RecognitionModel::Add: every recognizer learns
 // the views, the shared fusion is kept). Issue 9: target <= 2 s.
 void BM_AddOneObject(benchmark::State& state) {
-  const Coil& coil = CoilData();
-  if (coil.train.empty()) {
-    state.SkipWithError("../shared/data/coil100_15deg is absent");
-    return;
-  }
-  const std::string last = coil.train.back().label;
-  std::vector<objrec::View> first, added;
-  for (const objrec::View& v : coil.train)
-    (v.label == last ? added : first).push_back(v);
-  const objrec::RecognizerRegistry registry =
-      objrec::DefaultRecognizerRegistry();
-  objrec::ThreadPool pool(0);
-  const auto parts =
-      objrec::RecognitionModel::Train(first, {}, registry, {&pool, 1}).Save();
-  for (auto _ : state) {
-    state.PauseTiming();
-    auto model = objrec::RecognitionModel::Load(parts, registry);
-    state.ResumeTiming();
-    if (!model.Add(added, coil.train, {&pool, 1}))
-      state.SkipWithError("the fusion is tied to its objects");
-    benchmark::DoNotOptimize(model);
-  }
-  state.counters["views_added"] = static_cast<double>(added.size());
+  const Coil* data = CoilOrSkip(state);
+  if (!data) return;
+  objrec::bench::TimeAddingOneObject(state, data->train,
+                                     data->train.back().label);
 }
 BENCHMARK(BM_AddOneObject)
     ->Unit(benchmark::kMillisecond)
@@ -163,11 +148,9 @@ BENCHMARK(BM_AddOneObject)
     ->UseRealTime();
 
 void BM_ScoreOneCandidate(benchmark::State& state, const std::string& name) {
-  const Coil& coil = CoilData();
-  if (coil.train.empty()) {
-    state.SkipWithError("../shared/data/coil100_15deg is absent");
-    return;
-  }
+  const Coil* data = CoilOrSkip(state);
+  if (!data) return;
+  const Coil& coil = *data;
   auto recognizer = objrec::DefaultRecognizerRegistry().Create(name);
   recognizer->Train(coil.train);
   size_t i = 0;

@@ -272,14 +272,23 @@ TEST(SiftMatchTest, RegistryOptionsAndErrors) {
   EXPECT_THROW(SiftMatchRecognizer().Score(Candidate()), Error);
 }
 
-TEST(SiftMatchTest, SaveLoadAndThreadsGiveIdenticalScores) {
-  const auto catalog = TexturedCatalog();
-  const Eigen::Vector3d eye(0.4, -0.32, 0.45);
+// The front views (yaw 0, seed 1) of the two textured objects of `catalog`,
+// seen from kEye.
+const Eigen::Vector3d kEye(0.4, -0.32, 0.45);
+std::vector<View> FrontViewsOfTheTexturedObjects(
+    const std::vector<ObjectModel>& catalog) {
   std::vector<View> views;
   for (int model : {0, 1})
     views.push_back(ViewOf(
-        LargestCandidate(RenderObject(catalog, model, Yawed(0, 0, 0), eye, 1)),
+        LargestCandidate(RenderObject(catalog, model, Yawed(0, 0, 0), kEye, 1)),
         catalog[model].label, catalog[model].label));
+  return views;
+}
+
+TEST(SiftMatchTest, SaveLoadAndThreadsGiveIdenticalScores) {
+  const auto catalog = TexturedCatalog();
+  const Eigen::Vector3d& eye = kEye;
+  const std::vector<View> views = FrontViewsOfTheTexturedObjects(catalog);
   SiftMatchRecognizer recognizer;
   recognizer.Train(views);
   std::vector<Candidate> queries;
@@ -338,14 +347,9 @@ TEST(SiftMatchTest, SaveLoadAndThreadsGiveIdenticalScores) {
 // check: the answer must be that of the exact search.
 TEST(SiftMatchTest, FewFeaturesAndManyTreesStillMatch) {
   const auto catalog = TexturedCatalog();
-  const Eigen::Vector3d eye(0.4, -0.32, 0.45);
-  std::vector<View> views;
-  for (int model : {0, 1})
-    views.push_back(ViewOf(
-        LargestCandidate(RenderObject(catalog, model, Yawed(0, 0, 0), eye, 1)),
-        catalog[model].label, catalog[model].label));
+  const std::vector<View> views = FrontViewsOfTheTexturedObjects(catalog);
   const Candidate query =
-      LargestCandidate(RenderObject(catalog, 0, Yawed(10, 0, 0), eye, 5));
+      LargestCandidate(RenderObject(catalog, 0, Yawed(10, 0, 0), kEye, 5));
   SiftMatchOptions hostile;
   hostile.max_features = 40;
   hostile.flann_trees = 64;
@@ -370,12 +374,8 @@ TEST(SiftMatchTest, FewFeaturesAndManyTreesStillMatch) {
 // k-d tree search fail an OpenCV assertion when scoring (-2.7e36, found by
 // fuzz_load_sift_match with OBJREC_FUZZ_SCORE=1): Load() refuses it.
 TEST(SiftMatchTest, LoadRefusesDescriptorsOutOfRange) {
-  const auto catalog = TexturedCatalog();
-  const Eigen::Vector3d eye(0.4, -0.32, 0.45);
   SiftMatchRecognizer recognizer;
-  recognizer.Train({ViewOf(
-      LargestCandidate(RenderObject(catalog, 0, Yawed(0, 0, 0), eye, 1)),
-      catalog[0].label, catalog[0].label)});
+  recognizer.Train({FrontViewsOfTheTexturedObjects(TexturedCatalog())[0]});
   const std::vector<uint8_t> blob = recognizer.Save();
   ASSERT_GT(recognizer.NumModelFeatures(0), 0);
   // The descriptor matrix: rows, 128 columns, CV_32F, then its values.
