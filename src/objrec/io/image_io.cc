@@ -173,7 +173,10 @@ cv::Size TiffSize(const std::vector<uint8_t>& bytes, const std::string& path) {
     int64_t value = -1;
     if (type == 3) value = ReadValue(&bytes[value_at], 2, little);  // SHORT
     if (type == 4) value = ReadValue(&bytes[value_at], 4, little);  // LONG
-    if (type == 16) value = static_cast<int64_t>(read64(value_at) >> 1);
+    // LONG8 exists in BigTIFF only; a classic entry's value has 4 bytes
+    // (reading 8 ran past the end of a file that ends with the directory;
+    // found by fuzz_image_crop).
+    if (type == 16 && big) value = static_cast<int64_t>(read64(value_at) >> 1);
     if (tag == 256) width = value;
     if (tag == 257) height = value;
     if (tag == 322) tile_width = value;

@@ -300,6 +300,18 @@ TEST(ImageIoTest, JpegAndTiffHeadersAreRead) {
               ReadImageSize(tiff, "t.tif");
             }).find("t.tif: corrupt TIFF header"),
             std::string::npos);
+  // A classic TIFF ending with a one-entry directory whose ImageWidth has
+  // BigTIFF's 8-byte type LONG8 (16): read as 8 bytes it ran 4 past the end
+  // (ASan, fuzz_image_crop). Classic TIFF has no LONG8: no valid size.
+  const std::vector<uint8_t> long8 = {
+      'I', 'I', 42, 0, 8, 0, 0, 0,  // header
+      1,   0,                       // 1 entry
+      0,   1,   16, 0, 1, 0, 0, 0,  // 256, LONG8
+      7,   0,   0,  0};
+  EXPECT_NE(ErrorOf([&] {
+              ReadImageSize(long8, "l.tif");
+            }).find("l.tif: corrupt TIFF header (no valid ImageWidth"),
+            std::string::npos);
 }
 
 TEST(ImageIoTest, CropOptionsAreBounded) {
