@@ -78,8 +78,8 @@ class BowModel {
     if (descriptors.rows == 0 || !index) return total;
     const int k = std::min(neighbors + 1, database.rows);
     cv::Mat indices, distances;
-    index->knnSearch(descriptors, indices, distances, k,
-                     cv::flann::SearchParams(checks));
+    internal::KnnSearch(index.get(), database, descriptors, k, checks, indices,
+                        distances);
     std::vector<char> seen(num_objects);
     for (int q = 0; q < indices.rows; ++q) {
       const int* idx = indices.ptr<int>(q);

@@ -1,5 +1,7 @@
 #include "objrec/recognizers/kd_tree_internal.h"
 
+#include <opencv2/core.hpp>
+
 #include "objrec/core/random.h"
 
 namespace objrec {
@@ -13,6 +15,22 @@ std::unique_ptr<cv::flann::Index> BuildKdTrees(const cv::Mat& data, int trees,
   cv::theRNG().state = seed ? seed : 0x9e3779b97f4a7c15ULL;
   return std::make_unique<cv::flann::Index>(
       data, cv::flann::KDTreeIndexParams(trees), cvflann::FLANN_DIST_L2);
+}
+
+void KnnSearch(cv::flann::Index* index, const cv::Mat& data,
+               const cv::Mat& queries, int k, int checks, cv::Mat& indices,
+               cv::Mat& distances) {
+  const auto exact = [&] {
+    cv::batchDistance(queries, data, distances, CV_32F, indices, cv::NORM_L2SQR,
+                      k);
+  };
+  if (index == nullptr || data.rows <= checks) return exact();
+  try {
+    index->knnSearch(queries, indices, distances, k,
+                     cv::flann::SearchParams(checks));
+  } catch (const cv::Exception&) {
+    exact();
+  }
 }
 
 }  // namespace internal

@@ -17,5 +17,17 @@ namespace internal {
 std::unique_ptr<cv::flann::Index> BuildKdTrees(const cv::Mat& data, int trees,
                                                uint64_t seed);
 
+// The k nearest rows of `data` (squared L2) for each row of `queries`:
+// indices CV_32SC1 and distances CV_32FC1, nearest first, k <= data.rows.
+// `index` (built over `data` by BuildKdTrees, may be null) answers with
+// `checks` leaves. FLANN keeps pending branches in a heap as large as the
+// database and drops what does not fit, so with few rows and many trees it
+// can come back short of k and fail an assertion: a database of at most
+// `checks` rows (or without index) is searched exactly, at the same cost,
+// and so is any search FLANN refuses.
+void KnnSearch(cv::flann::Index* index, const cv::Mat& data,
+               const cv::Mat& queries, int k, int checks, cv::Mat& indices,
+               cv::Mat& distances);
+
 }  // namespace internal
 }  // namespace objrec

@@ -373,26 +373,8 @@ SiftMatchRecognizer::MatchToViews(const Database& db,
                                   const cv::Mat& descriptors) const {
   const int k = std::min(options_.match_neighbors, db.descriptors.rows);
   cv::Mat indices, distances;
-  // FLANN's k-d tree search keeps its pending branches in a heap as large
-  // as the database and drops what does not fit, so with few features and
-  // many trees it can come back with fewer than k neighbours and fail an
-  // assertion (fuzz_load_sift_match). A database no larger than the leaves
-  // FLANN would check is searched exactly (same cost), and so is any
-  // search FLANN refuses.
-  const auto exact = [&] {
-    cv::batchDistance(descriptors, db.descriptors, distances, CV_32F, indices,
-                      cv::NORM_L2SQR, k);
-  };
-  if (db.descriptors.rows <= options_.flann_checks) {
-    exact();
-  } else {
-    try {
-      db.index->knnSearch(descriptors, indices, distances, k,
-                          cv::flann::SearchParams(options_.flann_checks));
-    } catch (const cv::Exception&) {
-      exact();
-    }
-  }
+  internal::KnnSearch(db.index.get(), db.descriptors, descriptors, k,
+                      options_.flann_checks, indices, distances);
   // FLANN's L2 distances are squared.
   const float ratio2 = static_cast<float>(options_.ratio * options_.ratio);
 
