@@ -69,10 +69,10 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   options.stacking = args.stacking;
   options.unknown_fraction = args.unknown;
   options.cv_folds = args.cv_folds;
+  std::vector<ClassifierType> cv_types;
   for (const std::string& classifier : args.cv_classifiers)
-    for (const ClassifierOptions& c :
-         PaperAGrid(ParseClassifierType(classifier)))
-      options.cv_grid.push_back(c);
+    cv_types.push_back(ParseClassifierType(classifier));
+  options.cv_grid = PaperAGrid(cv_types);
   options.fusions.clear();
   for (const std::string& classifier : args.classifiers)
     for (const std::string& features : args.features) {

@@ -196,15 +196,7 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
     }
     if (options.cv_folds > 0 && s == 0) {
       const std::vector<ClassifierOptions> grid =
-          options.cv_grid.empty() ? [] {
-            std::vector<ClassifierOptions> all;
-            for (ClassifierType t : {ClassifierType::kSvm,
-                                     ClassifierType::kTree,
-                                     ClassifierType::kMlp})
-              for (const ClassifierOptions& c : PaperAGrid(t)) all.push_back(c);
-            return all;
-          }()
-                                  : options.cv_grid;
+          options.cv_grid.empty() ? PaperAGrid() : options.cv_grid;
       // The grid replaces the classifier: fusions that differ only in it
       // are cross-validated once.
       std::set<std::string> done;

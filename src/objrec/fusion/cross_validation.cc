@@ -119,4 +119,12 @@ std::vector<ClassifierOptions> PaperAGrid(ClassifierType type) {
   return grid;
 }
 
+std::vector<ClassifierOptions> PaperAGrid(
+    const std::vector<ClassifierType>& types) {
+  std::vector<ClassifierOptions> grid;
+  for (ClassifierType type : types)
+    for (const ClassifierOptions& c : PaperAGrid(type)) grid.push_back(c);
+  return grid;
+}
+
 }  // namespace objrec

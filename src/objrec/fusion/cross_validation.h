@@ -32,5 +32,9 @@ CrossValidationResult CrossValidate(const FusionSamples& samples,
 // cost {10, 25}; tree minimum samples per node {5, 20}; MLP {40, 60}
 // neurons x {100, 200} iterations.
 std::vector<ClassifierOptions> PaperAGrid(ClassifierType type);
+// The grids of several types, one after the other (default: all three).
+std::vector<ClassifierOptions> PaperAGrid(
+    const std::vector<ClassifierType>& types = {
+        ClassifierType::kSvm, ClassifierType::kTree, ClassifierType::kMlp});
 
 }  // namespace objrec

@@ -42,10 +42,16 @@ OutOfFoldTraining TrainRecognizersOutOfFold(
   // trees, the folds). Each object's views go together, the objects in label
   // order, each object's views in the order given: the model then does not
   // depend on the order in which objects were added to a gallery.
-  std::vector<View> views = given;
-  std::stable_sort(
-      views.begin(), views.end(),
-      [](const View& a, const View& b) { return a.label < b.label; });
+  // Copied only when the order changes (eval's datasets come sorted).
+  const auto by_label = [](const View& a, const View& b) {
+    return a.label < b.label;
+  };
+  std::vector<View> sorted;
+  if (!std::is_sorted(given.begin(), given.end(), by_label)) {
+    sorted = given;
+    std::stable_sort(sorted.begin(), sorted.end(), by_label);
+  }
+  const std::vector<View>& views = sorted.empty() ? given : sorted;
   if (specs.empty()) throw Error("training: no recognizers");
   OutOfFoldTraining out;
   for (const std::string& spec : specs) {
