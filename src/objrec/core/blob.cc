@@ -34,17 +34,24 @@ void BlobWriter::WriteMat(const cv::Mat& mat) {
 
 BlobReader::BlobReader(const std::vector<uint8_t>& bytes,
                        const std::string& kind, uint32_t version)
+    : BlobReader(bytes, kind, version, version) {}
+
+BlobReader::BlobReader(const std::vector<uint8_t>& bytes,
+                       const std::string& kind, uint32_t oldest,
+                       uint32_t newest)
     : bytes_(bytes), kind_(kind) {
   if (bytes.size() < sizeof(kMagic) || Read<uint32_t>() != kMagic)
     throw Error(kind + " model: not an objrec model blob");
   const std::string stored = ReadString();
   if (stored != kind)
     throw Error(kind + " model: the blob holds a '" + stored + "' model");
-  const uint32_t stored_version = Read<uint32_t>();
-  if (stored_version != version)
-    throw Error(kind + " model: format version " +
-                std::to_string(stored_version) +
-                ", this objrec reads version " + std::to_string(version) +
+  version_ = Read<uint32_t>();
+  if (version_ < oldest || version_ > newest)
+    throw Error(kind + " model: format version " + std::to_string(version_) +
+                ", this objrec reads version " +
+                (oldest == newest ? std::to_string(newest)
+                                  : std::to_string(oldest) + " to " +
+                                        std::to_string(newest)) +
                 "; retrain it");
 }
 

@@ -50,6 +50,13 @@ class BlobReader {
   // Throws objrec::Error when the blob is of another kind or version.
   BlobReader(const std::vector<uint8_t>& bytes, const std::string& kind,
              uint32_t version);
+  // Accepts the versions oldest..newest (a reader of a format that only
+  // grew); version() tells which one the blob has. Throws objrec::Error
+  // for another kind or a version outside the range.
+  BlobReader(const std::vector<uint8_t>& bytes, const std::string& kind,
+             uint32_t oldest, uint32_t newest);
+
+  uint32_t version() const { return version_; }
 
   template <typename T>
   T Read() {
@@ -78,6 +85,7 @@ class BlobReader {
   const std::vector<uint8_t>& bytes_;
   std::string kind_;
   size_t offset_ = 0;
+  uint32_t version_ = 0;
 };
 
 }  // namespace objrec

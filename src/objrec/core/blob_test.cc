@@ -40,5 +40,18 @@ TEST(BlobTest, WrongKindVersionOrTruncationIsAnError) {
   EXPECT_THROW(BlobReader(std::vector<uint8_t>{1, 2}, "a", 1), Error);
 }
 
+TEST(BlobTest, AVersionRangeAcceptsOnlyItsVersions) {
+  BlobWriter writer("a", 3);
+  writer.Write<int32_t>(7);
+  const std::vector<uint8_t> bytes = writer.Finish();
+  BlobReader reader(bytes, "a", 2, 3);
+  EXPECT_EQ(reader.version(), 3u);
+  EXPECT_EQ(reader.Read<int32_t>(), 7);
+  EXPECT_EQ(BlobReader(bytes, "a", 3).version(), 3u);
+  EXPECT_THROW(BlobReader(bytes, "a", 1, 2), Error);
+  EXPECT_THROW(BlobReader(bytes, "a", 4, 5), Error);
+  EXPECT_THROW(BlobReader(bytes, "b", 2, 3), Error);
+}
+
 }  // namespace
 }  // namespace objrec
