@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include "objrec/core/error.h"
@@ -199,17 +200,35 @@ TEST_F(RecognitionTest, AddLearnsANewObjectWithoutRetrainingTheFusion) {
   EXPECT_EQ(model.labels().size(), 3u);
   ASSERT_TRUE(model.fusion().GalleryIndependent());
   const std::vector<uint8_t> fusion_before = model.Save().at("fusion");
+  // The other objects' answers before the new one is learned.
+  std::vector<std::optional<std::string>> before;
+  {
+    const Recognition recognition(model, {});
+    for (const View& v : *test_)
+      if (v.label != "blue_can")
+        before.push_back(
+            recognition.RecognizeCandidates({v.candidate})[0].label);
+  }
   ASSERT_TRUE(model.Add(added, *train_, {&pool, 1}));
   EXPECT_EQ(model.labels().size(), 4u);
   EXPECT_EQ(model.Save().at("fusion"), fusion_before);
   const Recognition recognition(model, {});
-  int right = 0, total = 0;
+  int right = 0, total = 0, unchanged = 0;
+  size_t other = 0;
   for (const View& v : *test_) {
-    if (v.label != "blue_can") continue;
+    const std::optional<std::string> answer =
+        recognition.RecognizeCandidates({v.candidate})[0].label;
+    if (v.label != "blue_can") {
+      unchanged += answer == before[other++];
+      continue;
+    }
     ++total;
-    right += recognition.RecognizeCandidates({v.candidate})[0].label == v.label;
+    right += answer == v.label;
   }
   EXPECT_GE(right, total - 1);
+  // Learning one object leaves the others' answers as they were (their
+  // recognizers' models only gain the new object's entries).
+  EXPECT_GE(unchanged, static_cast<int>(before.size()) - 1);
 
   // A fusion with per-object rank features is tied to its objects.
   RecognitionTrainingOptions rank = FastOptions();
