@@ -45,6 +45,10 @@ done
 expect_error "stale models" "stale .*run: objrec train --gallery" "$objrec" recognize --gallery "$g" "$scene"
 expect_ok "retrain with the stored options" "incremental training of hs_histogram, silhouette, shape" \
   "$objrec" --log-level warn train --gallery "$g"
+expect_ok "unknown negatives are another training" "full because the stored models were trained with other options" \
+  "$objrec" --log-level warn train --gallery "$g" --unknown-negatives 2
+expect_ok "and are kept as the stored option" "up to date" "$objrec" --log-level warn train --gallery "$g"
+expect_error "a negative count" "unknown-negatives" "$objrec" train --gallery "$g" --unknown-negatives -1
 
 expect_ok "recognize a scene with the stored models" "3 candidates" \
   "$objrec" --log-level warn recognize --gallery "$g" --json "$tmp/r.json" "$scene"

@@ -35,6 +35,7 @@ struct EvalFusionArgs {
   double unknown = 0.0;
   double threshold = FusionOptions().threshold;
   double target_false_accept = 0.0;
+  int unknown_negatives = FusionOptions().unknown_negatives;
   StackingOptions stacking;
   int cv_folds = 0;
   std::vector<std::string> cv_classifiers = {"svm", "tree", "mlp"};
@@ -82,6 +83,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
       fusion.per_object = args.per_object;
       fusion.threshold = args.threshold;
       fusion.target_false_accept = args.target_false_accept;
+      fusion.unknown_negatives = args.unknown_negatives;
       options.fusions.push_back(fusion);
     }
   if (!args.fusion_model.empty())
@@ -217,6 +219,13 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                    "unknown objects (0 = keep --threshold)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.99));
+  command
+      ->add_option("--unknown-negatives", args->unknown_negatives,
+                   "object features: negatives per training sample from the "
+                   "sample with its own object taken out (as an unknown "
+                   "object; 0 = none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   command
       ->add_option("--folds", args->stacking.folds,
                    "folds of the out-of-fold recognizer training")

@@ -3,6 +3,7 @@
 // the new views where the models allow.
 
 #include <cstdio>
+#include <optional>
 
 #include "objrec/cli/commands.h"
 #include "objrec/cli/progress.h"
@@ -18,6 +19,7 @@ struct TrainArgs {
   std::vector<std::string> recognizers;
   std::string classifier;
   std::string features;
+  std::optional<int> unknown_negatives;
   bool full = false;
 };
 
@@ -34,6 +36,8 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
     options.fusion.classifier.type = ParseClassifierType(args.classifier);
   if (!args.features.empty())
     options.fusion.features = ParseFusionFeatures(args.features);
+  if (args.unknown_negatives)
+    options.fusion.unknown_negatives = *args.unknown_negatives;
   options.Check();
   ThreadPool pool(global.threads);
   const GalleryTrainingReport report = TrainGallery(
@@ -85,6 +89,13 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
                       "fusion features: object (works for any gallery, "
                       "allows incremental learning) or rank (paper A) "
                       "(default: the stored models', else object)");
+  command
+      ->add_option("--unknown-negatives", args->unknown_negatives,
+                   "object features: negatives per training sample taken as "
+                   "an object the gallery lacks, so that the fusion learns to "
+                   "reject unknown objects (costs top-1 with few views; "
+                   "default: the stored models', else 0)")
+      ->check(CLI::Range(0, 1000));
   command->add_flag("--full", args->full,
                     "retrain everything even when the new views could be "
                     "learned incrementally");

@@ -12,8 +12,10 @@ namespace objrec {
 namespace {
 
 // 2: trees and perceptrons in objrec's own form (ml_models.h), not
-// OpenCV's YAML.
-constexpr uint32_t kVersion = 2;
+// OpenCV's YAML. 3: FusionOptions::unknown_negatives is stored (version 2
+// models read as 0, which is how they were trained).
+constexpr uint32_t kVersion = 3;
+constexpr uint32_t kOldestVersion = 2;
 // Seed purposes (TrainingContext::Derive).
 constexpr uint64_t kClassifierSeed = 0xc1a5;
 constexpr uint64_t kNegativeSeed = 0x4e67;
@@ -38,10 +40,12 @@ void WriteOptions(BlobWriter& w, const FusionOptions& o) {
   w.Write(o.threshold);
   w.Write(o.target_false_accept);
   w.Write<int32_t>(o.calibration_folds);
+  w.Write<int32_t>(o.unknown_negatives);
 }
 
 FusionOptions ReadOptions(BlobReader& r) {
   FusionOptions o;
+  o.unknown_negatives = 0;
   const int32_t features = r.Read<int32_t>();
   if (features != 0 && features != 1)
     throw Error("fusion model: unknown feature set");
@@ -65,8 +69,23 @@ FusionOptions ReadOptions(BlobReader& r) {
   o.threshold = r.Read<double>();
   o.target_false_accept = r.Read<double>();
   o.calibration_folds = r.Read<int32_t>();
+  if (r.version() >= 3) o.unknown_negatives = r.Read<int32_t>();
   o.Check();
   return o;
+}
+
+// `scores` as if `object` were not in the gallery: no recognizer has a
+// score for it, so ranks, gaps and the average are those of the other
+// objects.
+std::vector<Scores> WithoutObject(const std::vector<Scores>& scores,
+                                  ObjectId object) {
+  std::vector<Scores> without = scores;
+  for (Scores& s : without) {
+    s.valid[object] = false;
+    if (!s.AnyValid() && s.abstention == Abstention::kNone)
+      s.abstention = Abstention::kNoEvidence;
+  }
+  return without;
 }
 
 }  // namespace
@@ -87,6 +106,8 @@ void FusionOptions::Check() const {
   if (shortlist < 1 || shortlist > 1000)
     throw Error("fusion: shortlist must be in [1, 1000]");
   if (max_negatives < 0) throw Error("fusion: max_negatives must be >= 0");
+  if (unknown_negatives < 0 || unknown_negatives > 1000)
+    throw Error("fusion: unknown_negatives must be in [0, 1000]");
   if (!(threshold >= 0 && threshold <= 1))
     throw Error("fusion: threshold must be in [0, 1]");
   if (!(target_false_accept >= 0 && target_false_accept < 1))
@@ -158,6 +179,28 @@ FusionModel::TrainingRows FusionModel::MakeRows(
     for (ObjectId j : Shortlist(scores, options_.shortlist)) {
       out.rows.push_back(ObjectFeatures(scores, j, options_.score_features));
       out.object.push_back(j);
+      out.truth.push_back(samples.truth[i]);
+    }
+    if (options_.unknown_negatives == 0) continue;
+    // The sample as an unknown object: its best other objects, all
+    // negatives.
+    const std::vector<Scores> without = WithoutObject(scores, samples.truth[i]);
+    const Scores average = AverageOfStandardizedScores(without);
+    std::vector<ObjectId> best;
+    for (ObjectId j = 0; j < average.size(); ++j)
+      if (average.valid[j]) best.push_back(j);
+    const size_t count =
+        std::min(best.size(), static_cast<size_t>(options_.unknown_negatives));
+    std::partial_sort(
+        best.begin(), best.begin() + count, best.end(),
+        [&](ObjectId a, ObjectId b) {
+          return average.values[a] > average.values[b] ||
+                 (average.values[a] == average.values[b] && a < b);
+        });
+    for (size_t r = 0; r < count; ++r) {
+      out.rows.push_back(
+          ObjectFeatures(without, best[r], options_.score_features));
+      out.object.push_back(best[r]);
       out.truth.push_back(samples.truth[i]);
     }
   }
@@ -251,16 +294,8 @@ double FusionModel::CalibrateThreshold(const FusionSamples& samples,
     fold.Fit(fold.MakeRows(samples, train), samples.labels.size(),
              context.Derive(kCalibrationSeed, f));
     for (int i : test) {
-      // The sample as if its object were not in the gallery: no recognizer
-      // has a score for it, so ranks, gaps and the average are those of
-      // the other objects.
-      std::vector<Scores> without = samples.scores[i];
-      for (Scores& s : without) {
-        s.valid[samples.truth[i]] = false;
-        if (!s.AnyValid() && s.abstention == Abstention::kNone)
-          s.abstention = Abstention::kNoEvidence;
-      }
-      const std::vector<double> confidences = fold.Confidences(without);
+      const std::vector<double> confidences =
+          fold.Confidences(WithoutObject(samples.scores[i], samples.truth[i]));
       double best_other = 0;
       for (int j = 0; j < static_cast<int>(confidences.size()); ++j)
         if (j != samples.truth[i])
@@ -351,7 +386,7 @@ std::vector<uint8_t> FusionModel::Save() const {
 }
 
 void FusionModel::Load(const std::vector<uint8_t>& blob) {
-  BlobReader reader(blob, "fusion", kVersion);
+  BlobReader reader(blob, "fusion", kOldestVersion, kVersion);
   FusionModel loaded(ReadOptions(reader));
   loaded.labels_ = LabelSet(reader.ReadStrings());
   loaded.recognizers_ = reader.ReadStrings();

@@ -43,6 +43,18 @@ struct FusionOptions {
   // objects among the top `shortlist` of any recognizer (default 10). Other
   // objects get confidence 0.
   int shortlist = 10;
+  // kObject: per training sample, this many more negative pairs: the
+  // sample's best objects once its own object is taken out of its scores
+  // (as if that object were not in the gallery), best first by paper B's
+  // average. They show the classifier what the best answer for an unknown
+  // object looks like, which the sample's ordinary negatives (objects
+  // ranked below its own) do not: for an open world, where objects the
+  // gallery lacks must be rejected. They also make the classifier reject
+  // known views with weak scores, which costs top-1 with few training
+  // views (bench/results.md: with 4 COIL views AUROC of known vs unknown
+  // 0.916 -> 0.976 at 2, closed-set top-1 -0.003; with 1 view top-1 -0.10).
+  // Default 0 (off, as paper A).
+  int unknown_negatives = 0;
   // kRank: each object's classifier learns from all its positives and at
   // most this many negatives, drawn at random (0 = all, paper A; default 0).
   int max_negatives = 0;

@@ -197,12 +197,86 @@ TEST(FusionModelTest, CalibratedThresholdMeetsTheFalseAcceptRate) {
   EXPECT_GE(static_cast<double>(known_right) / test.scores.size(), 0.6);
 }
 
+// The area under the ROC of known vs unknown candidates over the best
+// confidence: known ones are `test` as it is, unknown ones the same
+// samples with their true object taken out of the scores.
+double KnownVsUnknownAuroc(const FusionModel& model,
+                           const FusionSamples& test) {
+  std::vector<double> known, unknown;
+  for (size_t i = 0; i < test.scores.size(); ++i) {
+    known.push_back(model.Decide(test.scores[i]).confidence);
+    std::vector<Scores> without = test.scores[i];
+    for (Scores& s : without) {
+      s.valid[test.truth[i]] = false;
+      if (!s.AnyValid()) s = Scores::NoEvidence(s.size(), s.polarity);
+    }
+    unknown.push_back(model.Decide(without).confidence);
+  }
+  double ordered = 0;
+  for (double k : known)
+    for (double u : unknown) ordered += k > u ? 1.0 : (k == u ? 0.5 : 0.0);
+  return ordered / (static_cast<double>(known.size()) * unknown.size());
+}
+
+TEST(FusionModelTest, UnknownNegativesSeparateUnknownObjects) {
+  ThreadPool pool(2);
+  const FusionSamples train = MakeSamples(8, 30, 1);
+  const FusionSamples test = MakeSamples(8, 20, 5);
+  FusionOptions options;
+  options.unknown_negatives = 0;
+  FusionModel without(options);
+  without.Train(train, {&pool, 1});
+  options.unknown_negatives = 2;
+  FusionModel with(options);
+  with.Train(train, {&pool, 1});
+  const double auroc_without = KnownVsUnknownAuroc(without, test);
+  const double auroc_with = KnownVsUnknownAuroc(with, test);
+  std::printf(
+      "known vs unknown AUROC: %.4f without, %.4f with; top-1 %.3f, "
+      "%.3f\n",
+      auroc_without, auroc_with, Accuracy(without, test), Accuracy(with, test));
+  EXPECT_GT(auroc_with, auroc_without + 0.02);
+  // Naming known objects does not suffer.
+  EXPECT_GE(Accuracy(with, test), Accuracy(without, test) - 0.02);
+  // The option is part of the stored model.
+  FusionModel loaded;
+  loaded.Load(with.Save());
+  EXPECT_EQ(loaded.options().unknown_negatives, 2);
+}
+
+TEST(FusionModelTest, VersionTwoModelsStillLoad) {
+  ThreadPool pool(2);
+  FusionOptions options;
+  options.unknown_negatives = 0;
+  FusionModel model(options);
+  const FusionSamples train = MakeSamples(4, 10, 1);
+  model.Train(train, {&pool, 1});
+  // A version 2 blob is a version 3 one without unknown_negatives: magic
+  // (4 bytes), kind "fusion" (8 + 6), version (4), then 82 bytes of options
+  // before the new field.
+  std::vector<uint8_t> blob = model.Save();
+  const size_t version_at = 4 + 8 + 6, field_at = version_at + 4 + 82;
+  ASSERT_EQ(blob[version_at], 3);
+  blob[version_at] = 2;
+  blob.erase(blob.begin() + field_at, blob.begin() + field_at + 4);
+  FusionModel old;
+  old.Load(blob);
+  EXPECT_EQ(old.options().unknown_negatives, 0);
+  for (const std::vector<Scores>& scores : train.scores)
+    EXPECT_EQ(old.Confidences(scores), model.Confidences(scores));
+  blob[version_at] = 1;
+  EXPECT_THROW(old.Load(blob), Error);
+}
+
 TEST(FusionModelTest, BadInputIsRefused) {
   FusionOptions options;
   options.threshold = 1.5;
   EXPECT_THROW(FusionModel{options}, Error);
   options = FusionOptions();
   options.shortlist = 0;
+  EXPECT_THROW(FusionModel{options}, Error);
+  options = FusionOptions();
+  options.unknown_negatives = -1;
   EXPECT_THROW(FusionModel{options}, Error);
   FusionSamples samples = MakeSamples(3, 2, 1);
   samples.truth[0] = 7;

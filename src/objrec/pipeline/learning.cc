@@ -1,6 +1,7 @@
 #include "objrec/pipeline/learning.h"
 
 #include <chrono>
+#include <cstdlib>
 #include <set>
 #include <sstream>
 
@@ -57,6 +58,10 @@ std::string TrainingText(const RecognitionTrainingOptions& options) {
                      "\nfeatures " + FusionFeaturesName(f.features) +
                      "\nper_object " + (f.per_object ? "1" : "0") +
                      "\nfusion " + f.Name() + "\n";
+  // Only when on, so that galleries trained before the option existed
+  // still count as trained with the same options.
+  if (f.unknown_negatives > 0)
+    text += "unknown_negatives " + std::to_string(f.unknown_negatives) + "\n";
   for (const std::string& spec : options.recognizers)
     text += "recognizer " + spec + "\n";
   return text;
@@ -198,6 +203,13 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
       options.fusion.features = ParseFusionFeatures(value);
     } else if (key == "per_object") {
       options.fusion.per_object = value == "1";
+    } else if (key == "unknown_negatives") {
+      // Stored by this objrec; a value that does not parse (the gallery's
+      // text was edited) keeps the default.
+      char* end = nullptr;
+      const long n = std::strtol(value.c_str(), &end, 10);
+      if (end && *end == '\0' && n >= 0 && n <= 1000)
+        options.fusion.unknown_negatives = static_cast<int>(n);
     } else if (key == "recognizer") {
       recognizers.push_back(value);
     }
