@@ -178,6 +178,21 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
           "the pretrained fusion model expects other recognizers than the "
           "ones of this evaluation");
     const LabelSet& gallery = samples.labels;
+    // How well each recognizer names the training samples it scored out of
+    // fold, beside its test top-1 below: the fusion learns from these.
+    for (size_t r = 0; r <= used.size(); ++r) {
+      int right = 0;
+      for (size_t i = 0; i < samples.scores.size(); ++i) {
+        const Scores scores =
+            r < used.size() ? samples.scores[i][r]
+                            : AverageOfStandardizedScores(samples.scores[i]);
+        right += scores.Named() == samples.truth[i];
+      }
+      OBJREC_LOG_INFO("{}: out-of-fold top-1 {:.4f} on the {} training samples",
+                      r < used.size() ? used[r] : std::string("average"),
+                      static_cast<double>(right) / samples.scores.size(),
+                      samples.scores.size());
+    }
     double all_train_s = 0;
     for (double t : train_s) all_train_s += t;
 
