@@ -1,5 +1,6 @@
 // Time per 640x480 mOSD frame: the paper pipeline against the organized fast
-// path and the split method, in one run.
+// path, the split method and the object-level method, in one run (issue 11:
+// objects >= 5x faster than paper).
 
 #include <benchmark/benchmark.h>
 
@@ -53,6 +54,9 @@ BENCHMARK_CAPTURE(BM_Segment, organized, objrec::SegmentationMethod::kOrganized)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(3.0);
 BENCHMARK_CAPTURE(BM_Segment, split, objrec::SegmentationMethod::kSplit)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
+BENCHMARK_CAPTURE(BM_Segment, objects, objrec::SegmentationMethod::kObjects)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(3.0);
 
