@@ -161,16 +161,20 @@ bool OnTopOf(const Piece& upper, const Piece& lower, double tolerance_m) {
 }
 
 // Relabels `labels` by the roots of `sets`, compacted to 0..n-1; returns n.
+// (New labels in the order of their first pixel.)
 int ApplyGroups(DisjointSets& sets, cv::Mat& labels) {
-  std::map<int, int> compact;
-  for (auto it = labels.begin<int>(); it != labels.end<int>(); ++it) {
-    if (*it < 0) continue;
-    const int root = sets.Find(*it);
-    auto [entry, inserted] =
-        compact.emplace(root, static_cast<int>(compact.size()));
-    *it = entry->second;
+  std::vector<int> compact(sets.size(), -1);
+  int count = 0;
+  for (int v = 0; v < labels.rows; ++v) {
+    int* row = labels.ptr<int>(v);
+    for (int u = 0; u < labels.cols; ++u) {
+      if (row[u] < 0) continue;
+      int& entry = compact[sets.Find(row[u])];
+      if (entry < 0) entry = count++;
+      row[u] = entry;
+    }
   }
-  return static_cast<int>(compact.size());
+  return count;
 }
 
 // Pixels of contact between labels in 3-D (neighbours closer than the join

@@ -26,6 +26,7 @@ class DisjointSets {
     }
     return i;
   }
+  int size() const { return static_cast<int>(parent_.size()); }
   void Union(int a, int b) {
     a = Find(a);
     b = Find(b);

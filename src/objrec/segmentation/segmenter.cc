@@ -499,14 +499,23 @@ void GrowIntoBlocked(const SegmentationOptions& options, const Workspace& ws,
 // objects of their own. Pieces that touch nothing stay.
 void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws,
                       double focal_px, cv::Mat& labels) {
+  // Per label: its metric area and the box of its pixels (a merged piece's
+  // box grows by the boxes merged into it), so that each small piece's
+  // contacts are counted in its box, not over the whole image.
   std::unordered_map<int, double> area;
-  for (int v = 0; v < labels.rows; ++v)
+  std::unordered_map<int, cv::Rect> box;
+  for (int v = 0; v < labels.rows; ++v) {
+    const int* row = labels.ptr<int>(v);
+    const cv::Vec3f* points = ws.points.ptr<cv::Vec3f>(v);
     for (int u = 0; u < labels.cols; ++u) {
-      const int label = labels.at<int>(v, u);
+      const int label = row[u];
       if (label < 0) continue;
-      const double side = ws.points.at<cv::Vec3f>(v, u)[2] / focal_px;
+      const double side = points[u][2] / focal_px;
       area[label] += side * side;
+      auto [entry, inserted] = box.emplace(label, cv::Rect(u, v, 1, 1));
+      if (!inserted) entry->second |= cv::Rect(u, v, 1, 1);
     }
+  }
   std::vector<std::pair<double, int>> small;
   for (const auto& [label, a] : area)
     if (a < options.min_piece_area_m2) small.emplace_back(a, label);
@@ -514,13 +523,19 @@ void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws,
   std::sort(small.begin(), small.end());
   std::unordered_map<int, int> merged_into;
   auto resolve = [&](int label) {
-    while (merged_into.count(label)) label = merged_into[label];
+    auto it = merged_into.find(label);
+    while (it != merged_into.end()) {
+      label = it->second;
+      it = merged_into.find(label);
+    }
     return label;
   };
+  const cv::Rect inner(1, 1, labels.cols - 2, labels.rows - 2);
   for (const auto& [a, label] : small) {
     std::unordered_map<int, int> contacts;
-    for (int v = 1; v < labels.rows - 1; ++v) {
-      for (int u = 1; u < labels.cols - 1; ++u) {
+    const cv::Rect scan = box.at(label) & inner;
+    for (int v = scan.y; v < scan.y + scan.height; ++v) {
+      for (int u = scan.x; u < scan.x + scan.width; ++u) {
         if (resolve(labels.at<int>(v, u)) != label) continue;
         const Eigen::Vector3f p = At(ws.points, u, v);
         const double limit =
@@ -544,10 +559,16 @@ void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws,
         best = other;
         best_count = count;
       }
-    if (best >= 0) merged_into[label] = best;
+    if (best >= 0) {
+      merged_into[label] = best;
+      box.at(best) |= box.at(label);
+    }
   }
-  for (auto it = labels.begin<int>(); it != labels.end<int>(); ++it)
-    if (*it >= 0) *it = resolve(*it);
+  for (int v = 0; v < labels.rows; ++v) {
+    int* row = labels.ptr<int>(v);
+    for (int u = 0; u < labels.cols; ++u)
+      if (row[u] >= 0) row[u] = resolve(row[u]);
+  }
 }
 
 // The label DropRimPieces gives the pixels of the pieces it drops, so that
@@ -1007,7 +1028,8 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
   ws.points = frame.DepthPoints();
   int valid = 0;
   cv::Vec3f* all_points = ws.points.ptr<cv::Vec3f>();
-  for (size_t i = 0; i < ws.points.total(); ++i) {
+  const size_t num_points = ws.points.total();
+  for (size_t i = 0; i < num_points; ++i) {
     cv::Vec3f& p = all_points[i];
     if (!Finite(p)) continue;
     if (p[2] < options_.min_depth_m || p[2] > options_.max_depth_m) {
