@@ -62,30 +62,32 @@ std::vector<Piece> PieceStats(const cv::Mat& labels, const cv::Mat& points,
   std::vector<Piece> pieces(num);
   const Eigen::Vector3d n = plane.head<3>();
   const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  const int last_row = labels.rows - 1, last_col = labels.cols - 1;
   for (int v = 0; v < labels.rows; ++v) {
+    const int* row = labels.ptr<int>(v);
+    const int* above = v > 0 ? labels.ptr<int>(v - 1) : nullptr;
+    const int* below = v < last_row ? labels.ptr<int>(v + 1) : nullptr;
+    const cv::Vec3f* row_points = points.ptr<cv::Vec3f>(v);
+    const cv::Vec3b* row_colors = colors.ptr<cv::Vec3b>(v);
     for (int u = 0; u < labels.cols; ++u) {
-      const int label = labels.at<int>(v, u);
+      const int label = row[u];
       if (label < 0) continue;
       Piece& piece = pieces[label];
-      const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
-      const Eigen::Vector3d p(q[0], q[1], q[2]);
+      const cv::Vec3f& q = row_points[u];
       piece.pixels++;
       piece.z_sum += q[2];
       // Every second pixel is plenty for percentiles and hulls.
       if (((u ^ v) & 1) == 0) {
+        const Eigen::Vector3d p(q[0], q[1], q[2]);
         piece.heights.push_back(static_cast<float>(n.dot(p) + plane[3]));
         piece.sample.emplace_back(q[0], q[1], q[2]);
         piece.feet.emplace_back(e1.dot(p), e2.dot(p));
       }
-      piece.histogram[ColorBin(colors.at<cv::Vec3b>(v, u))] += 1.0;
-      bool edge = false;
-      const int steps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-      for (const auto& step : steps) {
-        const int un = u + step[0], vn = v + step[1];
-        if (un < 0 || vn < 0 || un >= labels.cols || vn >= labels.rows ||
-            labels.at<int>(vn, un) != label)
-          edge = true;
-      }
+      piece.histogram[ColorBin(row_colors[u])] += 1.0;
+      // A boundary pixel: the image border or another label beside it.
+      const bool edge = u == 0 || u == last_col || !above || !below ||
+                        row[u - 1] != label || row[u + 1] != label ||
+                        above[u] != label || below[u] != label;
       if (edge) piece.boundary.emplace_back(u, v);
     }
   }
@@ -177,18 +179,25 @@ int ApplyGroups(DisjointSets& sets, cv::Mat& labels) {
   return count;
 }
 
-// Pixels of contact between labels in 3-D (neighbours closer than the join
-// distance), per pair (a < b).
-std::map<std::pair<int, int>, int> Contacts(const SegmentationOptions& options,
-                                            const cv::Mat& labels,
-                                            const cv::Mat& points) {
-  std::map<std::pair<int, int>, int> contacts;
+// Pixels of contact between the labels 0..num-1 in 3-D (neighbours closer
+// than the join distance), per pair (a < b), in increasing pair order.
+std::vector<std::pair<std::pair<int, int>, int>> Contacts(
+    const SegmentationOptions& options, const cv::Mat& labels,
+    const cv::Mat& points, int num) {
+  // A dense table for the usual few dozen pieces; a map when there are so
+  // many that a table would be large.
+  constexpr int kDenseLimit = 1024;
+  const bool dense = num <= kDenseLimit;
+  std::vector<int> counts(dense ? static_cast<size_t>(num) * num : 0, 0);
+  std::map<std::pair<int, int>, int> sparse;
   const int offsets[4][2] = {{1, 0}, {0, 1}, {2, 0}, {0, 2}};
   for (int v = 0; v < labels.rows; ++v) {
+    const int* row = labels.ptr<int>(v);
+    const cv::Vec3f* row_points = points.ptr<cv::Vec3f>(v);
     for (int u = 0; u < labels.cols; ++u) {
-      const int a = labels.at<int>(v, u);
+      const int a = row[u];
       if (a < 0) continue;
-      const cv::Vec3f& p = points.at<cv::Vec3f>(v, u);
+      const cv::Vec3f& p = row_points[u];
       const double limit =
           2.0 * (options.neighbor_distance_m +
                  options.neighbor_distance_slope_per_m * p[2] * p[2]);
@@ -198,10 +207,19 @@ std::map<std::pair<int, int>, int> Contacts(const SegmentationOptions& options,
         const int b = labels.at<int>(vn, un);
         if (b < 0 || b == a) continue;
         if (cv::norm(points.at<cv::Vec3f>(vn, un) - p) >= limit) continue;
-        contacts[{std::min(a, b), std::max(a, b)}]++;
+        if (dense)
+          counts[static_cast<size_t>(std::min(a, b)) * num + std::max(a, b)]++;
+        else
+          sparse[{std::min(a, b), std::max(a, b)}]++;
       }
     }
   }
+  if (!dense) return {sparse.begin(), sparse.end()};
+  std::vector<std::pair<std::pair<int, int>, int>> contacts;
+  for (int a = 0; a < num; ++a)
+    for (int b = a + 1; b < num; ++b)
+      if (const int count = counts[static_cast<size_t>(a) * num + b])
+        contacts.push_back({{a, b}, count});
   return contacts;
 }
 
@@ -267,7 +285,7 @@ int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
     const std::vector<Piece> pieces =
         PieceStats(labels, points, colors, *plane, num);
     DisjointSets sets(num);
-    for (const auto& [pair, count] : Contacts(options, labels, points)) {
+    for (const auto& [pair, count] : Contacts(options, labels, points, num)) {
       const auto [i, j] = pair;
       const Piece& a = pieces[i];
       const Piece& b = pieces[j];
