@@ -99,6 +99,13 @@ void AddDemoCommand(CLI::App& app, const GlobalOptions& global) {
                    "calibrate the rejection threshold to this false-accept "
                    "rate of unknown objects (0 = the fixed threshold)")
       ->capture_default_str();
+  command
+      ->add_option("--unknown-negatives",
+                   options->training.fusion.unknown_negatives,
+                   "negatives per training sample taken as an untaught object "
+                   "(0 = none; docs/fusion.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   command->callback([options, &global] {
     ApplyGlobalOptions(global);
     Run(*options, global);
