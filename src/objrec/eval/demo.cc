@@ -8,6 +8,7 @@
 #include <set>
 
 #include "objrec/core/error.h"
+#include "objrec/core/logging.h"
 #include "objrec/core/random.h"
 #include "objrec/io/annotate.h"
 #include "objrec/io/frame_io.h"
@@ -220,6 +221,9 @@ DemoReport RunDemo(const DemoOptions& options, ThreadPool* pool,
       const std::string truth =
           object >= 0 ? scene.objects[object].label : std::string();
       if (object >= 0) shown.insert(object);
+      OBJREC_LOG_DEBUG("scene {} candidate {}: shows {}, named {} ({:.3f})", s,
+                       c.id, truth.empty() ? "no object" : truth,
+                       c.label ? *c.label : "unknown", c.confidence);
       if (taught.count(truth)) {
         // A second candidate named right (an object cut in two) is a
         // false positive.
