@@ -49,6 +49,10 @@ expect_ok "unknown negatives are another training" "full because the stored mode
   "$objrec" --log-level warn train --gallery "$g" --unknown-negatives 2
 expect_ok "and are kept as the stored option" "up to date" "$objrec" --log-level warn train --gallery "$g"
 expect_error "a negative count" "unknown-negatives" "$objrec" train --gallery "$g" --unknown-negatives -1
+expect_ok "objects held out as unknowns are another training too" "full because the stored models were trained with other options" \
+  "$objrec" --log-level warn train --gallery "$g" --unknown-objects 0.5
+expect_error "held-out objects need a shared fusion" "only a fusion shared by all objects" \
+  "$objrec" train --gallery "$g" --features rank
 
 expect_ok "recognize a scene with the stored models" "3 candidates" \
   "$objrec" --log-level warn recognize --gallery "$g" --json "$tmp/r.json" "$scene"

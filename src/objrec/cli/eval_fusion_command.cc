@@ -227,6 +227,13 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
   command
+      ->add_option("--unknown-objects", args->stacking.unknown_objects,
+                   "hold this fraction of the training objects out of one "
+                   "fold's recognizers, as real unknowns for the fusion to "
+                   "learn from and calibrate on (object features only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
+  command
       ->add_option("--folds", args->stacking.folds,
                    "folds of the out-of-fold recognizer training")
       ->capture_default_str()

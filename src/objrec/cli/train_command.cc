@@ -20,6 +20,7 @@ struct TrainArgs {
   std::string classifier;
   std::string features;
   std::optional<int> unknown_negatives;
+  std::optional<double> unknown_objects;
   bool full = false;
 };
 
@@ -38,6 +39,8 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
     options.fusion.features = ParseFusionFeatures(args.features);
   if (args.unknown_negatives)
     options.fusion.unknown_negatives = *args.unknown_negatives;
+  if (args.unknown_objects)
+    options.stacking.unknown_objects = *args.unknown_objects;
   options.Check();
   ThreadPool pool(global.threads);
   const GalleryTrainingReport report = TrainGallery(
@@ -96,6 +99,13 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
                    "reject unknown objects (costs top-1 with few views; "
                    "default: the stored models', else 0)")
       ->check(CLI::Range(0, 1000));
+  command
+      ->add_option("--unknown-objects", args->unknown_objects,
+                   "hold this fraction of the objects out of one fold's "
+                   "recognizers as real unknowns, for the fusion to learn from "
+                   "and calibrate on (object features; default: the stored "
+                   "models', else 0)")
+      ->check(CLI::Range(0.0, 0.5));
   command->add_flag("--full", args->full,
                     "retrain everything even when the new views could be "
                     "learned incrementally");

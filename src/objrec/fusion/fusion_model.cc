@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <set>
 
 #include "objrec/core/error.h"
 #include "objrec/core/random.h"
@@ -87,6 +88,17 @@ std::vector<Scores> WithoutObject(const std::vector<Scores>& scores,
   }
   return without;
 }
+
+// True when some recognizer has a valid score for `object`: false for the
+// samples of an object held out of the fold models (a real unknown).
+bool Scored(const std::vector<Scores>& scores, ObjectId object) {
+  for (const Scores& s : scores)
+    if (s.valid[object]) return true;
+  return false;
+}
+
+// Calibrate on the real unknowns alone when there are at least this many.
+constexpr int kMinRealUnknowns = 10;
 
 }  // namespace
 
@@ -181,7 +193,8 @@ FusionModel::TrainingRows FusionModel::MakeRows(
       out.object.push_back(j);
       out.truth.push_back(samples.truth[i]);
     }
-    if (options_.unknown_negatives == 0) continue;
+    if (options_.unknown_negatives == 0 || !Scored(scores, samples.truth[i]))
+      continue;
     // The sample as an unknown object: its best other objects, all
     // negatives.
     const std::vector<Scores> without = WithoutObject(scores, samples.truth[i]);
@@ -275,17 +288,33 @@ void FusionModel::Train(const FusionSamples& samples,
 
 double FusionModel::CalibrateThreshold(const FusionSamples& samples,
                                        const TrainingContext& context) const {
+  // Folds of whole objects, so that no sample is judged by a model that
+  // learned another view of its object (a held-out object's views are
+  // alike: learning one would make the others look known).
   const int n = static_cast<int>(samples.scores.size());
-  const int folds = std::min(options_.calibration_folds, n);
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
+  const int m = samples.labels.size();
+  std::vector<int> objects(m);
+  std::iota(objects.begin(), objects.end(), 0);
   std::mt19937_64 rng(MixSeed(context.seed, kCalibrationSeed));
-  std::shuffle(order.begin(), order.end(), rng);
+  std::shuffle(objects.begin(), objects.end(), rng);
+  std::vector<int> object_fold(m);
+  std::set<ObjectId> present(samples.truth.begin(), samples.truth.end());
+  const int folds =
+      std::min(options_.calibration_folds, static_cast<int>(present.size()));
+  int next = 0;
+  for (int o : objects)
+    if (present.count(o)) object_fold[o] = next++ % folds;
   std::vector<double> unknown(n, 0.0);
+  std::vector<bool> real(n);
+  int num_real = 0;
+  for (int i = 0; i < n; ++i) {
+    real[i] = !Scored(samples.scores[i], samples.truth[i]);
+    num_real += real[i];
+  }
   context.ParallelFor(folds, [&](int f) {
     std::vector<int> train, test;
     for (int i = 0; i < n; ++i)
-      (i % folds == f ? test : train).push_back(order[i]);
+      (object_fold[samples.truth[i]] == f ? test : train).push_back(i);
     FusionOptions options = options_;
     options.target_false_accept = 0;
     FusionModel fold(options);
@@ -303,12 +332,21 @@ double FusionModel::CalibrateThreshold(const FusionSamples& samples,
       unknown[i] = best_other;
     }
   });
-  // Accept (confidence >= threshold) at most target * n of the simulated
-  // unknown candidates.
+  // Real unknowns (objects held out of the fold models) when there are
+  // enough of them; else every sample as a simulated one.
+  if (num_real >= kMinRealUnknowns) {
+    std::vector<double> kept;
+    for (int i = 0; i < n; ++i)
+      if (real[i]) kept.push_back(unknown[i]);
+    unknown = std::move(kept);
+  }
+  const int count = static_cast<int>(unknown.size());
+  // Accept (confidence >= threshold) at most target * count of the unknown
+  // candidates.
   std::sort(unknown.begin(), unknown.end(), std::greater<double>());
   const int allowed =
-      static_cast<int>(std::floor(options_.target_false_accept * n));
-  const double above = unknown[std::min(allowed, n - 1)];
+      static_cast<int>(std::floor(options_.target_false_accept * count));
+  const double above = unknown[std::min(allowed, count - 1)];
   return std::clamp(std::nextafter(above, 2.0), 0.0, 1.0);
 }
 

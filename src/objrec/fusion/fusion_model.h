@@ -52,7 +52,7 @@ struct FusionOptions {
   // gallery lacks must be rejected. They also make the classifier reject
   // known views with weak scores, which costs top-1 with few training
   // views (bench/results.md: with 4 COIL views AUROC of known vs unknown
-  // 0.916 -> 0.976 at 2, closed-set top-1 -0.003; with 1 view top-1 -0.10).
+  // 0.891 -> 0.976 at 2, closed-set top-1 -0.003; with 1 view top-1 -0.10).
   // Default 0 (off, as paper A).
   int unknown_negatives = 0;
   // kRank: each object's classifier learns from all its positives and at
@@ -66,7 +66,9 @@ struct FusionOptions {
   // on the training samples: each sample's best confidence for any object
   // once its own object is taken out of its scores (as if that object were
   // not in the gallery), from classifiers cross-validated over
-  // calibration_folds folds.
+  // calibration_folds folds of whole objects. When at least 10 samples are
+  // of objects held out of the stacking's fold models (real unknowns:
+  // their own object has no valid score), only those are used.
   // Default 0 (keep `threshold`).
   double target_false_accept = 0.0;
   int calibration_folds = 5;

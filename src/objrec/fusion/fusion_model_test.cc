@@ -244,6 +244,66 @@ TEST(FusionModelTest, UnknownNegativesSeparateUnknownObjects) {
   EXPECT_EQ(loaded.options().unknown_negatives, 2);
 }
 
+// `samples` with the objects from `first` on held out as unknowns: no
+// recognizer has a score for its own object (as stacking's unknown_objects
+// makes them).
+FusionSamples HoldOut(FusionSamples samples, ObjectId first) {
+  for (size_t i = 0; i < samples.scores.size(); ++i) {
+    if (samples.truth[i] < first) continue;
+    for (Scores& s : samples.scores[i]) {
+      s.valid[samples.truth[i]] = false;
+      if (!s.AnyValid()) s = Scores::NoEvidence(s.size(), s.polarity);
+    }
+  }
+  return samples;
+}
+
+// Accept rates of a model on the known (truth < first) and the held-out
+// samples of `test`.
+std::pair<double, double> AcceptRates(const FusionModel& model,
+                                      const FusionSamples& test,
+                                      ObjectId first) {
+  int known = 0, known_accepted = 0, unknown = 0, unknown_accepted = 0;
+  for (size_t i = 0; i < test.scores.size(); ++i) {
+    const bool accepted = model.Decide(test.scores[i]).object >= 0;
+    if (test.truth[i] < first) {
+      ++known;
+      known_accepted += accepted;
+    } else {
+      ++unknown;
+      unknown_accepted += accepted;
+    }
+  }
+  return {static_cast<double>(known_accepted) / known,
+          static_cast<double>(unknown_accepted) / unknown};
+}
+
+TEST(FusionModelTest, CalibrationUsesHeldOutObjectsWhenThereAreEnough) {
+  ThreadPool pool(2);
+  FusionOptions options;
+  options.target_false_accept = 0.1;
+  // Objects 8 and 9 held out: 40 real unknowns among 200 samples.
+  FusionModel held_out(options), simulated(options);
+  held_out.Train(HoldOut(MakeSamples(10, 20, 1), 8), {&pool, 1});
+  // The same objects, none held out: calibrated on simulated unknowns.
+  simulated.Train(MakeSamples(10, 20, 1), {&pool, 1});
+  const FusionSamples test = HoldOut(MakeSamples(10, 20, 6), 8);
+  const auto [known, unknown] = AcceptRates(held_out, test, 8);
+  const auto [known_sim, unknown_sim] = AcceptRates(simulated, test, 8);
+  std::printf(
+      "held out: threshold %.4f, known accepted %.3f, unknown %.3f; "
+      "simulated: %.4f, %.3f, %.3f\n",
+      held_out.threshold(), known, unknown, simulated.threshold(), known_sim,
+      unknown_sim);
+  // Real unknowns hold the false-accept rate within a factor of 2.5 on new
+  // ones, and accept more known candidates than the simulated calibration
+  // at a false-accept rate no more than 0.1 worse (synthetic: 0.919 vs
+  // 0.713 known, 0.200 vs 0.150 unknown).
+  EXPECT_LE(unknown, 0.25);
+  EXPECT_GT(known, known_sim);
+  EXPECT_LE(unknown, unknown_sim + 0.1);
+}
+
 TEST(FusionModelTest, VersionTwoModelsStillLoad) {
   ThreadPool pool(2);
   FusionOptions options;

@@ -1,7 +1,9 @@
 #include "objrec/fusion/stacking.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
+#include <numeric>
 #include <random>
 
 #include "objrec/core/error.h"
@@ -12,6 +14,7 @@ namespace {
 
 constexpr uint64_t kFoldOrderSeed = 0xf07d;
 constexpr uint64_t kAugmentSeed = 0xa06e;
+constexpr uint64_t kUnknownSeed = 0x0b0e;
 
 }  // namespace
 
@@ -23,6 +26,8 @@ void StackingOptions::Check() const {
     throw Error("stacking: augmentations must be in [0, 64]");
   if (single_view_augmentations < 1 || single_view_augmentations > 64)
     throw Error("stacking: single-view augmentations must be in [1, 64]");
+  if (!(unknown_objects >= 0 && unknown_objects <= 0.5))
+    throw Error("stacking: unknown_objects must be in [0, 0.5]");
 }
 
 StackingSet MakeStackingSet(const std::vector<View>& train,
@@ -49,8 +54,33 @@ StackingSet MakeStackingSet(const std::vector<View>& train,
   int next_single_fold = 0;
   // (source view, fold of its copies, number of copies)
   std::vector<std::tuple<int, int, int>> copies;
+  // The objects held out as unknowns: all their views in one fold, so that
+  // the fold's model never sees them; at least 2 objects stay known.
+  const int num_objects = static_cast<int>(by_object.size());
+  const int num_unknown = std::min(
+      std::max(0, num_objects - 2),
+      static_cast<int>(std::lround(options.unknown_objects * num_objects)));
+  std::vector<int> unknown_fold(num_objects, -1);
+  {
+    std::vector<int> order(num_objects);
+    std::iota(order.begin(), order.end(), 0);
+    std::mt19937_64 rng(MixSeed(seed, kUnknownSeed));
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int k = 0; k < num_unknown; ++k) unknown_fold[order[k]] = k % folds;
+  }
   int object_index = 0;
   for (const auto& [label, views] : by_object) {
+    if (unknown_fold[object_index] >= 0) {
+      const int fold = unknown_fold[object_index++];
+      for (int view : views) {
+        set.plan.fold[view] = fold;
+        copies.emplace_back(view, fold,
+                            views.size() == 1
+                                ? options.single_view_augmentations
+                                : options.augmentations);
+      }
+      continue;
+    }
     if (views.size() == 1) {
       copies.emplace_back(views[0], next_single_fold++ % folds,
                           options.single_view_augmentations);

@@ -28,6 +28,9 @@ namespace objrec {
 //    so they are better than a truly new view's would be (a leak).
 //  * Unsupervised parts of a recognizer (bow's vocabulary) are learned per
 //    fold like the rest, so they do not leak either.
+//  * An object held out as unknown (unknown_objects) has no positive
+//    sample at all: its views are all scored by the one fold model that did
+//    not learn it.
 struct StackingOptions {
   // Folds of the out-of-fold scoring (default 4): each object's views are
   // dealt round robin over min(folds, most views of any object) folds in a
@@ -40,6 +43,14 @@ struct StackingOptions {
   int augmentations = 1;
   int single_view_augmentations = 8;
   AugmentOptions augment;
+  // This fraction of the objects (rounded, at most all but 2; default 0) is
+  // held out as unknowns: all views of such an object (and their copies)
+  // go to one fold, whose model never learns the object, so its samples are
+  // what a candidate of an object the gallery lacks really scores. They are
+  // negatives only (the object has no valid score in them) and are the
+  // samples FusionModel calibrates its threshold on. The final models learn
+  // every object. In [0, 0.5].
+  double unknown_objects = 0.0;
 
   // Throws objrec::Error when a value is out of range.
   void Check() const;

@@ -108,6 +108,50 @@ TEST(StackingTest, OnlySingleViewsGiveOneFoldOfCopies) {
   EXPECT_THROW(MakeStackingSet({}, {}, 1), Error);
 }
 
+TEST(StackingTest, HeldOutObjectsAreScoredOnlyByAModelThatNeverSawThem) {
+  for (const int views : {3, 1}) {
+    std::atomic<int> violations{0};
+    test::SpyRecognizer spy(&violations);
+    StackingOptions options = IdentityCopies();
+    options.unknown_objects = 0.25;  // 2 of the 8 objects.
+    const std::vector<View> train = PaintedViews(8, views);
+    const StackingSet set = MakeStackingSet(train, options, 4);
+    const FusionSamples samples = TrainOutOfFold({&spy}, {"spy"}, set, {});
+    std::set<ObjectId> unknown, known;
+    for (size_t s = 0; s < samples.scores.size(); ++s) {
+      const ObjectId truth = samples.truth[s];
+      if (samples.scores[s][0].valid[truth]) {
+        known.insert(truth);
+        // A known object's sample names it (the spy knows its views).
+        EXPECT_EQ(samples.scores[s][0].Named(), truth) << s;
+      } else {
+        unknown.insert(truth);
+      }
+    }
+    EXPECT_EQ(unknown.size(), 2u) << views << " views";
+    EXPECT_EQ(known.size(), 6u);
+    // No object is both: every sample of a held-out object comes from the
+    // fold model that did not learn it.
+    for (ObjectId o : unknown) EXPECT_FALSE(known.count(o));
+    // The final model still learns every view.
+    EXPECT_EQ(spy.trained_ids().size(), train.size());
+  }
+  StackingOptions bad;
+  bad.unknown_objects = 0.6;
+  EXPECT_THROW(MakeStackingSet(PaintedViews(4, 2), bad, 1), Error);
+  // At least two objects stay known.
+  bad.unknown_objects = 0.5;
+  const StackingSet two = MakeStackingSet(PaintedViews(3, 2), bad, 1);
+  std::atomic<int> violations{0};
+  test::SpyRecognizer spy(&violations);
+  const FusionSamples samples = TrainOutOfFold({&spy}, {"spy"}, two, {});
+  std::set<ObjectId> known;
+  for (size_t s = 0; s < samples.scores.size(); ++s)
+    if (samples.scores[s][0].valid[samples.truth[s]])
+      known.insert(samples.truth[s]);
+  EXPECT_EQ(known.size(), 2u);
+}
+
 // A recognizer that needs 3-D points.
 class PointsOnly : public test::SpyRecognizer {
  public:

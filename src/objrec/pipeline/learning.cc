@@ -62,6 +62,9 @@ std::string TrainingText(const RecognitionTrainingOptions& options) {
   // still count as trained with the same options.
   if (f.unknown_negatives > 0)
     text += "unknown_negatives " + std::to_string(f.unknown_negatives) + "\n";
+  if (options.stacking.unknown_objects > 0)
+    text += "unknown_objects " +
+            std::to_string(options.stacking.unknown_objects) + "\n";
   for (const std::string& spec : options.recognizers)
     text += "recognizer " + spec + "\n";
   return text;
@@ -210,6 +213,11 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
       const long n = std::strtol(value.c_str(), &end, 10);
       if (end && *end == '\0' && n >= 0 && n <= 1000)
         options.fusion.unknown_negatives = static_cast<int>(n);
+    } else if (key == "unknown_objects") {
+      char* end = nullptr;
+      const double f = std::strtod(value.c_str(), &end);
+      if (end && *end == '\0' && f >= 0 && f <= 0.5)
+        options.stacking.unknown_objects = f;
     } else if (key == "recognizer") {
       recognizers.push_back(value);
     }
