@@ -106,6 +106,14 @@ void AddDemoCommand(CLI::App& app, const GlobalOptions& global) {
                    "(0 = none; docs/fusion.md)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  command
+      ->add_option("--unknown-objects",
+                   options->training.stacking.unknown_objects,
+                   "hold this fraction of the taught objects out of one fold's "
+                   "recognizers, as real unknowns for the fusion to learn from "
+                   "and calibrate on (docs/fusion.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
   command->callback([options, &global] {
     ApplyGlobalOptions(global);
     Run(*options, global);
