@@ -1177,23 +1177,47 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       result.candidates[label].points.push_back(pc.cast<float>());
     }
   }
+  // Each candidate's box in the colour labels: its mask is made in a window
+  // around it, not over the whole image. The 5 x 5 closing below reaches 2
+  // pixels beyond the mask and looks 2 further, so a margin of 6 gives the
+  // same mask as the whole image would.
+  std::vector<cv::Rect> boxes(num);
+  for (int v = 0; v < color_labels.rows; ++v) {
+    const int* row = color_labels.ptr<int>(v);
+    for (int u = 0; u < color_labels.cols; ++u)
+      if (row[u] >= 0 && row[u] < num)
+        boxes[row[u]] = boxes[row[u]].area() > 0
+                            ? boxes[row[u]] | cv::Rect(u, v, 1, 1)
+                            : cv::Rect(u, v, 1, 1);
+  }
+  constexpr int kMaskMargin = 6;
+  const cv::Rect image(0, 0, color_labels.cols, color_labels.rows);
   for (int i = 0; i < num; ++i) {
     Candidate& c = result.candidates[i];
-    cv::Mat full_mask = (color_labels == i);
-    if (frame.IsRegistered()) {
+    const cv::Rect window =
+        boxes[i].area() > 0
+            ? cv::Rect(boxes[i].x - kMaskMargin, boxes[i].y - kMaskMargin,
+                       boxes[i].width + 2 * kMaskMargin,
+                       boxes[i].height + 2 * kMaskMargin) &
+                  image
+            : cv::Rect();
+    cv::Mat mask = (color_labels(window) == i);
+    if (frame.IsRegistered() && window.area() > 0) {
       // Sensors drop depth at object edges; pixels without depth that the
       // closed mask covers belong to the object, as no other point can claim
       // them.
       cv::Mat closed;
       cv::morphologyEx(
-          full_mask, closed, cv::MORPH_CLOSE,
+          mask, closed, cv::MORPH_CLOSE,
           cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
-      full_mask |= closed & no_depth;
+      mask |= closed & no_depth(window);
     }
     c.camera = frame.color_camera;
-    c.bbox = cv::boundingRect(full_mask);
+    const cv::Rect inner =
+        window.area() > 0 ? cv::boundingRect(mask) : cv::Rect();
+    c.bbox = inner.area() > 0 ? inner + window.tl() : cv::Rect();
     if (c.bbox.area() > 0) {
-      c.mask = full_mask(c.bbox).clone();
+      c.mask = mask(inner).clone();
       c.crop = frame.color(c.bbox).clone();
       c.crop_depth = cv::Mat::zeros(c.bbox.size(), CV_32FC1);
       color_depth(c.bbox).copyTo(c.crop_depth, c.mask);
