@@ -710,17 +710,22 @@ int RelabelBySize(cv::Mat& labels, int min_size) {
   CV_Assert(labels.isContinuous() && labels.type() == CV_32SC1);
   int* data = labels.ptr<int>();
   const size_t n = labels.total();
-  std::vector<int> counts(n, 0);
+  // Tables as large as the largest label, which after the first renumbering
+  // is small.
+  int max_label = -1;
+  for (size_t i = 0; i < n; ++i) max_label = std::max(max_label, data[i]);
+  const size_t size = static_cast<size_t>(max_label + 1);
+  std::vector<int> counts(size, 0);
   for (size_t i = 0; i < n; ++i)
     if (data[i] >= 0) counts[data[i]]++;
   std::vector<std::pair<int, int>> order;  // (count, label)
-  for (size_t label = 0; label < n; ++label)
+  for (size_t label = 0; label < size; ++label)
     if (counts[label] >= min_size)
       order.emplace_back(counts[label], static_cast<int>(label));
   std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
     return a.first != b.first ? a.first > b.first : a.second < b.second;
   });
-  std::vector<int> remap(n, -1);
+  std::vector<int> remap(size, -1);
   for (size_t i = 0; i < order.size(); ++i)
     remap[order[i].second] = static_cast<int>(i);
   for (size_t i = 0; i < n; ++i)
