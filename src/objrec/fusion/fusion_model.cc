@@ -299,6 +299,9 @@ double FusionModel::CalibrateThreshold(const FusionSamples& samples,
   std::shuffle(objects.begin(), objects.end(), rng);
   std::vector<int> object_fold(m);
   std::set<ObjectId> present(samples.truth.begin(), samples.truth.end());
+  // Samples of one object alone leave no other object to learn from: keep
+  // the fixed threshold.
+  if (present.size() < 2) return options_.threshold;
   const int folds =
       std::min(options_.calibration_folds, static_cast<int>(present.size()));
   int next = 0;
