@@ -103,12 +103,7 @@ void FusionEvalOptions::Check() const {
     throw Error("fusion eval: no fusion to evaluate");
   for (const FusionOptions& f : fusions) {
     f.Check();
-    if (stacking.unknown_objects > 0 &&
-        (f.features != FusionFeatures::kObject || f.per_object))
-      throw Error("fusion eval: " + f.Name() +
-                  " cannot learn from objects held out as unknowns (they "
-                  "have no positive samples): only a shared object-feature "
-                  "fusion can");
+    CheckStackingFitsFusion(stacking, f);
   }
   if (!(unknown_fraction >= 0 && unknown_fraction <= 0.9))
     throw Error("fusion eval: the unknown fraction must be in [0, 0.9]");

@@ -171,9 +171,7 @@ FusionModel::~FusionModel() = default;
 FusionModel::FusionModel(FusionModel&&) noexcept = default;
 FusionModel& FusionModel::operator=(FusionModel&&) noexcept = default;
 
-bool FusionModel::GalleryIndependent() const {
-  return options_.features == FusionFeatures::kObject && !options_.per_object;
-}
+bool FusionModel::GalleryIndependent() const { return options_.Shared(); }
 
 FusionModel::TrainingRows FusionModel::MakeRows(
     const FusionSamples& samples, const std::vector<int>& subset) const {
@@ -227,8 +225,7 @@ void FusionModel::Fit(const TrainingRows& input, int num_objects,
   scaler_.Fit(input.rows);
   std::vector<std::vector<float>> rows = input.rows;
   for (auto& row : rows) scaler_.Apply(row);
-  const bool one_per_object =
-      options_.features == FusionFeatures::kRank || options_.per_object;
+  const bool one_per_object = !options_.Shared();
   const int count = one_per_object ? num_objects : 1;
   std::vector<std::unique_ptr<BinaryClassifier>> classifiers(count);
   context.ParallelFor(count, [&](int k) {
@@ -433,9 +430,7 @@ void FusionModel::Load(const std::vector<uint8_t>& blob) {
   loaded.recognizers_ = reader.ReadStrings();
   loaded.scaler_.Load(reader);
   const uint64_t count = reader.Read<uint64_t>();
-  const bool one_per_object =
-      loaded.options_.features == FusionFeatures::kRank ||
-      loaded.options_.per_object;
+  const bool one_per_object = !loaded.options_.Shared();
   if (loaded.recognizers_.empty() || loaded.labels_.size() < 2 ||
       count !=
           static_cast<uint64_t>(one_per_object ? loaded.labels_.size() : 1))

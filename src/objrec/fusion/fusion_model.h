@@ -77,6 +77,12 @@ struct FusionOptions {
   void Check() const;
   // "fusion:svm/object" and so on.
   std::string Name() const;
+  // True for one classifier shared by all objects (kObject, not
+  // per_object): the model scores any gallery and needs no positive sample
+  // of every object.
+  bool Shared() const {
+    return features == FusionFeatures::kObject && !per_object;
+  }
 };
 
 // What the fusion learns from: n recognizers' scores of training samples

@@ -30,6 +30,15 @@ void StackingOptions::Check() const {
     throw Error("stacking: unknown_objects must be in [0, 0.5]");
 }
 
+void CheckStackingFitsFusion(const StackingOptions& stacking,
+                             const FusionOptions& fusion) {
+  if (stacking.unknown_objects > 0 && !fusion.Shared())
+    throw Error(fusion.Name() +
+                " cannot learn from objects held out as unknowns (they have "
+                "no positive samples): only a fusion shared by all objects "
+                "(object features) can");
+}
+
 StackingSet MakeStackingSet(const std::vector<View>& train,
                             const StackingOptions& options, uint64_t seed,
                             ThreadPool* pool) {

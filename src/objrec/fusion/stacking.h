@@ -56,6 +56,13 @@ struct StackingOptions {
   void Check() const;
 };
 
+// Throws objrec::Error when a fusion with `fusion`'s options cannot learn
+// from the samples of `stacking`: objects held out as unknowns have no
+// positive sample, which only a shared fusion (FusionOptions::Shared) can do
+// without.
+void CheckStackingFitsFusion(const StackingOptions& stacking,
+                             const FusionOptions& fusion);
+
 // The views of an out-of-fold training: the training views first, in
 // order, then the augmented copies, with the fold plan.
 struct StackingSet {

@@ -97,12 +97,7 @@ void RecognitionTrainingOptions::Check() const {
   if (recognizers.empty()) throw Error("training: no recognizers named");
   stacking.Check();
   fusion.Check();
-  if (stacking.unknown_objects > 0 &&
-      (fusion.features != FusionFeatures::kObject || fusion.per_object))
-    throw Error(
-        "training: objects held out as unknowns have no positive samples, "
-        "which only a fusion shared by all objects (object features) can do "
-        "without");
+  CheckStackingFitsFusion(stacking, fusion);
 }
 
 RecognitionModel::RecognitionModel() = default;
