@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 
 #include "objrec/segmentation/segmentation_internal.h"
@@ -184,12 +184,8 @@ int ApplyGroups(DisjointSets& sets, cv::Mat& labels) {
 std::vector<std::pair<std::pair<int, int>, int>> Contacts(
     const SegmentationOptions& options, const cv::Mat& labels,
     const cv::Mat& points, int num) {
-  // A dense table for the usual few dozen pieces; a map when there are so
-  // many that a table would be large.
-  constexpr int kDenseLimit = 1024;
-  const bool dense = num <= kDenseLimit;
-  std::vector<int> counts(dense ? static_cast<size_t>(num) * num : 0, 0);
-  std::map<std::pair<int, int>, int> sparse;
+  // One key a * num + b per contact pixel, counted after sorting.
+  std::vector<int64_t> keys;
   const int offsets[4][2] = {{1, 0}, {0, 1}, {2, 0}, {0, 2}};
   for (int v = 0; v < labels.rows; ++v) {
     const int* row = labels.ptr<int>(v);
@@ -207,19 +203,20 @@ std::vector<std::pair<std::pair<int, int>, int>> Contacts(
         const int b = labels.at<int>(vn, un);
         if (b < 0 || b == a) continue;
         if (cv::norm(points.at<cv::Vec3f>(vn, un) - p) >= limit) continue;
-        if (dense)
-          counts[static_cast<size_t>(std::min(a, b)) * num + std::max(a, b)]++;
-        else
-          sparse[{std::min(a, b), std::max(a, b)}]++;
+        keys.push_back(int64_t{std::min(a, b)} * num + std::max(a, b));
       }
     }
   }
-  if (!dense) return {sparse.begin(), sparse.end()};
+  std::sort(keys.begin(), keys.end());
   std::vector<std::pair<std::pair<int, int>, int>> contacts;
-  for (int a = 0; a < num; ++a)
-    for (int b = a + 1; b < num; ++b)
-      if (const int count = counts[static_cast<size_t>(a) * num + b])
-        contacts.push_back({{a, b}, count});
+  for (size_t i = 0; i < keys.size();) {
+    size_t j = i;
+    while (j < keys.size() && keys[j] == keys[i]) ++j;
+    contacts.push_back(
+        {{static_cast<int>(keys[i] / num), static_cast<int>(keys[i] % num)},
+         static_cast<int>(j - i)});
+    i = j;
+  }
   return contacts;
 }
 

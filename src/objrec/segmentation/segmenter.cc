@@ -512,8 +512,7 @@ void MergeSmallPieces(const SegmentationOptions& options, const Workspace& ws,
       if (label < 0) continue;
       const double side = points[u][2] / focal_px;
       area[label] += side * side;
-      auto [entry, inserted] = box.emplace(label, cv::Rect(u, v, 1, 1));
-      if (!inserted) entry->second |= cv::Rect(u, v, 1, 1);
+      box[label] |= cv::Rect(u, v, 1, 1);  // An empty box becomes the pixel.
     }
   }
   std::vector<std::pair<double, int>> small;
@@ -1190,10 +1189,7 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
   for (int v = 0; v < color_labels.rows; ++v) {
     const int* row = color_labels.ptr<int>(v);
     for (int u = 0; u < color_labels.cols; ++u)
-      if (row[u] >= 0 && row[u] < num)
-        boxes[row[u]] = boxes[row[u]].area() > 0
-                            ? boxes[row[u]] | cv::Rect(u, v, 1, 1)
-                            : cv::Rect(u, v, 1, 1);
+      if (row[u] >= 0 && row[u] < num) boxes[row[u]] |= cv::Rect(u, v, 1, 1);
   }
   constexpr int kMaskMargin = 6;
   const cv::Rect image(0, 0, color_labels.cols, color_labels.rows);
