@@ -95,7 +95,7 @@ std::vector<Piece> PieceStats(const cv::Mat& labels, const cv::Mat& points,
     if (piece.pixels == 0) continue;
     for (double& h : piece.histogram) h /= piece.pixels;
     if (piece.feet.size() >= 3) {
-      cv::convexHull(piece.feet, piece.hull);
+      cv::convexHull(HullCandidates(piece.feet), piece.hull);
       piece.hull_area = cv::contourArea(piece.hull);
     }
     piece.bottom = Percentile(piece.heights, 0.10);

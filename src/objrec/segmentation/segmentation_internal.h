@@ -57,6 +57,13 @@ struct VoxelClusters {
 VoxelClusters ClusterVoxels(const std::vector<Eigen::Vector3f>& points,
                             const SegmentationOptions& options);
 
+// The points of `points` that can be vertices of their convex hull: all but
+// those lying more than a micrometre inside the polygon of the extreme
+// points in eight directions (the Akl-Toussaint filter). cv::convexHull and
+// cv::minAreaRect give the same answer on the result as on `points`, and
+// far faster when most points lie inside, as the feet of a surface do.
+std::vector<cv::Point2f> HullCandidates(const std::vector<cv::Point2f>& points);
+
 // Voxel-grid downsampling (PCL) of `points`.
 std::vector<Eigen::Vector3f> Downsample(
     const std::vector<Eigen::Vector3f>& points, double voxel_size_m);

@@ -169,7 +169,8 @@ void MarkForeground(const SegmentationOptions& options, const Camera& camera,
   }
   inliers = SupportInliers(options, inliers, free);
   std::vector<cv::Point2f> hull;
-  if (inliers.size() >= 3) cv::convexHull(inliers, hull);
+  if (inliers.size() >= 3)
+    cv::convexHull(internal::HullCandidates(inliers), hull);
   // A support surface is large: a plane that covers less is an object's face
   // (a frame without the table), not what the objects stand on.
   if (hull.size() < 3 || cv::contourArea(hull) < options.plane_min_area_m2) {
@@ -848,7 +849,7 @@ void FillExtent(const std::optional<Eigen::Vector4d>& plane_color,
     lo = std::min(lo, h);
     hi = std::max(hi, h);
   }
-  const cv::RotatedRect rect = cv::minAreaRect(feet);
+  const cv::RotatedRect rect = cv::minAreaRect(internal::HullCandidates(feet));
   const double angle = rect.angle * M_PI / 180.0;
   Eigen::Vector3d a1 = std::cos(angle) * e1 + std::sin(angle) * e2;
   Eigen::Vector3d a2 = n.cross(a1);
@@ -864,6 +865,60 @@ void FillExtent(const std::optional<Eigen::Vector4d>& plane_color,
 }
 
 }  // namespace
+
+namespace internal {
+
+std::vector<cv::Point2f> HullCandidates(
+    const std::vector<cv::Point2f>& points) {
+  if (points.size() < 16) return points;
+  // Extreme points in eight directions, counter-clockwise: they lie on the
+  // hull in that order, so their polygon is convex and inside the hull.
+  constexpr int kDirections = 8;
+  const double directions[kDirections][2] = {
+      {1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+  cv::Point2d extreme[kDirections];
+  for (int k = 0; k < kDirections; ++k) {
+    double best = -std::numeric_limits<double>::infinity();
+    for (const cv::Point2f& p : points) {
+      const double s = directions[k][0] * p.x + directions[k][1] * p.y;
+      if (s > best) {
+        best = s;
+        extreme[k] = p;
+      }
+    }
+  }
+  // Edges as (a, inward normal, offset): p is inside an edge when
+  // normal . (p - a) exceeds the margin.
+  struct Edge {
+    cv::Point2d a, normal;
+  };
+  std::vector<Edge> edges;
+  for (int k = 0; k < kDirections; ++k) {
+    const cv::Point2d a = extreme[k], b = extreme[(k + 1) % kDirections];
+    const cv::Point2d d = b - a;
+    const double length = std::hypot(d.x, d.y);
+    if (length == 0) continue;
+    edges.push_back({a, cv::Point2d(-d.y, d.x) / length});
+  }
+  if (edges.size() < 3) return points;
+  // Well above the rounding of float coordinates in metres, far below any
+  // distance that matters.
+  constexpr double kMargin = 1e-6;
+  std::vector<cv::Point2f> kept;
+  for (const cv::Point2f& p : points) {
+    bool inside = true;
+    for (const Edge& e : edges) {
+      if (e.normal.dot(cv::Point2d(p) - e.a) <= kMargin) {
+        inside = false;
+        break;
+      }
+    }
+    if (!inside) kept.push_back(p);
+  }
+  return kept;
+}
+
+}  // namespace internal
 
 static std::string FormatNumber(double value) {
   char text[32];
