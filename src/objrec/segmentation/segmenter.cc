@@ -294,15 +294,18 @@ cv::Mat DepthGridColors(const Frame& frame, const cv::Mat& points) {
 
 // a*, b* of CIELAB (CV_32FC2) of a BGR image, smoothed over 5 x 5 pixels so
 // that single noisy pixels and blurred edges do not count as colours.
-cv::Mat Chroma(const cv::Mat& bgr) {
+// Computed only within `roi` (0 elsewhere); the smoothing there still sees
+// the pixels around it, so the values are those of the whole image.
+cv::Mat Chroma(const cv::Mat& bgr, const cv::Rect& roi) {
+  cv::Mat ab(bgr.size(), CV_32FC2, cv::Scalar(0, 0));
+  if (roi.area() == 0) return ab;
   cv::Mat smooth, lab;
-  cv::blur(bgr, smooth, cv::Size(5, 5));
+  cv::blur(bgr(roi), smooth, cv::Size(5, 5));
   smooth.convertTo(smooth, CV_32FC3, 1.0 / 255.0);
   cv::cvtColor(smooth, lab, cv::COLOR_BGR2Lab);
-  std::vector<cv::Mat> channels;
-  cv::split(lab, channels);
-  cv::Mat ab;
-  cv::merge(std::vector<cv::Mat>{channels[1], channels[2]}, ab);
+  const int from_to[] = {1, 0, 2, 1};
+  cv::Mat ab_roi = ab(roi);
+  cv::mixChannels(&lab, 1, &ab_roi, 1, from_to, 2);
   return ab;
 }
 
@@ -1165,8 +1168,17 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     if (options_.method == SegmentationMethod::kSplit)
       blocked = ConcaveCreases(options_, ws, frame.depth_camera.fx);
     cv::Mat chroma;
-    if (objects && options_.objects_color_cut_delta > 0)
-      chroma = Chroma(colors);
+    if (objects && options_.objects_color_cut_delta > 0) {
+      // The cuts read the chroma of foreground pixels and of pixels up to
+      // four beyond them (ConnectedComponents3d).
+      constexpr int kChromaMargin = 4;
+      const cv::Rect box = cv::boundingRect(ws.foreground);
+      chroma = Chroma(colors, cv::Rect(box.x - kChromaMargin,
+                                       box.y - kChromaMargin,
+                                       box.width + 2 * kChromaMargin,
+                                       box.height + 2 * kChromaMargin) &
+                                  cv::Rect(cv::Point(), colors.size()));
+    }
     if (objects)
       blocked = ConcaveCreases(options_, ws, frame.depth_camera.fx, chroma);
     // Flat joints are cut by colour only when asked for (angle 0): on
