@@ -36,7 +36,7 @@ int ColorBin(const cv::Vec3b& bgr) {
 
 struct Piece {
   int pixels = 0;
-  double z_sum = 0;
+  int u0 = INT32_MAX, v0 = INT32_MAX, u1 = -1, v1 = -1;  // Pixel box.
   std::vector<float> heights;     // Above the plane, metres.
   std::vector<cv::Point2f> feet;  // On the plane, metres.
   std::vector<cv::Point2f> hull;  // Of the feet.
@@ -45,6 +45,11 @@ struct Piece {
   std::vector<cv::Point> boundary;      // Image pixels next to other labels.
   std::vector<Eigen::Vector3f> sample;  // Every second point, depth frame.
   float bottom = 0, top = 0;            // 10th and 95th height percentiles.
+
+  cv::Rect Box() const {
+    return pixels > 0 ? cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1)
+                      : cv::Rect();
+  }
 };
 
 float Percentile(std::vector<float> values, double q) {
@@ -55,27 +60,32 @@ float Percentile(std::vector<float> values, double q) {
   return values[k];
 }
 
-// Per-label statistics of the labels 0..num-1.
-std::vector<Piece> PieceStats(const cv::Mat& labels, const cv::Mat& points,
-                              const cv::Mat& colors,
-                              const Eigen::Vector4d& plane, int num) {
-  std::vector<Piece> pieces(num);
+// Adds the pixels of `labels` within `window` to their pieces, in raster
+// order; with `wanted` (one flag per label), only those of the flagged
+// labels.
+void AccumulatePieces(const cv::Mat& labels, const cv::Mat& points,
+                      const cv::Mat& colors, const Eigen::Vector4d& plane,
+                      const cv::Rect& window, const std::vector<char>* wanted,
+                      std::vector<Piece>& pieces) {
   const Eigen::Vector3d n = plane.head<3>();
   const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
   const int last_row = labels.rows - 1, last_col = labels.cols - 1;
-  for (int v = 0; v < labels.rows; ++v) {
+  for (int v = window.y; v < window.y + window.height; ++v) {
     const int* row = labels.ptr<int>(v);
     const int* above = v > 0 ? labels.ptr<int>(v - 1) : nullptr;
     const int* below = v < last_row ? labels.ptr<int>(v + 1) : nullptr;
     const cv::Vec3f* row_points = points.ptr<cv::Vec3f>(v);
     const cv::Vec3b* row_colors = colors.ptr<cv::Vec3b>(v);
-    for (int u = 0; u < labels.cols; ++u) {
+    for (int u = window.x; u < window.x + window.width; ++u) {
       const int label = row[u];
-      if (label < 0) continue;
+      if (label < 0 || (wanted && !(*wanted)[label])) continue;
       Piece& piece = pieces[label];
       const cv::Vec3f& q = row_points[u];
       piece.pixels++;
-      piece.z_sum += q[2];
+      piece.u0 = std::min(piece.u0, u);
+      piece.u1 = std::max(piece.u1, u);
+      piece.v0 = std::min(piece.v0, v);
+      piece.v1 = v;
       // Every second pixel is plenty for percentiles and hulls.
       if (((u ^ v) & 1) == 0) {
         const Eigen::Vector3d p(q[0], q[1], q[2]);
@@ -91,15 +101,63 @@ std::vector<Piece> PieceStats(const cv::Mat& labels, const cv::Mat& points,
       if (edge) piece.boundary.emplace_back(u, v);
     }
   }
-  for (Piece& piece : pieces) {
-    if (piece.pixels == 0) continue;
-    for (double& h : piece.histogram) h /= piece.pixels;
-    if (piece.feet.size() >= 3) {
-      cv::convexHull(HullCandidates(piece.feet), piece.hull);
-      piece.hull_area = cv::contourArea(piece.hull);
+}
+
+// Turns a piece's sums into its statistics.
+void FinishPiece(Piece& piece) {
+  if (piece.pixels == 0) return;
+  for (double& h : piece.histogram) h /= piece.pixels;
+  if (piece.feet.size() >= 3) {
+    cv::convexHull(HullCandidates(piece.feet), piece.hull);
+    piece.hull_area = cv::contourArea(piece.hull);
+  }
+  piece.bottom = Percentile(piece.heights, 0.10);
+  piece.top = Percentile(piece.heights, 0.95);
+}
+
+// Per-label statistics of the labels 0..num-1.
+std::vector<Piece> PieceStats(const cv::Mat& labels, const cv::Mat& points,
+                              const cv::Mat& colors,
+                              const Eigen::Vector4d& plane, int num) {
+  std::vector<Piece> pieces(num);
+  AccumulatePieces(labels, points, colors, plane,
+                   cv::Rect(0, 0, labels.cols, labels.rows), nullptr, pieces);
+  for (Piece& piece : pieces) FinishPiece(piece);
+  return pieces;
+}
+
+// The statistics of `labels` after ApplyGroups gave the old label i the new
+// label new_label[i] (-1 for a label without pixels): a piece that was not
+// joined to another keeps its statistics, as its pixels and their order
+// did not change (nor its boundary: its neighbours still have other
+// labels); the joined ones are counted again within their box. The same
+// values as PieceStats, at a fraction of the cost.
+std::vector<Piece> RegroupedPieceStats(std::vector<Piece>&& old_pieces,
+                                       const std::vector<int>& new_label,
+                                       const cv::Mat& labels,
+                                       const cv::Mat& points,
+                                       const cv::Mat& colors,
+                                       const Eigen::Vector4d& plane, int num) {
+  std::vector<int> members(num, 0);
+  for (int label : new_label)
+    if (label >= 0) ++members[label];
+  std::vector<Piece> pieces(num);
+  std::vector<char> recount(num, 0);
+  cv::Rect window;
+  for (size_t i = 0; i < old_pieces.size(); ++i) {
+    const int label = new_label[i];
+    if (label < 0) continue;
+    if (members[label] == 1) {
+      pieces[label] = std::move(old_pieces[i]);
+    } else {
+      recount[label] = 1;
+      window |= old_pieces[i].Box();
     }
-    piece.bottom = Percentile(piece.heights, 0.10);
-    piece.top = Percentile(piece.heights, 0.95);
+  }
+  if (window.area() > 0) {
+    AccumulatePieces(labels, points, colors, plane, window, &recount, pieces);
+    for (int i = 0; i < num; ++i)
+      if (recount[i]) FinishPiece(pieces[i]);
   }
   return pieces;
 }
@@ -163,8 +221,10 @@ bool OnTopOf(const Piece& upper, const Piece& lower, double tolerance_m) {
 }
 
 // Relabels `labels` by the roots of `sets`, compacted to 0..n-1; returns n.
-// (New labels in the order of their first pixel.)
-int ApplyGroups(DisjointSets& sets, cv::Mat& labels) {
+// (New labels in the order of their first pixel.) With `new_label`, also
+// gives each old label its new one (-1 for labels without pixels).
+int ApplyGroups(DisjointSets& sets, cv::Mat& labels,
+                std::vector<int>* new_label = nullptr) {
   std::vector<int> compact(sets.size(), -1);
   int count = 0;
   for (int v = 0; v < labels.rows; ++v) {
@@ -175,6 +235,11 @@ int ApplyGroups(DisjointSets& sets, cv::Mat& labels) {
       if (entry < 0) entry = count++;
       row[u] = entry;
     }
+  }
+  if (new_label) {
+    new_label->resize(sets.size());
+    for (int i = 0; i < sets.size(); ++i)
+      (*new_label)[i] = compact[sets.Find(i)];
   }
   return count;
 }
@@ -278,9 +343,8 @@ int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
   // 1. Pieces of one object that touch: a container's inside and outside
   // (their footprints overlap, neither stands on the other), a small
   // same-coloured attachment such as a handle.
+  std::vector<Piece> pieces = PieceStats(labels, points, colors, *plane, num);
   {
-    const std::vector<Piece> pieces =
-        PieceStats(labels, points, colors, *plane, num);
     DisjointSets sets(num);
     for (const auto& [pair, count] : Contacts(options, labels, points, num)) {
       const auto [i, j] = pair;
@@ -304,15 +368,16 @@ int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
           same_color && overlap > 0;
       if (inside || ambiguous || attachment) sets.Union(i, j);
     }
-    num = ApplyGroups(sets, labels);
+    std::vector<int> new_label;
+    num = ApplyGroups(sets, labels, &new_label);
+    pieces = RegroupedPieceStats(std::move(pieces), new_label, labels, points,
+                                 colors, *plane, num);
   }
 
   // 2. Pieces of one object that a nearer one splits: no contact, similar
   // colour, tops at one height or one plane, and the gap between them
   // covered by a nearer candidate.
   {
-    const std::vector<Piece> pieces =
-        PieceStats(labels, points, colors, *plane, num);
     DisjointSets sets(num);
     for (int i = 0; i < num; ++i) {
       for (int j = i + 1; j < num; ++j) {

@@ -64,6 +64,11 @@ VoxelClusters ClusterVoxels(const std::vector<Eigen::Vector3f>& points,
 // far faster when most points lie inside, as the feet of a surface do.
 std::vector<cv::Point2f> HullCandidates(const std::vector<cv::Point2f>& points);
 
+// cv::dilate of `src` (CV_8UC1) by the elliptic structuring element of
+// size (2 radius + 1)^2, with the same result, built from one horizontal
+// dilation per row width: the work grows with the radius, not its square.
+cv::Mat DilateDisc(const cv::Mat& src, int radius);
+
 // Voxel-grid downsampling (PCL) of `points`.
 std::vector<Eigen::Vector3f> Downsample(
     const std::vector<Eigen::Vector3f>& points, double voxel_size_m);

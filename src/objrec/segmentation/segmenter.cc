@@ -108,12 +108,10 @@ std::vector<cv::Point2f> SupportInliers(const SegmentationOptions& options,
   cv::Mat joined = occupied;
   const int grow = pad - 1;
   if (grow > 0) {
-    const cv::Mat disc = cv::getStructuringElement(
-        cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1));
-    cv::dilate(occupied, joined, disc);
+    joined = internal::DilateDisc(occupied, grow);
     // No bridge comes near empty space: it could not go around the end of
     // a gap seen to be empty (where the view of the gap ends).
-    cv::dilate(empty, empty, disc);
+    empty = internal::DilateDisc(empty, grow);
     joined.setTo(0, empty);
     joined |= occupied;
   }
@@ -241,10 +239,7 @@ void MarkForeground(const SegmentationOptions& options, const Camera& camera,
     ws.inside_distance *= kCell;
     ws.inside_distance.setTo(0, inside == 0);
     const int grow = static_cast<int>(std::ceil(options.hull_margin_m / kCell));
-    if (grow > 0)
-      cv::dilate(inside, inside,
-                 cv::getStructuringElement(
-                     cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+    if (grow > 0) inside = internal::DilateDisc(inside, grow);
   }
   for (int v = 0; v < points.rows; ++v) {
     for (int u = 0; u < points.cols; ++u) {
@@ -870,6 +865,46 @@ void FillExtent(const std::optional<Eigen::Vector4d>& plane_color,
 }  // namespace
 
 namespace internal {
+
+cv::Mat DilateDisc(const cv::Mat& src, int radius) {
+  CV_Assert(src.type() == CV_8UC1 && radius >= 0);
+  const cv::Mat kernel = cv::getStructuringElement(
+      cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+  // Each row of the ellipse is one run centred on the anchor: its half
+  // width, or -1 for an empty row.
+  std::vector<int> half(kernel.rows, -1);
+  for (int i = 0; i < kernel.rows; ++i) {
+    const int count = cv::countNonZero(kernel.row(i));
+    if (count == 0) continue;
+    CV_Assert(count % 2 == 1 && kernel.at<uint8_t>(i, radius) != 0 &&
+              kernel.at<uint8_t>(i, radius - count / 2) != 0 &&
+              kernel.at<uint8_t>(i, radius + count / 2) != 0);
+    half[i] = count / 2;
+  }
+  // wide[w]: `src` dilated horizontally by w pixels to each side.
+  const int cols = src.cols, rows = src.rows;
+  std::vector<cv::Mat> wide(radius + 1);
+  wide[0] = src;
+  for (int w = 1; w <= radius; ++w) {
+    wide[w] = wide[w - 1].clone();
+    if (cols < 2) continue;
+    cv::Mat left = wide[w].colRange(0, cols - 1);
+    cv::Mat right = wide[w].colRange(1, cols);
+    cv::max(left, wide[w - 1].colRange(1, cols), left);
+    cv::max(right, wide[w - 1].colRange(0, cols - 1), right);
+  }
+  cv::Mat dst = cv::Mat::zeros(src.size(), CV_8UC1);
+  for (int i = 0; i < kernel.rows; ++i) {
+    if (half[i] < 0) continue;
+    // dst(y) = max over kernel rows of wide(y + dy).
+    const int dy = i - radius;
+    const int y0 = std::max(0, -dy), y1 = std::min(rows, rows - dy);
+    if (y0 >= y1) continue;
+    cv::Mat target = dst.rowRange(y0, y1);
+    cv::max(target, wide[half[i]].rowRange(y0 + dy, y1 + dy), target);
+  }
+  return dst;
+}
 
 std::vector<cv::Point2f> HullCandidates(
     const std::vector<cv::Point2f>& points) {

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "objrec/core/error.h"
+#include "objrec/segmentation/segmentation_internal.h"
 #include "objrec/synth/object_model.h"
 #include "objrec/synth/render.h"
 #include "objrec/synth/scene.h"
@@ -468,6 +471,58 @@ TEST(ObjectsMethodTest, OccludedObjectIsOneCandidate) {
     SegmentationOptions split;
     split.method = SegmentationMethod::kSplit;
     EXPECT_EQ(Segmenter(split).Segment(scene.frame).candidates.size(), 3u);
+  }
+}
+
+// The fast hull and dilation stand in for OpenCV's own: they must agree with
+// it exactly, not approximately.
+TEST(SegmentationInternalTest, HullCandidatesKeepTheHull) {
+  cv::RNG rng(7);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<cv::Point2f> points;
+    const int n = 20 + trial * 97;
+    // Discs, squares (many points on the hull's edges) and repeated points.
+    for (int i = 0; i < n; ++i) {
+      cv::Point2f p(rng.uniform(-0.4f, 0.6f), rng.uniform(-0.3f, 0.5f));
+      if (trial % 3 == 0) p = cv::Point2f(cvRound(p.x * 50) / 50.f,
+                                          cvRound(p.y * 50) / 50.f);
+      if (trial % 3 == 1 && std::hypot(p.x - 0.1, p.y - 0.1) > 0.3) continue;
+      points.push_back(p);
+    }
+    const std::vector<cv::Point2f> kept = internal::HullCandidates(points);
+    EXPECT_LE(kept.size(), points.size());
+    if (points.size() > 200) {
+      EXPECT_LT(kept.size(), points.size() / 2);
+    }
+    std::vector<cv::Point2f> hull_all, hull_kept;
+    cv::convexHull(points, hull_all);
+    cv::convexHull(kept, hull_kept);
+    EXPECT_EQ(hull_all, hull_kept) << "trial " << trial;
+    const cv::RotatedRect a = cv::minAreaRect(points);
+    const cv::RotatedRect b = cv::minAreaRect(kept);
+    EXPECT_EQ(a.center, b.center) << "trial " << trial;
+    EXPECT_EQ(a.size, b.size) << "trial " << trial;
+    EXPECT_EQ(a.angle, b.angle) << "trial " << trial;
+  }
+}
+
+TEST(SegmentationInternalTest, DilateDiscEqualsTheEllipseDilation) {
+  cv::RNG rng(11);
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(7, 1), cv::Size(1, 9),
+                              cv::Size(40, 30), cv::Size(123, 77)}) {
+    for (int radius : {0, 1, 2, 4, 7, 15, 40}) {
+      cv::Mat src(size, CV_8UC1);
+      rng.fill(src, cv::RNG::UNIFORM, 0, 100);
+      src = src > 97;  // Sparse 0 / 255.
+      cv::Mat expected;
+      cv::dilate(src, expected,
+                 cv::getStructuringElement(
+                     cv::MORPH_ELLIPSE,
+                     cv::Size(2 * radius + 1, 2 * radius + 1)));
+      const cv::Mat got = internal::DilateDisc(src, radius);
+      EXPECT_EQ(cv::countNonZero(got != expected), 0)
+          << size << " radius " << radius;
+    }
   }
 }
 
