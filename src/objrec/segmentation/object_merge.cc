@@ -47,8 +47,7 @@ struct Piece {
   float bottom = 0, top = 0;            // 10th and 95th height percentiles.
 
   cv::Rect Box() const {
-    return pixels > 0 ? cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1)
-                      : cv::Rect();
+    return pixels > 0 ? cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1) : cv::Rect();
   }
 };
 

@@ -110,10 +110,11 @@ std::vector<cv::Point2f> SupportInliers(const SegmentationOptions& options,
   if (grow > 0) {
     joined = internal::DilateDisc(occupied, grow);
     // No bridge comes near empty space: it could not go around the end of
-    // a gap seen to be empty (where the view of the gap ends).
+    // a gap seen to be empty (where the view of the gap ends). Inliers that
+    // near it are no support either (they are dropped below, with label 0):
+    // a table's rim seen against the floor.
     empty = internal::DilateDisc(empty, grow);
     joined.setTo(0, empty);
-    joined |= occupied;
   }
   cv::Mat components;
   const int n = cv::connectedComponents(joined, components, 8, CV_32S);
@@ -1208,11 +1209,11 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       // four beyond them (ConnectedComponents3d).
       constexpr int kChromaMargin = 4;
       const cv::Rect box = cv::boundingRect(ws.foreground);
-      chroma = Chroma(colors, cv::Rect(box.x - kChromaMargin,
-                                       box.y - kChromaMargin,
-                                       box.width + 2 * kChromaMargin,
-                                       box.height + 2 * kChromaMargin) &
-                                  cv::Rect(cv::Point(), colors.size()));
+      chroma =
+          Chroma(colors, cv::Rect(box.x - kChromaMargin, box.y - kChromaMargin,
+                                  box.width + 2 * kChromaMargin,
+                                  box.height + 2 * kChromaMargin) &
+                             cv::Rect(cv::Point(), colors.size()));
     }
     if (objects)
       blocked = ConcaveCreases(options_, ws, frame.depth_camera.fx, chroma);

@@ -484,8 +484,8 @@ TEST(SegmentationInternalTest, HullCandidatesKeepTheHull) {
     // Discs, squares (many points on the hull's edges) and repeated points.
     for (int i = 0; i < n; ++i) {
       cv::Point2f p(rng.uniform(-0.4f, 0.6f), rng.uniform(-0.3f, 0.5f));
-      if (trial % 3 == 0) p = cv::Point2f(cvRound(p.x * 50) / 50.f,
-                                          cvRound(p.y * 50) / 50.f);
+      if (trial % 3 == 0)
+        p = cv::Point2f(cvRound(p.x * 50) / 50.f, cvRound(p.y * 50) / 50.f);
       if (trial % 3 == 1 && std::hypot(p.x - 0.1, p.y - 0.1) > 0.3) continue;
       points.push_back(p);
     }
@@ -515,10 +515,10 @@ TEST(SegmentationInternalTest, DilateDiscEqualsTheEllipseDilation) {
       rng.fill(src, cv::RNG::UNIFORM, 0, 100);
       src = src > 97;  // Sparse 0 / 255.
       cv::Mat expected;
-      cv::dilate(src, expected,
-                 cv::getStructuringElement(
-                     cv::MORPH_ELLIPSE,
-                     cv::Size(2 * radius + 1, 2 * radius + 1)));
+      cv::dilate(
+          src, expected,
+          cv::getStructuringElement(cv::MORPH_ELLIPSE,
+                                    cv::Size(2 * radius + 1, 2 * radius + 1)));
       const cv::Mat got = internal::DilateDisc(src, radius);
       EXPECT_EQ(cv::countNonZero(got != expected), 0)
           << size << " radius " << radius;
