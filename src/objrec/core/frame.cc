@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/calib3d.hpp>
+#include <vector>
 
 #include "objrec/core/error.h"
 
@@ -23,12 +24,30 @@ float Frame::DepthAt(int u, int v) const {
   return std::isfinite(z) && z > 0.f ? z : 0.f;
 }
 
+namespace {
+
+// DepthAt for a whole row (the same values, without a call per pixel).
+template <typename T>
+void RowMetres(const T* raw, int cols, double scale, float* out) {
+  for (int u = 0; u < cols; ++u) {
+    const float z = static_cast<float>(raw[u] * scale);
+    out[u] = std::isfinite(z) && z > 0.f ? z : 0.f;
+  }
+}
+
+void RowMetres(const cv::Mat& depth, int v, double scale, float* out) {
+  if (depth.type() == CV_16UC1)
+    RowMetres(depth.ptr<uint16_t>(v), depth.cols, scale, out);
+  else
+    RowMetres(depth.ptr<float>(v), depth.cols, scale, out);
+}
+
+}  // namespace
+
 cv::Mat Frame::DepthMetres() const {
   cv::Mat metres(depth.size(), CV_32FC1, cv::Scalar(0));
-  for (int v = 0; v < depth.rows; ++v) {
-    float* row = metres.ptr<float>(v);
-    for (int u = 0; u < depth.cols; ++u) row[u] = DepthAt(u, v);
-  }
+  for (int v = 0; v < depth.rows; ++v)
+    RowMetres(depth, v, depth_scale_m, metres.ptr<float>(v));
   return metres;
 }
 
@@ -66,10 +85,12 @@ cv::Mat Frame::DepthPoints() const {
   }
   const double fx = depth_camera.fx, fy = depth_camera.fy;
   const double cx = depth_camera.cx, cy = depth_camera.cy;
+  std::vector<float> metres(depth.cols);
   for (int v = 0; v < depth.rows; ++v) {
     cv::Vec3f* row = points.ptr<cv::Vec3f>(v);
+    RowMetres(depth, v, depth_scale_m, metres.data());
     for (int u = 0; u < depth.cols; ++u) {
-      const float z = DepthAt(u, v);
+      const float z = metres[u];
       if (z <= 0.f) continue;
       row[u] = {static_cast<float>((u - cx) * z / fx),
                 static_cast<float>((v - cy) * z / fy), z};

@@ -576,6 +576,13 @@ constexpr int kRimLabel = -2;
 
 void ForgetRimPieces(cv::Mat& labels) { labels.setTo(-1, labels == kRimLabel); }
 
+// The largest label of `labels` (CV_32SC1), -1 when there is none.
+int MaxLabel(const cv::Mat& labels) {
+  double max = -1;
+  cv::minMaxLoc(labels, nullptr, &max);
+  return std::max(-1, static_cast<int>(max));
+}
+
 // Drops the pieces of `labels` (-1 = none) that do not stand inside the
 // support polygon: fewer than options.support_min_inside_share of their
 // points have a foot at least options.support_rim_band_m inside it. Those
@@ -585,10 +592,11 @@ void DropRimPieces(const SegmentationOptions& options, const Workspace& ws,
                    cv::Mat& labels) {
   if (ws.inside_distance.empty() || options.support_min_inside_share <= 0)
     return;
-  std::unordered_map<int, std::pair<int, int>> counts;  // (inside, all)
+  std::vector<std::pair<int, int>> counts(MaxLabel(labels) + 1);  // (in, all)
   for (int v = 0; v < labels.rows; ++v) {
+    const int* row = labels.ptr<int>(v);
     for (int u = 0; u < labels.cols; ++u) {
-      const int label = labels.at<int>(v, u);
+      const int label = row[u];
       if (label < 0) continue;
       auto& [inside, all] = counts[label];
       ++all;
@@ -597,15 +605,15 @@ void DropRimPieces(const SegmentationOptions& options, const Workspace& ws,
         ++inside;
     }
   }
-  std::unordered_map<int, bool> drop;
-  for (const auto& [label, c] : counts) {
-    drop[label] = c.first < options.support_min_inside_share * c.second;
+  std::vector<char> drop(counts.size());
+  for (size_t label = 0; label < counts.size(); ++label)
+    drop[label] = counts[label].first <
+                  options.support_min_inside_share * counts[label].second;
+  for (int v = 0; v < labels.rows; ++v) {
+    int* row = labels.ptr<int>(v);
+    for (int u = 0; u < labels.cols; ++u)
+      if (row[u] >= 0 && drop[row[u]]) row[u] = kRimLabel;
   }
-  for (int v = 0; v < labels.rows; ++v)
-    for (int u = 0; u < labels.cols; ++u) {
-      int& label = labels.at<int>(v, u);
-      if (label >= 0 && drop[label]) label = kRimLabel;
-    }
 }
 
 // Drops the pieces of `labels` (-1 = none, kRimLabel = a piece rising from
@@ -630,7 +638,7 @@ void DropFloatingPieces(const SegmentationOptions& options,
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int open = 0, held = 0;
   };
-  std::unordered_map<int, Piece> pieces;
+  std::vector<Piece> pieces(MaxLabel(labels) + 1);
   for (int v = 0; v < labels.rows; ++v)
     for (int u = 0; u < labels.cols; ++u) {
       const int label = labels.at<int>(v, u);
@@ -641,8 +649,12 @@ void DropFloatingPieces(const SegmentationOptions& options,
       piece.sum += p.cast<double>();
       piece.inside.push_back(ws.InsideDistance(p.cast<double>()));
     }
-  std::unordered_map<int, cv::Point2d> down;  // Image direction of -n.
-  for (auto& [label, piece] : pieces) {
+  // Image direction of -n, per piece that may float (else none).
+  std::vector<std::optional<cv::Point2d>> down(pieces.size());
+  bool any_down = false;
+  for (size_t label = 0; label < pieces.size(); ++label) {
+    Piece& piece = pieces[label];
+    if (piece.heights.empty()) continue;
     auto nth = piece.heights.begin() + piece.heights.size() / 20;
     std::nth_element(piece.heights.begin(), nth, piece.heights.end());
     if (*nth <= options.support_max_gap_m) continue;
@@ -658,16 +670,18 @@ void DropFloatingPieces(const SegmentationOptions& options,
     const cv::Point2d b(camera.fx * below.x() / below.z(),
                         camera.fy * below.y() / below.z());
     const double length = cv::norm(b - a);
-    if (length > 1e-9) down[label] = (b - a) / length;
+    if (length > 1e-9) {
+      down[label] = (b - a) / length;
+      any_down = true;
+    }
   }
-  if (down.empty()) return;
+  if (!any_down) return;
   constexpr int kSearchPx = 6;
   for (int v = 0; v < labels.rows; ++v)
     for (int u = 0; u < labels.cols; ++u) {
       const int label = labels.at<int>(v, u);
-      const auto it = label < 0 ? down.end() : down.find(label);
-      if (it == down.end()) continue;
-      const cv::Point2d d = it->second;
+      if (label < 0 || !down[label]) continue;
+      const cv::Point2d d = *down[label];
       // Bottom pixels only: the next pixel down is not of this piece.
       for (int step = 1; step <= kSearchPx; ++step) {
         const int x = cvRound(u + step * d.x), y = cvRound(v + step * d.y);
@@ -696,7 +710,7 @@ void DropFloatingPieces(const SegmentationOptions& options,
   for (int v = 0; v < labels.rows; ++v)
     for (int u = 0; u < labels.cols; ++u) {
       int& label = labels.at<int>(v, u);
-      if (label < 0 || !down.count(label)) continue;
+      if (label < 0 || !down[label]) continue;
       const Piece& piece = pieces[label];
       if (piece.open >= 10 && piece.open > 2 * piece.held) label = -1;
     }
