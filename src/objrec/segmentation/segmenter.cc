@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
-#include <queue>
 #include <unordered_map>
 
 #include "objrec/core/error.h"
@@ -469,15 +468,30 @@ cv::Mat ConnectedComponents3d(const SegmentationOptions& options,
 void GrowIntoBlocked(const SegmentationOptions& options, const Workspace& ws,
                      cv::Mat& labels) {
   const int width = labels.cols, height = labels.rows;
-  std::queue<std::pair<int, int>> queue;
-  for (int v = 0; v < height; ++v)
-    for (int u = 0; u < width; ++u)
-      if (labels.at<int>(v, u) >= 0) queue.emplace(u, v);
   const int offsets[8][2] = {{1, 0}, {-1, 0},  {0, 1},  {0, -1},
                              {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
-  while (!queue.empty()) {
-    const auto [u, v] = queue.front();
-    queue.pop();
+  // The queue starts with the labelled pixels in raster order. Those with
+  // no unlabelled foreground neighbour cannot grow (labels are only ever
+  // added), so leaving them out changes nothing but the work.
+  std::vector<std::pair<int, int>> queue;
+  for (int v = 0; v < height; ++v) {
+    const int* row = labels.ptr<int>(v);
+    for (int u = 0; u < width; ++u) {
+      if (row[u] < 0) continue;
+      bool can_grow = false;
+      for (const auto& o : offsets) {
+        const int un = u + o[0], vn = v + o[1];
+        if (un < 0 || un >= width || vn < 0 || vn >= height) continue;
+        if (ws.foreground.at<uint8_t>(vn, un) && labels.at<int>(vn, un) < 0) {
+          can_grow = true;
+          break;
+        }
+      }
+      if (can_grow) queue.emplace_back(u, v);
+    }
+  }
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const auto [u, v] = queue[head];
     const Eigen::Vector3f p = At(ws.points, u, v);
     const double limit = options.neighbor_distance_m +
                          options.neighbor_distance_slope_per_m * p.z() * p.z();
@@ -488,7 +502,7 @@ void GrowIntoBlocked(const SegmentationOptions& options, const Workspace& ws,
         continue;
       if ((At(ws.points, un, vn) - p).norm() >= limit) continue;
       labels.at<int>(vn, un) = labels.at<int>(v, u);
-      queue.emplace(un, vn);
+      queue.emplace_back(un, vn);
     }
   }
 }
