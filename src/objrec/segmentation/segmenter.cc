@@ -940,21 +940,33 @@ std::vector<cv::Point2f> HullCandidates(
   if (points.size() < 16) return points;
   // Extreme points in eight directions, counter-clockwise: they lie on the
   // hull in that order, so their polygon is convex and inside the hull.
+  // The directions x, x + y, y, y - x and their opposites, found in one
+  // pass: the first point with the largest and with the smallest value of
+  // each of x, y, x + y and x - y.
   constexpr int kDirections = 8;
-  const double directions[kDirections][2] = {
-      {1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
-  cv::Point2d extreme[kDirections];
-  for (int k = 0; k < kDirections; ++k) {
-    double best = -std::numeric_limits<double>::infinity();
-    for (const cv::Point2f& p : points) {
-      const double s = directions[k][0] * p.x + directions[k][1] * p.y;
-      if (s > best) {
-        best = s;
-        extreme[k] = p;
+  double high[4], low[4];
+  std::fill(high, high + 4, -std::numeric_limits<double>::infinity());
+  std::fill(low, low + 4, std::numeric_limits<double>::infinity());
+  cv::Point2f at_high[4], at_low[4];
+  for (const cv::Point2f& p : points) {
+    const double x = p.x, y = p.y;
+    const double values[4] = {x, y, x + y, x - y};
+    for (int i = 0; i < 4; ++i) {
+      if (values[i] > high[i]) {
+        high[i] = values[i];
+        at_high[i] = p;
+      }
+      if (values[i] < low[i]) {
+        low[i] = values[i];
+        at_low[i] = p;
       }
     }
   }
-  // Edges as (a, inward normal, offset): p is inside an edge when
+  // Counter-clockwise: x, x + y, y, y - x, -x, -x - y, -y, x - y.
+  const cv::Point2d extreme[kDirections] = {at_high[0], at_high[2], at_high[1],
+                                            at_low[3],  at_low[0],  at_low[2],
+                                            at_low[1],  at_high[3]};
+  // Edges as (a, inward unit normal): p is inside an edge when
   // normal . (p - a) exceeds the margin.
   struct Edge {
     cv::Point2d a, normal;
