@@ -326,8 +326,10 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
   };
   cv::Mat normals(points.size(), CV_32FC3, cv::Scalar(0, 0, 0));
   cv::Mat radii(points.size(), CV_32SC1, cv::Scalar(0));
-  for (int v = 0; v < points.rows; ++v) {
-    for (int u = 0; u < points.cols; ++u) {
+  // Only the box of the foreground holds work.
+  const cv::Rect box = cv::boundingRect(ws.foreground);
+  for (int v = box.y; v < box.y + box.height; ++v) {
+    for (int u = box.x; u < box.x + box.width; ++u) {
       if (!fg(u, v)) continue;
       const int r = radius_px(points.at<cv::Vec3f>(v, u)[2]);
       radii.at<int>(v, u) = r;
@@ -360,8 +362,8 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
   const bool use_color = !chroma.empty();
   const int steps[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
   cv::Mat creases = cv::Mat::zeros(points.size(), CV_8UC1);
-  for (int v = 0; v < points.rows; ++v) {
-    for (int u = 0; u < points.cols; ++u) {
+  for (int v = box.y; v < box.y + box.height; ++v) {
+    for (int u = box.x; u < box.x + box.width; ++u) {
       if (!fg(u, v)) continue;
       const int k = radii.at<int>(v, u) + 1;
       for (const auto& s : steps) {
@@ -419,17 +421,18 @@ cv::Mat ConnectedComponents3d(const SegmentationOptions& options,
   const cv::Mat& points = ws.points;
   const int width = points.cols, height = points.rows;
   DisjointSets sets(width * height);
-  auto usable = [&](int u, int v) {
-    return ws.foreground.at<uint8_t>(v, u) &&
-           (blocked.empty() || !blocked.at<uint8_t>(v, u));
-  };
+  cv::Mat usable_mask = ws.foreground.clone();
+  if (!blocked.empty()) usable_mask.setTo(0, blocked);
+  auto usable = [&](int u, int v) { return usable_mask.at<uint8_t>(v, u); };
+  // Only the box of the usable pixels holds work.
+  const cv::Rect box = cv::boundingRect(usable_mask);
   const float color_delta_sq = static_cast<float>(
       options.objects_color_cut_delta * options.objects_color_cut_delta);
   // Neighbours ahead in scan order; the 2-pixel steps bridge single missing
   // pixels.
   const int offsets[6][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}, {2, 0}, {0, 2}};
-  for (int v = 0; v < height; ++v) {
-    for (int u = 0; u < width; ++u) {
+  for (int v = box.y; v < box.y + box.height; ++v) {
+    for (int u = box.x; u < box.x + box.width; ++u) {
       if (!usable(u, v)) continue;
       const Eigen::Vector3f p = At(points, u, v);
       const double limit =
@@ -457,8 +460,8 @@ cv::Mat ConnectedComponents3d(const SegmentationOptions& options,
     }
   }
   cv::Mat labels(points.size(), CV_32SC1, cv::Scalar(-1));
-  for (int v = 0; v < height; ++v)
-    for (int u = 0; u < width; ++u)
+  for (int v = box.y; v < box.y + box.height; ++v)
+    for (int u = box.x; u < box.x + box.width; ++u)
       if (usable(u, v)) labels.at<int>(v, u) = sets.Find(v * width + u);
   return labels;
 }
