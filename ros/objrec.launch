@@ -11,7 +11,7 @@
     <param name="gallery" value="$(arg gallery)" />
     <param name="threshold" value="$(arg threshold)" />
     <param name="top" value="5" />
-    <param name="method" value="split" />
+    <param name="method" value="objects" />
     <param name="max_depth_m" value="2.0" />
     <param name="use_depth_camera_info" value="$(arg use_depth_camera_info)" />
     <param name="max_skew_s" value="0.02" />

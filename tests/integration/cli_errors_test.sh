@@ -169,7 +169,7 @@ out=$("$objrec" segment "$frame" "$h/bomb.pcd" "$latin1" --json "$tmp/batch.json
   && status=0 || status=$?
 if [ "$status" -eq 1 ] && [ "$(wc -l <"$tmp/batch.err")" -eq 1 ] &&
    grep -q "^objrec: error: .*bomb.pcd" "$tmp/batch.err" &&
-   [ "$(grep -c "candidates (split" <<<"$out")" -eq 2 ] &&
+   [ "$(grep -c "candidates (objects" <<<"$out")" -eq 2 ] &&
    python3 - "$tmp/batch.json" <<'PY'
 import json, sys
 frames = json.load(open(sys.argv[1]))["frames"]
@@ -189,8 +189,8 @@ cp -r "$frame" "$tmp/evalset/broken"
 head -c 2000 "$frame/color.png" > "$tmp/evalset/broken/color.png"
 expect_error "eval segment goes past a broken frame" "evalset/broken/color.png" \
   "$objrec" --log-level warn eval segment --dataset "$tmp/evalset" --out "$tmp/evalout"
-if [ -f "$tmp/evalout/segment_split.csv" ] && [ -f "$tmp/evalout/segment_split_scenes.csv" ] &&
-   python3 - "$tmp/evalout/segment_split.json" <<'PY'
+if [ -f "$tmp/evalout/segment_objects.csv" ] && [ -f "$tmp/evalout/segment_objects_scenes.csv" ] &&
+   python3 - "$tmp/evalout/segment_objects.json" <<'PY'
 import json, sys
 root = json.load(open(sys.argv[1]))
 assert [s["frame"] for s in root["scenes"]] == ["good"], root["scenes"]

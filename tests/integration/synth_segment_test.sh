@@ -46,6 +46,6 @@ if float(sys.argv[4]) == 0.001:
     assert candidates(sys.argv[2]) == folder, "preset"
 PY
 expect_ok "eval segment on synthetic scenes" "synthetic" "$objrec" eval segment --dataset "$tmp/a/scenes" --out "$tmp/eval"
-[ -f "$tmp/eval/segment_split.csv" ] && echo "ok: eval CSV" || { echo "FAIL: no eval CSV"; failures=$((failures + 1)); }
+[ -f "$tmp/eval/segment_objects.csv" ] && echo "ok: eval CSV" || { echo "FAIL: no eval CSV"; failures=$((failures + 1)); }
 expect_ok "demo" "objects" "$objrec" demo --out "$tmp/demo"
 finish

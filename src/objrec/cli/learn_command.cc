@@ -35,7 +35,7 @@ struct LearnArgs {
   std::string annotate_dir;
   bool no_train = false;
   std::vector<std::string> recognizers;
-  std::string method = "split";
+  std::string method;  // Set from the options' default.
   LearnOptions options;
 };
 

@@ -34,7 +34,7 @@ struct RecognizeArgs {
   std::string json_path;
   std::string annotate_dir;
   std::optional<double> threshold;
-  std::string method = "split";
+  std::string method;  // Set from the options' default.
   RecognitionOptions options;
   DatasetOptions dataset_options;
 };

@@ -17,7 +17,7 @@ namespace {
 
 struct SegmentArgs {
   InputArgs inputs;
-  std::string method = "split";
+  std::string method;  // Set from the options' default.
   SegmentationOptions options;
   std::string json_path;
   std::string annotate_dir;

@@ -160,7 +160,9 @@ TEST_F(SegmentationDatasetTest, BadFramesAreRecordedAndTheOthersCounted) {
   const SegmentationEvaluation e =
       EvaluateSegmentationDataset(dir_.string(), {}, {}, one);
   EXPECT_EQ(e.frames, 5);
-  EXPECT_EQ(e.method, "split");
+  const std::string method =
+      SegmentationMethodName(SegmentationOptions().method);
+  EXPECT_EQ(e.method, method);
   ASSERT_EQ(e.scenes.size(), 3u);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(e.scenes[i].frame, Scene(i + 1));
@@ -188,7 +190,7 @@ TEST_F(SegmentationDatasetTest, BadFramesAreRecordedAndTheOthersCounted) {
   const SegmentationCounts& objects = e.rows[3].counts;
   EXPECT_EQ(objects.frames, 3);
   EXPECT_EQ(objects.segments, 9);
-  EXPECT_GE(objects.matched, 8);  // The split method finds separated objects.
+  EXPECT_GE(objects.matched, 8);  // The default finds separated objects.
   EXPECT_EQ(e.rows[2].counts.matched, objects.matched);
 
   // The outputs name the failures; the tables hold the good frames only.
@@ -198,7 +200,7 @@ TEST_F(SegmentationDatasetTest, BadFramesAreRecordedAndTheOthersCounted) {
   EXPECT_NE(SegmentationEvalTable(e).find("2 of 5 frames could not be"),
             std::string::npos);
   const std::string scenes_csv = SegmentationEvalScenesCsv(e);
-  EXPECT_NE(scenes_csv.find("split,scene_3,synthetic,object,"),
+  EXPECT_NE(scenes_csv.find(method + ",scene_3,synthetic,object,"),
             std::string::npos);
   EXPECT_EQ(scenes_csv.find("scene_4"), std::string::npos);
 

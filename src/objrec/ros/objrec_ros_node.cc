@@ -44,7 +44,7 @@ using sensor_msgs::Image;
 struct NodeParameters {
   std::string gallery;
   std::optional<double> threshold;
-  std::string method = "split";
+  std::string method = SegmentationMethodName(SegmentationOptions().method);
   RecognitionOptions options;
   int threads = 0;
   uint64_t seed = 1;

@@ -35,7 +35,8 @@ SegmentationMethod ParseSegmentationMethod(const std::string& name);
 const char* SegmentationMethodName(SegmentationMethod method);
 
 struct SegmentationOptions {
-  SegmentationMethod method = SegmentationMethod::kSplit;
+  // kObjects: candidates are whole objects (bench/results.md, issue 11).
+  SegmentationMethod method = SegmentationMethod::kObjects;
 
   // Workspace: depth range of the points used, metres along the optical axis.
   double min_depth_m = 0.2;
