@@ -163,6 +163,12 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o,
       "metres");
   add("objects_min_gap_cover", o.objects_min_gap_cover,
       "objects: share of the image gap a nearer candidate must cover");
+  add("objects_flush_split", o.objects_flush_split,
+      "objects: split a piece that is two objects of different colour "
+      "standing flush (true/false)");
+  add("objects_flush_min_share", o.objects_flush_min_share,
+      "objects: ... each colour one region of at least this share of the "
+      "piece");
   add("mask_growth_factor", o.mask_growth_factor,
       "colour mask growing, times the mean neighbour distance");
   add("occlusion_tolerance_m", o.occlusion_tolerance_m,

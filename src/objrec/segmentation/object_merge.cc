@@ -329,15 +329,165 @@ bool GapCoveredByOccluder(const SegmentationOptions& options,
                                        static_cast<double>(covered + open);
 }
 
+// Two-means of the chroma values, started from the value farthest from
+// their mean and the value farthest from that one (deterministic). Returns
+// each value's cluster (0 or 1) and sets the two centres.
+std::vector<uint8_t> TwoMeans(const std::vector<cv::Vec2f>& values,
+                              cv::Vec2f& c0, cv::Vec2f& c1) {
+  cv::Vec2f mean(0, 0);
+  for (const cv::Vec2f& x : values) mean += x;
+  mean /= static_cast<float>(values.size());
+  const auto farthest = [&](const cv::Vec2f& from) {
+    float best = -1;
+    cv::Vec2f at = from;
+    for (const cv::Vec2f& x : values) {
+      const cv::Vec2f d = x - from;
+      if (d.dot(d) > best) {
+        best = d.dot(d);
+        at = x;
+      }
+    }
+    return at;
+  };
+  c0 = farthest(mean);
+  c1 = farthest(c0);
+  std::vector<uint8_t> cluster(values.size(), 0);
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    cv::Vec2f sum[2] = {cv::Vec2f(0, 0), cv::Vec2f(0, 0)};
+    int count[2] = {0, 0};
+    for (size_t k = 0; k < values.size(); ++k) {
+      const cv::Vec2f d0 = values[k] - c0, d1 = values[k] - c1;
+      cluster[k] = d1.dot(d1) < d0.dot(d0) ? 1 : 0;
+      sum[cluster[k]] += values[k];
+      ++count[cluster[k]];
+    }
+    if (count[0] == 0 || count[1] == 0) break;
+    c0 = sum[0] / static_cast<float>(count[0]);
+    c1 = sum[1] / static_cast<float>(count[1]);
+  }
+  return cluster;
+}
+
+// Splits the pieces that are two objects of different colour whose faces
+// meet flush, without a crease to cut (two boxes pushed together, fronts in
+// one plane): a piece whose chroma falls into two clusters more than
+// objects_color_cut_delta apart, each of them one connected region of at
+// least objects_flush_min_share of the piece, and whose two regions stand
+// side by side as objects do (neither on top of the other, footprints
+// overlapping by less than objects_ambiguous_overlap). The print on one
+// box fails the test: its regions are not one region each, or the print's
+// footprint lies within the box's. Returns the new number of pieces.
+int SplitFlushPieces(const SegmentationOptions& options, const cv::Mat& points,
+                     const cv::Mat& colors, const cv::Mat& chroma,
+                     const Eigen::Vector4d& plane, cv::Mat& labels, int num) {
+  std::vector<cv::Rect> boxes(num);
+  for (int v = 0; v < labels.rows; ++v) {
+    const int* row = labels.ptr<int>(v);
+    for (int u = 0; u < labels.cols; ++u)
+      if (row[u] >= 0) boxes[row[u]] |= cv::Rect(u, v, 1, 1);
+  }
+  const int count = num;
+  for (int i = 0; i < count; ++i) {
+    const cv::Rect box = boxes[i];
+    std::vector<cv::Point> pixels;
+    std::vector<cv::Vec2f> values;
+    for (int v = box.y; v < box.y + box.height; ++v)
+      for (int u = box.x; u < box.x + box.width; ++u)
+        if (labels.at<int>(v, u) == i) {
+          pixels.emplace_back(u, v);
+          values.push_back(chroma.at<cv::Vec2f>(v, u));
+        }
+    if (static_cast<int>(pixels.size()) < 2 * options.min_cluster_pixels)
+      continue;
+    // Two colours that far apart, each with at least the minimum share p,
+    // give the chroma a variance of at least p (1 - p) delta^2: a piece of
+    // one colour is passed over without clustering.
+    const double delta_sq =
+        options.objects_color_cut_delta * options.objects_color_cut_delta;
+    {
+      cv::Vec2d sum(0, 0), sum_sq(0, 0);
+      for (const cv::Vec2f& x : values) {
+        sum += cv::Vec2d(x[0], x[1]);
+        sum_sq += cv::Vec2d(double(x[0]) * x[0], double(x[1]) * x[1]);
+      }
+      const double n = static_cast<double>(values.size());
+      const double variance = (sum_sq[0] + sum_sq[1]) / n -
+                              (sum[0] * sum[0] + sum[1] * sum[1]) / (n * n);
+      const double share = options.objects_flush_min_share;
+      if (variance < share * (1 - share) * delta_sq) continue;
+    }
+    // The centres from every fourth pixel, then every pixel to its nearer.
+    std::vector<cv::Vec2f> subsample;
+    for (size_t k = 0; k < values.size(); k += 4)
+      subsample.push_back(values[k]);
+    cv::Vec2f c0, c1;
+    TwoMeans(subsample, c0, c1);
+    const cv::Vec2f gap = c0 - c1;
+    if (gap.dot(gap) <= delta_sq) continue;
+    std::vector<uint8_t> cluster(values.size());
+    for (size_t k = 0; k < values.size(); ++k) {
+      const cv::Vec2f d0 = values[k] - c0, d1 = values[k] - c1;
+      cluster[k] = d1.dot(d1) < d0.dot(d0) ? 1 : 0;
+    }
+    // Each colour's largest 8-connected region, in the piece's box.
+    cv::Mat mask[2] = {cv::Mat::zeros(box.size(), CV_8UC1),
+                       cv::Mat::zeros(box.size(), CV_8UC1)};
+    int total[2] = {0, 0};
+    for (size_t k = 0; k < pixels.size(); ++k) {
+      mask[cluster[k]].at<uint8_t>(pixels[k] - box.tl()) = 1;
+      ++total[cluster[k]];
+    }
+    cv::Mat regions[2];
+    int largest[2] = {0, 0}, largest_size[2] = {0, 0};
+    bool one_region_each = true;
+    for (int c = 0; c < 2; ++c) {
+      cv::Mat stats, centroids;
+      const int n = cv::connectedComponentsWithStats(mask[c], regions[c], stats,
+                                                     centroids, 8);
+      for (int r = 1; r < n; ++r)
+        if (stats.at<int>(r, cv::CC_STAT_AREA) > largest_size[c]) {
+          largest_size[c] = stats.at<int>(r, cv::CC_STAT_AREA);
+          largest[c] = r;
+        }
+      one_region_each =
+          one_region_each &&
+          largest_size[c] >= options.objects_flush_min_share * pixels.size() &&
+          largest_size[c] >= 0.9 * total[c];
+    }
+    if (!one_region_each) continue;
+    // The two regions as pieces of their own, to test them as objects.
+    cv::Mat halves(box.size(), CV_32SC1, cv::Scalar(-1));
+    for (int c = 0; c < 2; ++c) halves.setTo(c, regions[c] == largest[c]);
+    std::vector<Piece> two(2);
+    AccumulatePieces(halves, points(box), colors(box), plane,
+                     cv::Rect(cv::Point(), box.size()), nullptr, two);
+    for (Piece& piece : two) FinishPiece(piece);
+    if (OnTopOf(two[0], two[1], options.objects_stack_tolerance_m) ||
+        OnTopOf(two[1], two[0], options.objects_stack_tolerance_m) ||
+        FootprintOverlap(two[0], two[1]) >= options.objects_ambiguous_overlap)
+      continue;
+    // Colour 1's region becomes a new piece; its stray pixels stay.
+    const cv::Mat moved = regions[1] == largest[1];
+    labels(box).setTo(num, moved);
+    ++num;
+  }
+  return num;
+}
+
 }  // namespace
 
 int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
-                      const cv::Mat& colors,
+                      const cv::Mat& colors, const cv::Mat& chroma,
                       const std::optional<Eigen::Vector4d>& plane,
                       cv::Mat& labels, int num) {
   // Without a support plane there are no footprints and heights to reason
   // with: the pieces stay as they are.
-  if (!plane || num < 2) return num;
+  if (!plane) return num;
+  // 0. One piece that is two objects standing flush.
+  if (options.objects_flush_split && !chroma.empty() && num > 0)
+    num =
+        SplitFlushPieces(options, points, colors, chroma, *plane, labels, num);
+  if (num < 2) return num;
 
   // 1. Pieces of one object that touch: a container's inside and outside
   // (their footprints overlap, neither stands on the other), a small

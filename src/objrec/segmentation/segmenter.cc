@@ -1067,6 +1067,7 @@ void SegmentationOptions::Check() const {
       {"objects_height_tolerance_m", objects_height_tolerance_m},
       {"objects_max_gap_m", objects_max_gap_m},
       {"objects_min_gap_cover", objects_min_gap_cover},
+      {"objects_flush_min_share", objects_flush_min_share},
       {"mask_growth_factor", mask_growth_factor},
       {"occlusion_tolerance_m", occlusion_tolerance_m}};
   for (const auto& [name, value] : reals)
@@ -1114,6 +1115,8 @@ void SegmentationOptions::Check() const {
           "objects_max_gap_m must be in [0, 2]");
   require(objects_min_gap_cover >= 0 && objects_min_gap_cover <= 1,
           "objects_min_gap_cover must be in [0, 1]");
+  require(objects_flush_min_share > 0 && objects_flush_min_share <= 0.5,
+          "objects_flush_min_share must be in (0, 0.5]");
   require(mask_growth_factor >= 0, "mask_growth_factor must be non-negative");
   require(occlusion_tolerance_m >= 0,
           "occlusion_tolerance_m must be non-negative");
@@ -1274,8 +1277,8 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     }
     if (objects) {
       const int pieces = RelabelBySize(raw, 1);
-      internal::MergeObjectPieces(options_, ws.points, colors, plane, raw,
-                                  pieces);
+      internal::MergeObjectPieces(options_, ws.points, colors, chroma, plane,
+                                  raw, pieces);
     }
     // Small pieces go first so that the rim test sees whole candidates.
     RelabelBySize(raw, options_.min_cluster_pixels);

@@ -154,6 +154,15 @@ struct SegmentationOptions {
   double objects_height_tolerance_m = 0.02;
   double objects_max_gap_m = 0.3;
   double objects_min_gap_cover = 0.8;
+  // Objects method, splitting a piece that is two objects of different
+  // colour standing flush (no crease between them): its chroma falls into
+  // two clusters more than objects_color_cut_delta apart, each one
+  // connected region of at least objects_flush_min_share of the piece, and
+  // the two regions stand side by side (neither on the other, footprints
+  // overlapping by less than objects_ambiguous_overlap). Off with
+  // objects_flush_split false or objects_color_cut_delta 0.
+  bool objects_flush_split = true;
+  double objects_flush_min_share = 0.2;
 
   // Mask projection into a colour camera that differs from the depth camera:
   // every point paints a disc whose radius is this factor times the mean

@@ -311,6 +311,14 @@ TEST(SegmenterTest, OptionsAreChecked) {
     o = {};
     o.objects_max_gap_m = bad * 10;
     EXPECT_THROW(Segmenter{o}, Error) << bad;
+    o = {};
+    o.objects_flush_min_share = bad;
+    EXPECT_THROW(Segmenter{o}, Error) << bad;
+  }
+  for (double bad : {0.0, 0.6}) {
+    SegmentationOptions o;
+    o.objects_flush_min_share = bad;
+    EXPECT_THROW(Segmenter{o}, Error) << bad;
   }
   SegmentationOptions o;
   o.max_depth_m = std::numeric_limits<double>::infinity();
@@ -424,11 +432,12 @@ TEST(ObjectsMethodTest, TouchingAndStackedBoxesStayTwo) {
       MakeBox("low", Eigen::Vector3d(0.10, 0.12, 0.08), cv::Vec3b(180, 60, 60)),
       MakeBox("top", Eigen::Vector3d(0.08, 0.07, 0.06),
               cv::Vec3b(60, 170, 60))};
-  // Not seed 2 side by side nor seed 3 stacked: there the two boxes' front
-  // faces come out flush (one plane, no crease), and the objects method
-  // does not cut flat joints by colour by default (docs/segmentation.md,
-  // "where it fails"); both stay one candidate.
-  for (uint64_t seed : {1, 3, 4}) {
+  // Side by side, seeds 2 and 6 put the two boxes' front faces flush (one
+  // plane, no crease): the flush split separates them by colour. Not seed 3
+  // stacked: there the upper box's front is flush with the lower one's,
+  // which the flush split leaves alone (docs/segmentation.md, "where it
+  // fails"); the two stay one candidate.
+  for (uint64_t seed : {1, 2, 3, 4, 5, 6}) {
     ExpectObjects(
         Render(ArrangedScene(catalog, Arrangement::kSideBySide, 0, 1, seed),
                catalog),
@@ -450,6 +459,28 @@ SceneOptions LowView() {
   options.max_elevation_deg = 40;
   options.max_camera_distance_m = 0.9;
   return options;
+}
+
+// The flush split must not cut one box or can in two at its print.
+TEST(ObjectsMethodTest, PrintedObjectsStayWhole) {
+  for (const TextureStyle style :
+       {TextureStyle::kStripes, TextureStyle::kCheckerboard,
+        TextureStyle::kPrintedLabel}) {
+    for (uint64_t seed : {1, 2, 3}) {
+      ObjectModel box = MakeBox("box", Eigen::Vector3d(0.14, 0.10, 0.16));
+      box.texture = MakeTexture(style, cv::Vec3b(40, 60, 200), seed);
+      ObjectModel can = MakeCylinder("can", 0.08, 0.15);
+      can.texture = MakeTexture(style, cv::Vec3b(200, 120, 40), seed + 10);
+      const std::vector<ObjectModel> catalog = {box, can};
+      for (int model : {0, 1}) {
+        const RenderedScene scene =
+            Render(TrainingViewScene(catalog, model, seed), catalog);
+        ExpectObjects(scene, TextureStyleName(style) + " " +
+                                 catalog[model].label + " seed " +
+                                 std::to_string(seed));
+      }
+    }
+  }
 }
 
 TEST(ObjectsMethodTest, OccludedObjectIsOneCandidate) {
