@@ -329,7 +329,24 @@ bool GapCoveredByOccluder(const SegmentationOptions& options,
                                        static_cast<double>(covered + open);
 }
 
-// Two-means of the chroma values, started from the value farthest from
+// The share of the lower region's pixels that must look up (within 25
+// degrees of the plane normal) for a flush split of one region above the
+// other.
+constexpr double kFlushLowerTopShare = 0.1;
+
+// Two colours of a flush split differ by at least this in chromaticity.
+constexpr double kFlushChromaticityGap = 0.1;
+
+// The chromaticity (r, g) = (R, G) / (R + G + B) of a BGR pixel: unchanged
+// when shading scales the colour, so that one box's lit and shaded faces
+// are one colour (CIELAB's a*, b* are not: they shrink in the shade).
+cv::Vec2f Chromaticity(const cv::Vec3b& bgr) {
+  const float sum = float(bgr[0]) + float(bgr[1]) + float(bgr[2]);
+  if (sum <= 0.f) return cv::Vec2f(1.f / 3, 1.f / 3);
+  return cv::Vec2f(bgr[2] / sum, bgr[1] / sum);
+}
+
+// Two-means of the colour values, started from the value farthest from
 // their mean and the value farthest from that one (deterministic). Returns
 // each value's cluster (0 or 1) and sets the two centres.
 std::vector<uint8_t> TwoMeans(const std::vector<cv::Vec2f>& values,
@@ -370,16 +387,24 @@ std::vector<uint8_t> TwoMeans(const std::vector<cv::Vec2f>& values,
 
 // Splits the pieces that are two objects of different colour whose faces
 // meet flush, without a crease to cut (two boxes pushed together, fronts in
-// one plane): a piece whose chroma falls into two clusters more than
-// objects_color_cut_delta apart, each of them one connected region of at
+// one plane): a piece whose chromaticity falls into two clusters more than
+// kFlushChromaticityGap apart, each of them one connected region of at
 // least objects_flush_min_share of the piece, and whose two regions stand
-// side by side as objects do (neither on top of the other, footprints
-// overlapping by less than objects_ambiguous_overlap). The print on one
-// box fails the test: its regions are not one region each, or the print's
-// footprint lies within the box's. Returns the new number of pieces.
+// as two objects do: side by side (neither on top of the other, footprints
+// overlapping by less than objects_ambiguous_overlap), or one on the other
+// (only one of them above the other, footprints overlapping by at least
+// objects_footprint_overlap, the upper one rising objects_height_tolerance_m
+// above the lower one) with the lower one showing its top
+// (kFlushLowerTopShare of its pixels look up). The print on one box fails the
+// test: its regions are not one region each, the print's footprint lies within
+// the box's, or a lower colour band has no face looking up. Returns the new
+// number of pieces.
 int SplitFlushPieces(const SegmentationOptions& options, const cv::Mat& points,
-                     const cv::Mat& colors, const cv::Mat& chroma,
+                     const cv::Mat& colors, const cv::Mat& normals,
                      const Eigen::Vector4d& plane, cv::Mat& labels, int num) {
+  const cv::Vec3f up(static_cast<float>(plane[0]), static_cast<float>(plane[1]),
+                     static_cast<float>(plane[2]));
+  const float cos_up = static_cast<float>(std::cos(25.0 * M_PI / 180.0));
   std::vector<cv::Rect> boxes(num);
   for (int v = 0; v < labels.rows; ++v) {
     const int* row = labels.ptr<int>(v);
@@ -395,15 +420,14 @@ int SplitFlushPieces(const SegmentationOptions& options, const cv::Mat& points,
       for (int u = box.x; u < box.x + box.width; ++u)
         if (labels.at<int>(v, u) == i) {
           pixels.emplace_back(u, v);
-          values.push_back(chroma.at<cv::Vec2f>(v, u));
+          values.push_back(Chromaticity(colors.at<cv::Vec3b>(v, u)));
         }
     if (static_cast<int>(pixels.size()) < 2 * options.min_cluster_pixels)
       continue;
     // Two colours that far apart, each with at least the minimum share p,
-    // give the chroma a variance of at least p (1 - p) delta^2: a piece of
+    // give the colours a variance of at least p (1 - p) gap^2: a piece of
     // one colour is passed over without clustering.
-    const double delta_sq =
-        options.objects_color_cut_delta * options.objects_color_cut_delta;
+    const double delta_sq = kFlushChromaticityGap * kFlushChromaticityGap;
     {
       cv::Vec2d sum(0, 0), sum_sq(0, 0);
       for (const cv::Vec2f& x : values) {
@@ -462,10 +486,35 @@ int SplitFlushPieces(const SegmentationOptions& options, const cv::Mat& points,
     AccumulatePieces(halves, points(box), colors(box), plane,
                      cv::Rect(cv::Point(), box.size()), nullptr, two);
     for (Piece& piece : two) FinishPiece(piece);
-    if (OnTopOf(two[0], two[1], options.objects_stack_tolerance_m) ||
-        OnTopOf(two[1], two[0], options.objects_stack_tolerance_m) ||
-        FootprintOverlap(two[0], two[1]) >= options.objects_ambiguous_overlap)
+    const bool first_on_top =
+        OnTopOf(two[0], two[1], options.objects_stack_tolerance_m);
+    const bool second_on_top =
+        OnTopOf(two[1], two[0], options.objects_stack_tolerance_m);
+    if (first_on_top && second_on_top) continue;  // Flat, not stacked.
+    const double overlap = FootprintOverlap(two[0], two[1]);
+    if (first_on_top || second_on_top) {
+      // One above the other: a box on a box, or one box printed in two
+      // colours, one above the other. The upper box stands within the
+      // lower one's footprint, and only the lower box shows a face that
+      // looks up (its top, beside the upper box); a two-colour print's
+      // lower colour lies on the side faces.
+      const int lower = first_on_top ? 1 : 0;
+      // An object on another rises above it; a can's lid or a box's top
+      // print of another colour is flat.
+      if (overlap < options.objects_footprint_overlap ||
+          two[1 - lower].top - two[lower].top <
+              options.objects_height_tolerance_m)
+        continue;
+      int facing_up = 0;
+      for (int v = 0; v < box.height; ++v)
+        for (int u = 0; u < box.width; ++u)
+          if (halves.at<int>(v, u) == lower &&
+              normals.at<cv::Vec3f>(box.y + v, box.x + u).dot(up) > cos_up)
+            ++facing_up;
+      if (facing_up < kFlushLowerTopShare * two[lower].pixels) continue;
+    } else if (overlap >= options.objects_ambiguous_overlap) {
       continue;
+    }
     // Colour 1's region becomes a new piece; its stray pixels stay.
     const cv::Mat moved = regions[1] == largest[1];
     labels(box).setTo(num, moved);
@@ -477,16 +526,16 @@ int SplitFlushPieces(const SegmentationOptions& options, const cv::Mat& points,
 }  // namespace
 
 int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
-                      const cv::Mat& colors, const cv::Mat& chroma,
+                      const cv::Mat& colors, const cv::Mat& normals,
                       const std::optional<Eigen::Vector4d>& plane,
                       cv::Mat& labels, int num) {
   // Without a support plane there are no footprints and heights to reason
   // with: the pieces stay as they are.
   if (!plane) return num;
   // 0. One piece that is two objects standing flush.
-  if (options.objects_flush_split && !chroma.empty() && num > 0)
+  if (options.objects_flush_split && !normals.empty() && num > 0)
     num =
-        SplitFlushPieces(options, points, colors, chroma, *plane, labels, num);
+        SplitFlushPieces(options, points, colors, normals, *plane, labels, num);
   if (num < 2) return num;
 
   // 1. Pieces of one object that touch: a container's inside and outside

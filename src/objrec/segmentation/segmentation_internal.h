@@ -80,12 +80,12 @@ double MeanNearestNeighborDistance(const std::vector<Eigen::Vector3f>& points);
 // of `labels` (CV_32SC1 in the depth grid, pieces 0..num-1, -1 none) that
 // are two objects standing flush and joins those that are one object, using
 // the points (CV_32FC3, depth camera frame), the colour of every depth pixel
-// (CV_8UC3, depth grid), its smoothed chroma (CV_32FC2, valid on the
-// pieces; empty = no flush split) and the support plane (depth camera
-// frame). Relabels in place to 0..n-1 and returns n. Without a plane
-// nothing is split or joined.
+// (CV_8UC3, depth grid), the unit normals towards the camera (CV_32FC3, 0 =
+// none; empty = no flush split) and the support plane (depth camera frame).
+// Relabels in place to 0..n-1 and returns n. Without a plane nothing is
+// split or joined.
 int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
-                      const cv::Mat& colors, const cv::Mat& chroma,
+                      const cv::Mat& colors, const cv::Mat& normals,
                       const std::optional<Eigen::Vector4d>& plane,
                       cv::Mat& labels, int num);
 

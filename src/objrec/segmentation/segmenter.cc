@@ -310,8 +310,12 @@ cv::Mat Chroma(const cv::Mat& bgr, const cv::Rect& roi) {
 // differ: a fold of at least objects_color_crease_angle_deg that is not
 // clearly convex, between surfaces whose chroma differs by more than
 // objects_color_cut_delta.
+//
+// With `normals_out`, also returns the unit normals (CV_32FC3, towards the
+// camera; 0 where there is none).
 cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
-                       double focal_px, const cv::Mat& chroma = cv::Mat()) {
+                       double focal_px, const cv::Mat& chroma = cv::Mat(),
+                       cv::Mat* normals_out = nullptr) {
   const cv::Mat& points = ws.points;
   // The normals' support is fixed in metres, so their noise does not grow
   // when objects come closer and pixels get smaller.
@@ -405,6 +409,7 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
   // Isolated crease pixels are noise on flat faces; real creases are bands.
   cv::morphologyEx(creases, creases, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)));
+  if (normals_out) *normals_out = normals;
   return creases;
 }
 
@@ -1261,8 +1266,10 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
                                   box.height + 2 * kChromaMargin) &
                              cv::Rect(cv::Point(), colors.size()));
     }
+    cv::Mat normals;
     if (objects)
-      blocked = ConcaveCreases(options_, ws, frame.depth_camera.fx, chroma);
+      blocked =
+          ConcaveCreases(options_, ws, frame.depth_camera.fx, chroma, &normals);
     // Flat joints are cut by colour only when asked for (angle 0): on
     // printed boxes every colour edge would cut.
     raw = ConnectedComponents3d(
@@ -1277,7 +1284,7 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     }
     if (objects) {
       const int pieces = RelabelBySize(raw, 1);
-      internal::MergeObjectPieces(options_, ws.points, colors, chroma, plane,
+      internal::MergeObjectPieces(options_, ws.points, colors, normals, plane,
                                   raw, pieces);
     }
     // Small pieces go first so that the rim test sees whole candidates.

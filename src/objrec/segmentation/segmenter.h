@@ -155,12 +155,11 @@ struct SegmentationOptions {
   double objects_max_gap_m = 0.3;
   double objects_min_gap_cover = 0.8;
   // Objects method, splitting a piece that is two objects of different
-  // colour standing flush (no crease between them): its chroma falls into
-  // two clusters more than objects_color_cut_delta apart, each one
-  // connected region of at least objects_flush_min_share of the piece, and
-  // the two regions stand side by side (neither on the other, footprints
-  // overlapping by less than objects_ambiguous_overlap). Off with
-  // objects_flush_split false or objects_color_cut_delta 0.
+  // colour standing flush (no crease between them): its chromaticity falls
+  // into two clusters, each one connected region of at least
+  // objects_flush_min_share of the piece, and the two regions stand side by
+  // side or one on the other as objects do (docs/segmentation.md, "flush
+  // split"). Off with objects_flush_split false.
   bool objects_flush_split = true;
   double objects_flush_min_share = 0.2;
 

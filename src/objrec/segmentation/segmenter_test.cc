@@ -432,18 +432,16 @@ TEST(ObjectsMethodTest, TouchingAndStackedBoxesStayTwo) {
       MakeBox("low", Eigen::Vector3d(0.10, 0.12, 0.08), cv::Vec3b(180, 60, 60)),
       MakeBox("top", Eigen::Vector3d(0.08, 0.07, 0.06),
               cv::Vec3b(60, 170, 60))};
-  // Side by side, seeds 2 and 6 put the two boxes' front faces flush (one
-  // plane, no crease): the flush split separates them by colour. Not seed 3
-  // stacked: there the upper box's front is flush with the lower one's,
-  // which the flush split leaves alone (docs/segmentation.md, "where it
-  // fails"); the two stay one candidate.
-  for (uint64_t seed : {1, 2, 3, 4, 5, 6}) {
+  // Some seeds put the two boxes' fronts flush (side by side 2, 6, 11;
+  // stacked 3, 5, 10, 12): no crease between them, and the flush split
+  // separates them by colour.
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
     ExpectObjects(
         Render(ArrangedScene(catalog, Arrangement::kSideBySide, 0, 1, seed),
                catalog),
         "side by side seed " + std::to_string(seed));
   }
-  for (uint64_t seed : {1, 2, 4}) {
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
     ExpectObjects(
         Render(ArrangedScene(catalog, Arrangement::kStacked, 1, 2, seed),
                catalog),
@@ -480,6 +478,20 @@ TEST(ObjectsMethodTest, PrintedObjectsStayWhole) {
                                  std::to_string(seed));
       }
     }
+  }
+  // A box printed in two colours, one above the other, looks like a box
+  // standing flush on another, but its lower colour shows no top.
+  ObjectModel two_tone = MakeBox("two_tone", Eigen::Vector3d(0.12, 0.10, 0.18));
+  two_tone.texture = cv::Mat(512, 768, CV_8UC3, cv::Scalar(40, 60, 200));
+  for (int face = 0; face < 4; ++face) {
+    const cv::Rect cell((face % 3) * 256, (face / 3) * 256, 256, 256);
+    two_tone.texture(cv::Rect(cell.x, cell.y + 128, 256, 128))
+        .setTo(cv::Scalar(200, 160, 40));
+  }
+  const std::vector<ObjectModel> catalog = {two_tone};
+  for (uint64_t seed : {1, 2, 3, 4}) {
+    ExpectObjects(Render(TrainingViewScene(catalog, 0, seed), catalog),
+                  "two-tone box seed " + std::to_string(seed));
   }
 }
 
