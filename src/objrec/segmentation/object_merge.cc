@@ -584,11 +584,17 @@ int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
         if (a.pixels == 0 || b.pixels == 0) continue;
         if (std::abs(a.top - b.top) > options.objects_height_tolerance_m)
           continue;
-        // Neither may be the nearer one: occluded pieces lie behind the
-        // occluder, not on top of each other.
-        if (OnTopOf(a, b, options.objects_stack_tolerance_m) ||
-            OnTopOf(b, a, options.objects_stack_tolerance_m))
-          continue;
+        // Neither may stand on the other: occluded pieces lie behind the
+        // occluder, not on top of each other. A piece that shows no height
+        // of its own (only a top face, its sides hidden by the occluder or
+        // a lying object's thin top) tells nothing about what it stands
+        // on: its bottom is out of view.
+        const double tolerance = options.objects_stack_tolerance_m;
+        const auto stands_on = [&](const Piece& upper, const Piece& lower) {
+          return OnTopOf(upper, lower, tolerance) &&
+                 upper.top - upper.bottom >= tolerance;
+        };
+        if (stands_on(a, b) || stands_on(b, a)) continue;
         if (!GapCoveredByOccluder(options, labels, points, a, b, i, j))
           continue;
         // Colour first: the plane fits cost more.
