@@ -569,5 +569,24 @@ TEST(SegmentationInternalTest, DilateDiscEqualsTheEllipseDilation) {
   }
 }
 
+// A lying object so flat that its pieces show no height of their own (only
+// their tops) is still joined behind the object that splits it: neither
+// piece stands on the other.
+TEST(ObjectsMethodTest, FlatOccludedObjectIsOneCandidate) {
+  const std::vector<ObjectModel> catalog = {
+      MakeCylinder("can", 0.07, 0.24, cv::Vec3b(60, 180, 60)),
+      MakeBox("tray", Eigen::Vector3d(0.34, 0.10, 0.012),
+              cv::Vec3b(30, 120, 220))};
+  for (uint64_t seed : {1, 2, 3}) {
+    const RenderedScene scene = Render(
+        ArrangedScene(catalog, Arrangement::kOccluded, 0, 1, seed), catalog);
+    const int back = scene.objects[1].label_value;
+    ASSERT_GT(cv::countNonZero(scene.part_labels == kPartsPerObject * back + 1),
+              300)
+        << "seed " << seed;
+    ExpectObjects(scene, "flat occluded seed " + std::to_string(seed));
+  }
+}
+
 }  // namespace
 }  // namespace objrec
