@@ -37,8 +37,9 @@ void PlaneBasis(const Eigen::Vector4d& plane, Eigen::Vector3d& e1,
 
 // Per-pixel state of one segmentation run.
 struct Workspace {
-  cv::Mat points;      // CV_32FC3, depth camera frame, NaN = invalid.
-  cv::Mat foreground;  // CV_8UC1, 1 = object point candidate.
+  cv::Mat points;           // CV_32FC3, depth camera frame, NaN = invalid.
+  cv::Mat foreground;       // CV_8UC1, 1 = object point candidate.
+  cv::Rect foreground_box;  // The box of the foreground pixels.
   // The support region, when there is a plane: a point's foot on the plane
   // has plane coordinates (e1.p, e2.p); `polygon` is the support polygon in
   // those coordinates and `inside_distance` (CV_32FC1, on a kSupportCell
@@ -331,7 +332,7 @@ cv::Mat ConcaveCreases(const SegmentationOptions& options, const Workspace& ws,
   cv::Mat normals(points.size(), CV_32FC3, cv::Scalar(0, 0, 0));
   cv::Mat radii(points.size(), CV_32SC1, cv::Scalar(0));
   // Only the box of the foreground holds work.
-  const cv::Rect box = cv::boundingRect(ws.foreground);
+  const cv::Rect box = ws.foreground_box;
   for (int v = box.y; v < box.y + box.height; ++v) {
     for (int u = box.x; u < box.x + box.width; ++u) {
       if (!fg(u, v)) continue;
@@ -429,8 +430,8 @@ cv::Mat ConnectedComponents3d(const SegmentationOptions& options,
   cv::Mat usable_mask = ws.foreground.clone();
   if (!blocked.empty()) usable_mask.setTo(0, blocked);
   auto usable = [&](int u, int v) { return usable_mask.at<uint8_t>(v, u); };
-  // Only the box of the usable pixels holds work.
-  const cv::Rect box = cv::boundingRect(usable_mask);
+  // Only the box of the foreground holds work.
+  const cv::Rect box = ws.foreground_box;
   const float color_delta_sq = static_cast<float>(
       options.objects_color_cut_delta * options.objects_color_cut_delta);
   // Neighbours ahead in scan order; the 2-pixel steps bridge single missing
@@ -1211,6 +1212,7 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
     }
   }
   MarkForeground(options_, frame.depth_camera, plane, ws);
+  ws.foreground_box = cv::boundingRect(ws.foreground);
 
   cv::Mat raw;
   std::vector<double> spacing;
@@ -1259,7 +1261,7 @@ SegmentationResult Segmenter::Segment(const Frame& frame) const {
       // The cuts read the chroma of foreground pixels and of pixels up to
       // four beyond them (ConnectedComponents3d).
       constexpr int kChromaMargin = 4;
-      const cv::Rect box = cv::boundingRect(ws.foreground);
+      const cv::Rect& box = ws.foreground_box;
       chroma =
           Chroma(colors, cv::Rect(box.x - kChromaMargin, box.y - kChromaMargin,
                                   box.width + 2 * kChromaMargin,
