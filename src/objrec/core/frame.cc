@@ -14,25 +14,19 @@ bool Frame::IsRegistered() const {
          color_from_depth.matrix().isIdentity(1e-12);
 }
 
-float Frame::DepthAt(int u, int v) const {
-  float z = 0.f;
-  if (depth.type() == CV_16UC1) {
-    z = static_cast<float>(depth.at<uint16_t>(v, u) * depth_scale_m);
-  } else {
-    z = static_cast<float>(depth.at<float>(v, u) * depth_scale_m);
-  }
+namespace {
+
+// One raw depth value in metres; 0 when it is no measurement.
+template <typename T>
+inline float Metres(T raw, double scale) {
+  const float z = static_cast<float>(raw * scale);
   return std::isfinite(z) && z > 0.f ? z : 0.f;
 }
 
-namespace {
-
-// DepthAt for a whole row (the same values, without a call per pixel).
+// DepthAt for a whole row, without a call per pixel.
 template <typename T>
 void RowMetres(const T* raw, int cols, double scale, float* out) {
-  for (int u = 0; u < cols; ++u) {
-    const float z = static_cast<float>(raw[u] * scale);
-    out[u] = std::isfinite(z) && z > 0.f ? z : 0.f;
-  }
+  for (int u = 0; u < cols; ++u) out[u] = Metres(raw[u], scale);
 }
 
 void RowMetres(const cv::Mat& depth, int v, double scale, float* out) {
@@ -43,6 +37,12 @@ void RowMetres(const cv::Mat& depth, int v, double scale, float* out) {
 }
 
 }  // namespace
+
+float Frame::DepthAt(int u, int v) const {
+  return depth.type() == CV_16UC1
+             ? Metres(depth.at<uint16_t>(v, u), depth_scale_m)
+             : Metres(depth.at<float>(v, u), depth_scale_m);
+}
 
 cv::Mat Frame::DepthMetres() const {
   cv::Mat metres(depth.size(), CV_32FC1, cv::Scalar(0));

@@ -346,11 +346,18 @@ cv::Vec2f Chromaticity(const cv::Vec3b& bgr) {
   return cv::Vec2f(bgr[2] / sum, bgr[1] / sum);
 }
 
-// Two-means of the colour values, started from the value farthest from
-// their mean and the value farthest from that one (deterministic). Returns
-// each value's cluster (0 or 1) and sets the two centres.
-std::vector<uint8_t> TwoMeans(const std::vector<cv::Vec2f>& values,
-                              cv::Vec2f& c0, cv::Vec2f& c1) {
+// Whether `x` lies nearer `c1` than `c0`.
+bool NearerSecond(const cv::Vec2f& x, const cv::Vec2f& c0,
+                  const cv::Vec2f& c1) {
+  const cv::Vec2f d0 = x - c0, d1 = x - c1;
+  return d1.dot(d1) < d0.dot(d0);
+}
+
+// The two centres of a two-means of the colour values, started from the
+// value farthest from their mean and the value farthest from that one
+// (deterministic).
+void TwoMeans(const std::vector<cv::Vec2f>& values, cv::Vec2f& c0,
+              cv::Vec2f& c1) {
   cv::Vec2f mean(0, 0);
   for (const cv::Vec2f& x : values) mean += x;
   mean /= static_cast<float>(values.size());
@@ -368,21 +375,18 @@ std::vector<uint8_t> TwoMeans(const std::vector<cv::Vec2f>& values,
   };
   c0 = farthest(mean);
   c1 = farthest(c0);
-  std::vector<uint8_t> cluster(values.size(), 0);
   for (int iteration = 0; iteration < 10; ++iteration) {
     cv::Vec2f sum[2] = {cv::Vec2f(0, 0), cv::Vec2f(0, 0)};
     int count[2] = {0, 0};
-    for (size_t k = 0; k < values.size(); ++k) {
-      const cv::Vec2f d0 = values[k] - c0, d1 = values[k] - c1;
-      cluster[k] = d1.dot(d1) < d0.dot(d0) ? 1 : 0;
-      sum[cluster[k]] += values[k];
-      ++count[cluster[k]];
+    for (const cv::Vec2f& x : values) {
+      const int k = NearerSecond(x, c0, c1) ? 1 : 0;
+      sum[k] += x;
+      ++count[k];
     }
     if (count[0] == 0 || count[1] == 0) break;
     c0 = sum[0] / static_cast<float>(count[0]);
     c1 = sum[1] / static_cast<float>(count[1]);
   }
-  return cluster;
 }
 
 // Splits the pieces that are two objects of different colour whose faces
@@ -449,10 +453,8 @@ int SplitFlushPieces(const SegmentationOptions& options, const cv::Mat& points,
     const cv::Vec2f gap = c0 - c1;
     if (gap.dot(gap) <= delta_sq) continue;
     std::vector<uint8_t> cluster(values.size());
-    for (size_t k = 0; k < values.size(); ++k) {
-      const cv::Vec2f d0 = values[k] - c0, d1 = values[k] - c1;
-      cluster[k] = d1.dot(d1) < d0.dot(d0) ? 1 : 0;
-    }
+    for (size_t k = 0; k < values.size(); ++k)
+      cluster[k] = NearerSecond(values[k], c0, c1) ? 1 : 0;
     // Each colour's largest 8-connected region, in the piece's box.
     cv::Mat mask[2] = {cv::Mat::zeros(box.size(), CV_8UC1),
                        cv::Mat::zeros(box.size(), CV_8UC1)};

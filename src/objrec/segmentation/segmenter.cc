@@ -748,9 +748,7 @@ int RelabelBySize(cv::Mat& labels, int min_size) {
   const size_t n = labels.total();
   // Tables as large as the largest label, which after the first renumbering
   // is small.
-  int max_label = -1;
-  for (size_t i = 0; i < n; ++i) max_label = std::max(max_label, data[i]);
-  const size_t size = static_cast<size_t>(max_label + 1);
+  const size_t size = static_cast<size_t>(MaxLabel(labels) + 1);
   std::vector<int> counts(size, 0);
   for (size_t i = 0; i < n; ++i)
     if (data[i] >= 0) counts[data[i]]++;

@@ -495,6 +495,14 @@ TEST(ObjectsMethodTest, PrintedObjectsStayWhole) {
   }
 }
 
+// The occluded arrangement is what it claims: the back object (scene object
+// 1) shows a second visible piece of more than `min_pixels`.
+bool BackObjectShowsTwoPieces(const RenderedScene& scene, int min_pixels) {
+  const int back = scene.objects[1].label_value;
+  return cv::countNonZero(scene.part_labels == kPartsPerObject * back + 1) >
+         min_pixels;
+}
+
 TEST(ObjectsMethodTest, OccludedObjectIsOneCandidate) {
   const std::vector<ObjectModel> catalog = {
       MakeCylinder("can", 0.07, 0.24, cv::Vec3b(60, 180, 60)),
@@ -504,11 +512,7 @@ TEST(ObjectsMethodTest, OccludedObjectIsOneCandidate) {
     const RenderedScene scene = Render(
         ArrangedScene(catalog, Arrangement::kOccluded, 0, 1, seed, LowView()),
         catalog);
-    // The scene is what it claims: the box shows two large pieces.
-    const int back = scene.objects[1].label_value;
-    ASSERT_GT(cv::countNonZero(scene.part_labels == kPartsPerObject * back + 1),
-              500)
-        << "seed " << seed;
+    ASSERT_TRUE(BackObjectShowsTwoPieces(scene, 500)) << "seed " << seed;
     ExpectObjects(scene, "occluded seed " + std::to_string(seed));
     // The split method leaves the two pieces apart.
     SegmentationOptions split;
@@ -580,10 +584,7 @@ TEST(ObjectsMethodTest, FlatOccludedObjectIsOneCandidate) {
   for (uint64_t seed : {1, 2, 3}) {
     const RenderedScene scene = Render(
         ArrangedScene(catalog, Arrangement::kOccluded, 0, 1, seed), catalog);
-    const int back = scene.objects[1].label_value;
-    ASSERT_GT(cv::countNonZero(scene.part_labels == kPartsPerObject * back + 1),
-              300)
-        << "seed " << seed;
+    ASSERT_TRUE(BackObjectShowsTwoPieces(scene, 300)) << "seed " << seed;
     ExpectObjects(scene, "flat occluded seed " + std::to_string(seed));
   }
 }
