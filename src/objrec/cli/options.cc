@@ -163,6 +163,9 @@ void AddSegmentationOptions(CLI::App* command, SegmentationOptions& o,
       "metres");
   add("objects_min_gap_cover", o.objects_min_gap_cover,
       "objects: share of the image gap a nearer candidate must cover");
+  add("objects_rim_residual", o.objects_rim_residual,
+      "objects: pieces whose rims fit one circle this well (RMS, times its "
+      "radius) are one container's inside and outside (0 = off)");
   add("objects_flush_split", o.objects_flush_split,
       "objects: split a piece that is two objects of different colour "
       "standing flush (true/false)");

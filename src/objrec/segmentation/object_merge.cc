@@ -215,6 +215,82 @@ double FootprintOverlap(const Piece& a, const Piece& b) {
   return smaller > 0 ? double(cv::countNonZero(ma & mb)) / smaller : 0.0;
 }
 
+// Whether pieces a and b are the inside and outside of one open container
+// that leave no 3-D contact (a thin or far rim): their rim points (within
+// kRimBand of each piece's top) lie on one circle on the plane, within
+// `max_residual` times its radius (RMS), each piece's rim covers at least
+// kRimMinArcBins of the circle's 36 ten-degree sectors and both together
+// kRimMinBins, and the feet of both lie inside it (kRimMinInside of them,
+// kRimBand beyond its radius). Each needs kRimMinPoints rim points. Open
+// rims only: a box's or can's top face
+// fills its outline and fits no circle, two objects' rims fit no one
+// circle.
+bool OneRim(const Piece& a, const Piece& b, double max_residual) {
+  constexpr double kRimBand = 0.01;
+  constexpr int kSectors = 36;
+  constexpr int kRimMinArcBins = 6;
+  constexpr int kRimMinBins = 24;
+  constexpr double kRimMinInside = 0.95;
+  constexpr size_t kRimMinPoints = 10;
+  const auto rim = [&](const Piece& piece) {
+    std::vector<cv::Point2f> points;
+    for (size_t k = 0; k < piece.heights.size(); ++k)
+      if (piece.heights[k] >= piece.top - kRimBand)
+        points.push_back(piece.feet[k]);
+    return points;
+  };
+  const std::vector<cv::Point2f> rim_a = rim(a), rim_b = rim(b);
+  if (rim_a.size() < kRimMinPoints || rim_b.size() < kRimMinPoints)
+    return false;
+  // Algebraic circle fit: x^2 + y^2 + d x + e y + f = 0 in least squares.
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (const auto* points : {&rim_a, &rim_b})
+    for (const cv::Point2f& p : *points) {
+      const Eigen::Vector3d row(p.x, p.y, 1.0);
+      normal += row * row.transpose();
+      rhs -= row * (double(p.x) * p.x + double(p.y) * p.y);
+    }
+  const Eigen::Vector3d x = normal.ldlt().solve(rhs);
+  const Eigen::Vector2d centre(-x[0] / 2, -x[1] / 2);
+  const double radius_squared = centre.squaredNorm() - x[2];
+  if (!(radius_squared > 0) || !std::isfinite(radius_squared)) return false;
+  const double radius = std::sqrt(radius_squared);
+  const auto distance = [&](const cv::Point2f& p) {
+    return (Eigen::Vector2d(p.x, p.y) - centre).norm();
+  };
+  double sum = 0;
+  std::vector<char> sectors_a(kSectors, 0), sectors_b(kSectors, 0);
+  const auto arc = [&](const std::vector<cv::Point2f>& points,
+                       std::vector<char>& sectors) {
+    for (const cv::Point2f& p : points) {
+      const double d = distance(p) - radius;
+      sum += d * d;
+      const double angle = std::atan2(p.y - centre.y(), p.x - centre.x());
+      const int sector =
+          static_cast<int>((angle + M_PI) / (2 * M_PI) * kSectors);
+      sectors[std::clamp(sector, 0, kSectors - 1)] = 1;
+    }
+  };
+  arc(rim_a, sectors_a);
+  arc(rim_b, sectors_b);
+  int arc_a = 0, arc_b = 0, both = 0;
+  for (int k = 0; k < kSectors; ++k) {
+    arc_a += sectors_a[k];
+    arc_b += sectors_b[k];
+    both += sectors_a[k] || sectors_b[k];
+  }
+  if (std::sqrt(sum / (rim_a.size() + rim_b.size())) > max_residual * radius)
+    return false;
+  if (arc_a < kRimMinArcBins || arc_b < kRimMinArcBins || both < kRimMinBins)
+    return false;
+  size_t inside = 0;
+  for (const auto* piece : {&a, &b})
+    for (const cv::Point2f& p : piece->feet)
+      inside += distance(p) <= radius + kRimBand;
+  return inside >= kRimMinInside * (a.feet.size() + b.feet.size());
+}
+
 bool OnTopOf(const Piece& upper, const Piece& lower, double tolerance_m) {
   return upper.bottom >= lower.top - tolerance_m;
 }
@@ -574,9 +650,10 @@ int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
                                  colors, *plane, num);
   }
 
-  // 2. Pieces of one object that a nearer one splits: no contact, similar
-  // colour, tops at one height or one plane, and the gap between them
-  // covered by a nearer candidate.
+  // 2. Pieces of one object that do not touch in 3-D, tops at one height:
+  // a container's inside and outside whose rims form one circle, or an
+  // object that a nearer one splits (similar colour or one plane, and the
+  // gap between them covered by a nearer candidate).
   {
     DisjointSets sets(num);
     for (int i = 0; i < num; ++i) {
@@ -597,6 +674,15 @@ int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
                  upper.top - upper.bottom >= tolerance;
         };
         if (stands_on(a, b) || stands_on(b, a)) continue;
+        // A container's inside and outside that meet in the image but not
+        // in 3-D.
+        if (options.objects_rim_residual > 0 &&
+            ((a.Box() - cv::Point(2, 2) + cv::Size(4, 4)) & b.Box()).area() >
+                0 &&
+            OneRim(a, b, options.objects_rim_residual)) {
+          sets.Union(i, j);
+          continue;
+        }
         if (!GapCoveredByOccluder(options, labels, points, a, b, i, j))
           continue;
         // Colour first: the plane fits cost more.

@@ -1071,6 +1071,7 @@ void SegmentationOptions::Check() const {
       {"objects_height_tolerance_m", objects_height_tolerance_m},
       {"objects_max_gap_m", objects_max_gap_m},
       {"objects_min_gap_cover", objects_min_gap_cover},
+      {"objects_rim_residual", objects_rim_residual},
       {"objects_flush_min_share", objects_flush_min_share},
       {"mask_growth_factor", mask_growth_factor},
       {"occlusion_tolerance_m", occlusion_tolerance_m}};
@@ -1119,6 +1120,8 @@ void SegmentationOptions::Check() const {
           "objects_max_gap_m must be in [0, 2]");
   require(objects_min_gap_cover >= 0 && objects_min_gap_cover <= 1,
           "objects_min_gap_cover must be in [0, 1]");
+  require(objects_rim_residual >= 0 && objects_rim_residual <= 0.5,
+          "objects_rim_residual must be in [0, 0.5]");
   require(objects_flush_min_share > 0 && objects_flush_min_share <= 0.5,
           "objects_flush_min_share must be in (0, 0.5]");
   require(mask_growth_factor >= 0, "mask_growth_factor must be non-negative");

@@ -154,6 +154,15 @@ struct SegmentationOptions {
   double objects_height_tolerance_m = 0.02;
   double objects_max_gap_m = 0.3;
   double objects_min_gap_cover = 0.8;
+  // Objects method, joining a container's inside and outside that meet in
+  // the image but not in 3-D (a thin rim seen from afar): two pieces whose
+  // pixel boxes meet, tops within objects_height_tolerance_m, neither
+  // standing on the other, whose rim points (within 1 cm of each piece's
+  // top) fit one circle on the plane with an RMS residual of at most
+  // objects_rim_residual times its radius, each piece's rim covering at
+  // least 60 degrees of the circle and the two together 240, and 95% of
+  // both pieces' feet inside it (docs/segmentation.md, "one rim"). 0 = off.
+  double objects_rim_residual = 0.1;
   // Objects method, splitting a piece that is two objects of different
   // colour standing flush (no crease between them): its chromaticity falls
   // into two clusters, each one connected region of at least

@@ -314,6 +314,9 @@ TEST(SegmenterTest, OptionsAreChecked) {
     o = {};
     o.objects_flush_min_share = bad;
     EXPECT_THROW(Segmenter{o}, Error) << bad;
+    o = {};
+    o.objects_rim_residual = bad;
+    EXPECT_THROW(Segmenter{o}, Error) << bad;
   }
   for (double bad : {0.0, 0.6}) {
     SegmentationOptions o;
@@ -321,6 +324,8 @@ TEST(SegmenterTest, OptionsAreChecked) {
     EXPECT_THROW(Segmenter{o}, Error) << bad;
   }
   SegmentationOptions o;
+  o.objects_rim_residual = 0;  // Off is allowed.
+  EXPECT_NO_THROW(Segmenter{o});
   o.max_depth_m = std::numeric_limits<double>::infinity();
   EXPECT_THROW(Segmenter{o}, Error);
   o = {};
@@ -422,6 +427,67 @@ TEST(ObjectsMethodTest, BowlMugAndPotStayWhole) {
           TrainingViewScene(catalog, model, seed, scene_options), catalog);
       ExpectObjects(scene,
                     catalog[model].label + " seed " + std::to_string(seed));
+    }
+}
+
+// Seen from 1.5 to 1.7 m, a container's thin rim gets no depth where its
+// inside and outside meet: the two surfaces touch in the image only, and
+// their rims, one circle together, join them.
+SceneOptions FarLowView() {
+  SceneOptions options;
+  options.min_camera_distance_m = 1.6;
+  options.max_camera_distance_m = 1.9;
+  options.min_elevation_deg = 25;
+  options.max_elevation_deg = 40;
+  return options;
+}
+
+TEST(ObjectsMethodTest, FarContainersStayWhole) {
+  const std::vector<ObjectModel> catalog = {
+      MakeBowl("bowl", 0.18, 0.08, cv::Vec3b(40, 160, 200)),
+      MakeBowl("wide bowl", 0.22, 0.09, cv::Vec3b(200, 200, 200)),
+      MakePot("pot", 0.16, 0.12, cv::Vec3b(90, 90, 110))};
+  for (int model = 0; model < 3; ++model)
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+      const RenderedScene scene = Render(
+          TrainingViewScene(catalog, model, seed, FarLowView()), catalog);
+      ExpectObjects(scene,
+                    catalog[model].label + " seed " + std::to_string(seed));
+    }
+}
+
+// Two open rims side by side, 2 cm apart, fit no one circle: objects of
+// one colour and height whose pieces meet in the image are never joined
+// (no candidate holds a third of each). Whether each stays whole is the
+// test above; here a far bowl whose inside shows no rim of its own may stay
+// in two pieces (docs/segmentation.md, "where it fails").
+TEST(ObjectsMethodTest, FarContainersSideBySideAreNotJoined) {
+  const std::vector<ObjectModel> catalog = {
+      MakeBowl("bowl", 0.18, 0.08, cv::Vec3b(200, 200, 200)),
+      MakeBowl("bowl 2", 0.18, 0.08, cv::Vec3b(190, 200, 210)),
+      MakeCylinder("can", 0.09, 0.08, cv::Vec3b(200, 200, 200))};
+  SegmentationOptions options;
+  options.method = SegmentationMethod::kObjects;
+  const Segmenter segmenter(options);
+  for (const auto& [first, second] : {std::pair{0, 1}, std::pair{0, 2}})
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+      SceneSpec spec = ArrangedScene(catalog, Arrangement::kSideBySide, first,
+                                     second, seed, FarLowView());
+      spec.objects[1].world_from_object.translation().x() += 0.02;
+      const RenderedScene scene = Render(spec, catalog);
+      const SegmentationResult result = segmenter.Segment(scene.frame);
+      const cv::Mat valid = scene.frame.DepthMetres() > 0.f;
+      for (const Candidate& c : result.candidates) {
+        const cv::Mat mask = FullMask(c, valid.size()) & valid;
+        int holds = 0;
+        for (const auto& object : scene.objects) {
+          const cv::Mat truth =
+              LabelMask(scene.color_labels, object.label_value) & valid;
+          holds += cv::countNonZero(mask & truth) > cv::countNonZero(truth) / 3;
+        }
+        EXPECT_LE(holds, 1) << catalog[first].label << " and "
+                            << catalog[second].label << " seed " << seed;
+      }
     }
 }
 
