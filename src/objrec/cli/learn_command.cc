@@ -39,12 +39,6 @@ struct LearnArgs {
   LearnOptions options;
 };
 
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r\n");
-  if (a == std::string::npos) return "";
-  return s.substr(a, s.find_last_not_of(" \t\r\n") - a + 1);
-}
-
 // --labels FILE: "input,candidate,name" lines (a header line is allowed);
 // the input as given on the command line or its stem.
 std::map<std::pair<std::string, int>, std::string> ReadLabels(
@@ -55,11 +49,9 @@ std::map<std::pair<std::string, int>, std::string> ReadLabels(
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
-    line = Trim(line);
+    line = TrimWhitespace(line);
     if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> fields;
-    std::stringstream row(line);
-    for (std::string f; std::getline(row, f, ',');) fields.push_back(Trim(f));
+    const std::vector<std::string> fields = SplitCsvLine(line);
     if (number == 1 && fields.size() == 3 && fields[1] == "candidate") continue;
     int candidate = -1;
     if (fields.size() == 3) {
@@ -139,7 +131,7 @@ Namer MakeNamer(const LearnArgs& args) {
         std::fputc('\n', stderr);
         break;
       }
-      answer = Trim(answer);
+      answer = TrimWhitespace(answer);
       if (answer == "q") {
         *stopped = true;
         break;

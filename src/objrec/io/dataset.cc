@@ -9,6 +9,7 @@
 #include "objrec/io/file_internal.h"
 #include "objrec/io/limits.h"
 #include "objrec/io/output.h"
+#include "objrec/io/text_file.h"
 
 namespace objrec {
 namespace {
@@ -16,22 +17,6 @@ namespace {
 namespace fs = std::filesystem;
 
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
-
-std::string Trim(const std::string& text) {
-  const size_t begin = text.find_first_not_of(" \t\r");
-  if (begin == std::string::npos) return "";
-  const size_t end = text.find_last_not_of(" \t\r");
-  return text.substr(begin, end - begin + 1);
-}
-
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream stream(line);
-  while (std::getline(stream, field, ',')) fields.push_back(Trim(field));
-  if (!line.empty() && line.back() == ',') fields.push_back("");
-  return fields;
-}
 
 std::string ToLower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
@@ -66,7 +51,7 @@ std::vector<DatasetEntry> ReadManifest(const fs::path& folder,
   size_t columns = 0;
   while (std::getline(stream, line)) {
     ++line_number;
-    if (Trim(line).empty()) continue;
+    if (TrimWhitespace(line).empty()) continue;
     const std::vector<std::string> fields = SplitCsvLine(line);
     const std::string where = name + ":" + std::to_string(line_number);
     if (columns == 0) {
@@ -228,7 +213,7 @@ void WriteDatasetManifest(const Dataset& dataset, const std::string& dir) {
         throw Error(manifest + ": cannot write '" + *field +
                     "': labels.csv fields must not contain commas or line "
                     "breaks");
-      if (field->empty() || Trim(*field) != *field)
+      if (field->empty() || TrimWhitespace(*field) != *field)
         throw Error(manifest + ": cannot write the entry of '" + entry.path +
                     "': empty field or field with surrounding spaces");
     }

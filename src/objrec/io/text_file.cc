@@ -1,6 +1,7 @@
 #include "objrec/io/text_file.h"
 
 #include <cstdio>
+#include <sstream>
 #include <string_view>
 #include <vector>
 
@@ -9,6 +10,22 @@
 #include "objrec/io/file_internal.h"
 
 namespace objrec {
+
+std::string TrimWhitespace(const std::string& text) {
+  constexpr const char* kSpace = " \t\r\n";
+  const size_t begin = text.find_first_not_of(kSpace);
+  if (begin == std::string::npos) return "";
+  return text.substr(begin, text.find_last_not_of(kSpace) - begin + 1);
+}
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> fields;
+  std::istringstream stream(line);
+  for (std::string field; std::getline(stream, field, ',');)
+    fields.push_back(TrimWhitespace(field));
+  if (!line.empty() && line.back() == ',') fields.push_back("");
+  return fields;
+}
 
 std::string ReadTextFile(const std::string& path, int64_t max_bytes) {
   const std::vector<uint8_t> bytes =

@@ -18,6 +18,15 @@ namespace objrec {
 std::string ReadTextFile(const std::string& path,
                          int64_t max_bytes = limits::kMaxTextFileBytes);
 
+// `text` without its leading and trailing spaces, tabs, carriage returns
+// and line feeds.
+std::string TrimWhitespace(const std::string& text);
+
+// The comma-separated fields of one line of a CSV file without quoting,
+// each trimmed (TrimWhitespace); a trailing comma gives an empty last field,
+// an empty line no field.
+std::vector<std::string> SplitCsvLine(const std::string& line);
+
 // The bytes of the binary file at `path` (a saved model), at most
 // `max_bytes`. Throws objrec::Error naming the file when it is missing, not
 // a regular file, larger, or unreadable.

@@ -16,6 +16,18 @@ namespace fs = std::filesystem;
 using test::ErrorOf;
 using test::WriteTestFile;
 
+TEST(TextHelpers, TrimAndSplitCsvLines) {
+  EXPECT_EQ(TrimWhitespace(" \t a b \r\n"), "a b");
+  EXPECT_EQ(TrimWhitespace(" \t\r\n"), "");
+  EXPECT_EQ(TrimWhitespace(""), "");
+  EXPECT_EQ(SplitCsvLine(" a , b,c "),
+            (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_EQ(SplitCsvLine("a,,b,"),
+            (std::vector<std::string>{"a", "", "b", ""}));
+  EXPECT_EQ(SplitCsvLine(","), (std::vector<std::string>{"", ""}));
+  EXPECT_TRUE(SplitCsvLine("").empty());
+}
+
 TEST(ReadTextFile, ReadsUtf8TextAndDropsTheByteOrderMark) {
   EXPECT_EQ(ReadTextFile(
                 WriteTestFile("ok.toml", "a = 1\r\n\tb = \"caf\xC3\xA9\"\n")),
