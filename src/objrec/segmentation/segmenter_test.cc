@@ -430,7 +430,7 @@ TEST(ObjectsMethodTest, BowlMugAndPotStayWhole) {
     }
 }
 
-// Seen from 1.5 to 1.7 m, a container's thin rim gets no depth where its
+// Seen from 1.6 to 1.9 m, a container's thin rim gets no depth where its
 // inside and outside meet: the two surfaces touch in the image only, and
 // their rims, one circle together, join them.
 SceneOptions FarLowView() {
@@ -476,6 +476,10 @@ TEST(ObjectsMethodTest, FarContainersSideBySideAreNotJoined) {
       spec.objects[1].world_from_object.translation().x() += 0.02;
       const RenderedScene scene = Render(spec, catalog);
       const SegmentationResult result = segmenter.Segment(scene.frame);
+      const std::string what = catalog[first].label + " and " +
+                               catalog[second].label + " seed " +
+                               std::to_string(seed);
+      EXPECT_GE(result.candidates.size(), 2u) << what;
       const cv::Mat valid = scene.frame.DepthMetres() > 0.f;
       for (const Candidate& c : result.candidates) {
         const cv::Mat mask = FullMask(c, valid.size()) & valid;
@@ -485,8 +489,7 @@ TEST(ObjectsMethodTest, FarContainersSideBySideAreNotJoined) {
               LabelMask(scene.color_labels, object.label_value) & valid;
           holds += cv::countNonZero(mask & truth) > cv::countNonZero(truth) / 3;
         }
-        EXPECT_LE(holds, 1) << catalog[first].label << " and "
-                            << catalog[second].label << " seed " << seed;
+        EXPECT_LE(holds, 1) << what;
       }
     }
 }
