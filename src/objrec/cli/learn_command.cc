@@ -5,8 +5,6 @@
 
 #include <cstdio>
 #include <iostream>
-#include <map>
-#include <sstream>
 
 #include "objrec/cli/bag_input.h"
 #include "objrec/cli/commands.h"
@@ -39,38 +37,6 @@ struct LearnArgs {
   LearnOptions options;
 };
 
-// --labels FILE: "input,candidate,name" lines (a header line is allowed);
-// the input as given on the command line or its stem.
-std::map<std::pair<std::string, int>, std::string> ReadLabels(
-    const std::string& path) {
-  std::map<std::pair<std::string, int>, std::string> labels;
-  std::istringstream in(ReadTextFile(path));
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    line = TrimWhitespace(line);
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> fields = SplitCsvLine(line);
-    if (number == 1 && fields.size() == 3 && fields[1] == "candidate") continue;
-    int candidate = -1;
-    if (fields.size() == 3) {
-      try {
-        size_t used = 0;
-        candidate = std::stoi(fields[1], &used);
-        if (used != fields[1].size()) candidate = -1;
-      } catch (const std::exception&) {
-        candidate = -1;
-      }
-    }
-    if (candidate < 0)
-      throw Error(path + ":" + std::to_string(number) +
-                  ": expected input,candidate,name");
-    labels[{fields[0], candidate}] = fields[2];
-  }
-  return labels;
-}
-
 // How the candidates of each input get their names.
 Namer MakeNamer(const LearnArgs& args) {
   if (!args.name.empty()) {
@@ -93,22 +59,7 @@ Namer MakeNamer(const LearnArgs& args) {
       return names;
     };
   }
-  if (!args.labels_file.empty()) {
-    auto labels =
-        std::make_shared<std::map<std::pair<std::string, int>, std::string>>(
-            ReadLabels(args.labels_file));
-    return [labels](const InputCandidates& input, const cv::Mat&) {
-      CandidateNames names(input.candidates.size());
-      for (size_t i = 0; i < names.size(); ++i) {
-        const int id = input.candidates[i].id;
-        for (const std::string& key : {input.input, FrameStem(input.input)}) {
-          const auto it = labels->find({key, id});
-          if (it != labels->end()) names[i] = it->second;
-        }
-      }
-      return names;
-    };
-  }
+  if (!args.labels_file.empty()) return LabelsFileNamer(args.labels_file);
   // --interactive: one question per candidate on stderr, answers from
   // stdin (a terminal or a pipe). Empty: skip; "=": the previous name;
   // "q" or the end of input: skip the rest.

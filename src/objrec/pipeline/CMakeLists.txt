@@ -4,5 +4,6 @@ objrec_add_library(pipeline
               objrec_gallery
               objrec_fusion)
 
+objrec_add_test(learning_test SRCS learning_test.cc LINK objrec_pipeline)
 objrec_add_test(views_test SRCS views_test.cc LINK objrec_pipeline objrec_synth)
 objrec_add_test(recognition_test SRCS recognition_test.cc LINK objrec_pipeline objrec_synth)

@@ -2,12 +2,16 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
 #include "objrec/fusion/classifier.h"
+#include "objrec/io/frame_io.h"
+#include "objrec/io/text_file.h"
 
 namespace objrec {
 namespace {
@@ -230,6 +234,46 @@ void LearnOptions::Check() const {
   input.Check();
   if (labelled_by.empty() || labelled_by.size() > 64)
     throw Error("learning: labelled_by must have 1 to 64 characters");
+}
+
+Namer LabelsFileNamer(const std::string& path) {
+  auto labels =
+      std::make_shared<std::map<std::pair<std::string, int>, std::string>>();
+  std::istringstream in(ReadTextFile(path));
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    line = TrimWhitespace(line);
+    if (line.empty() || line[0] == '#') continue;
+    const std::vector<std::string> fields = SplitCsvLine(line);
+    if (number == 1 && fields.size() == 3 && fields[1] == "candidate") continue;
+    int candidate = -1;
+    if (fields.size() == 3) {
+      try {
+        size_t used = 0;
+        candidate = std::stoi(fields[1], &used);
+        if (used != fields[1].size()) candidate = -1;
+      } catch (const std::exception&) {
+        candidate = -1;
+      }
+    }
+    if (candidate < 0)
+      throw Error(path + ":" + std::to_string(number) +
+                  ": expected input,candidate,name");
+    (*labels)[{fields[0], candidate}] = fields[2];
+  }
+  return [labels](const InputCandidates& input, const cv::Mat&) {
+    CandidateNames names(input.candidates.size());
+    for (size_t i = 0; i < names.size(); ++i) {
+      const int id = input.candidates[i].id;
+      for (const std::string& key : {input.input, FrameStem(input.input)}) {
+        const auto it = labels->find({key, id});
+        if (it != labels->end()) names[i] = it->second;
+      }
+    }
+    return names;
+  };
 }
 
 std::vector<LearnedInput> LearnFromInputs(Gallery& gallery,

@@ -72,6 +72,16 @@ using CandidateNames = std::vector<std::optional<std::string>>;
 using Namer = std::function<CandidateNames(const InputCandidates& input,
                                            const cv::Mat& color)>;
 
+// Names from a labels file of "input,candidate,name" lines: `input` is an
+// input's name as given or its stem (FrameStem), `candidate` a candidate id
+// (0 = the largest candidate of a frame). A first line
+// "input,candidate,name" is a header; blank lines and lines starting with
+// '#' are skipped; fields are trimmed. The namer names the candidates the
+// file lists and skips the others. Reads the file at once: throws
+// objrec::Error like ReadTextFile, or naming the file and line of a line
+// that is not three fields with a non-negative integer candidate.
+Namer LabelsFileNamer(const std::string& path);
+
 // Options of learning from scenes.
 struct LearnOptions {
   // How inputs become candidates (frames: segmentation; images: the mask).

@@ -1,0 +1,68 @@
+#include "objrec/pipeline/learning.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "objrec/core/error.h"
+
+namespace objrec {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string WriteLabels(const std::string& name, const std::string& text) {
+  const fs::path path = fs::path(::testing::TempDir()) / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+InputCandidates Input(const std::string& name, const std::vector<int>& ids) {
+  InputCandidates input;
+  input.input = name;
+  input.is_scene = true;
+  for (int id : ids) {
+    Candidate c;
+    c.id = id;
+    input.candidates.push_back(c);
+  }
+  return input;
+}
+
+TEST(LabelsFileNamerTest, NamesTheListedCandidatesByInputOrStem) {
+  const Namer namer = LabelsFileNamer(WriteLabels(
+      "labels.csv",
+      "input,candidate,name\n# a comment\n\n scene_001 , 0 , mug \n"
+      "data/scene_002,1,box\n"));
+  const CandidateNames first = namer(Input("data/scene_001", {0, 1}), {});
+  ASSERT_EQ(first.size(), 2u);
+  EXPECT_EQ(first[0], "mug");  // By the stem of the input.
+  EXPECT_FALSE(first[1].has_value());
+  const CandidateNames second = namer(Input("data/scene_002", {0, 1}), {});
+  EXPECT_FALSE(second[0].has_value());
+  EXPECT_EQ(second[1], "box");  // By the input as given.
+  EXPECT_TRUE(namer(Input("other", {0}), {})[0] == std::nullopt);
+}
+
+TEST(LabelsFileNamerTest, MalformedLinesNameTheFileAndLine) {
+  for (const std::string& bad :
+       {"scene,x,mug", "scene,-1,mug", "scene,0", "scene,1.5,mug",
+        "scene,0,mug,extra"}) {
+    const std::string path = WriteLabels("bad.csv", "scene,0,ok\n" + bad);
+    try {
+      LabelsFileNamer(path);
+      ADD_FAILURE() << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.csv:2: expected "
+                                           "input,candidate,name"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(LabelsFileNamer(WriteLabels("none.csv", "") + ".missing"),
+               Error);
+}
+
+}  // namespace
+}  // namespace objrec
