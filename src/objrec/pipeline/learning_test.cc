@@ -31,10 +31,10 @@ InputCandidates Input(const std::string& name, const std::vector<int>& ids) {
 }
 
 TEST(LabelsFileNamerTest, NamesTheListedCandidatesByInputOrStem) {
-  const Namer namer = LabelsFileNamer(WriteLabels(
-      "labels.csv",
-      "input,candidate,name\n# a comment\n\n scene_001 , 0 , mug \n"
-      "data/scene_002,1,box\n"));
+  const Namer namer = LabelsFileNamer(
+      WriteLabels("labels.csv",
+                  "input,candidate,name\n# a comment\n\n scene_001 , 0 , mug \n"
+                  "data/scene_002,1,box\n"));
   const CandidateNames first = namer(Input("data/scene_001", {0, 1}), {});
   ASSERT_EQ(first.size(), 2u);
   EXPECT_EQ(first[0], "mug");  // By the stem of the input.
@@ -46,9 +46,8 @@ TEST(LabelsFileNamerTest, NamesTheListedCandidatesByInputOrStem) {
 }
 
 TEST(LabelsFileNamerTest, MalformedLinesNameTheFileAndLine) {
-  for (const std::string& bad :
-       {"scene,x,mug", "scene,-1,mug", "scene,0", "scene,1.5,mug",
-        "scene,0,mug,extra"}) {
+  for (const std::string& bad : {"scene,x,mug", "scene,-1,mug", "scene,0",
+                                 "scene,1.5,mug", "scene,0,mug,extra"}) {
     const std::string path = WriteLabels("bad.csv", "scene,0,ok\n" + bad);
     try {
       LabelsFileNamer(path);
