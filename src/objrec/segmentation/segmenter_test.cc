@@ -414,6 +414,17 @@ void ExpectObjects(const RenderedScene& scene, const std::string& what) {
         << what << " object " << i << " (" << scene.objects[i].label << ")";
 }
 
+// Each model of `catalog` alone (TrainingViewScene), seeds 1 to
+// `num_seeds`: ExpectObjects.
+void ExpectEachModelWhole(const std::vector<ObjectModel>& catalog,
+                          uint64_t num_seeds, const SceneOptions& options) {
+  for (int model = 0; model < static_cast<int>(catalog.size()); ++model)
+    for (uint64_t seed = 1; seed <= num_seeds; ++seed)
+      ExpectObjects(
+          Render(TrainingViewScene(catalog, model, seed, options), catalog),
+          catalog[model].label + " seed " + std::to_string(seed));
+}
+
 TEST(ObjectsMethodTest, BowlMugAndPotStayWhole) {
   const std::vector<ObjectModel> catalog = {
       MakeBowl("bowl", 0.18, 0.08, cv::Vec3b(40, 160, 200)),
@@ -421,13 +432,7 @@ TEST(ObjectsMethodTest, BowlMugAndPotStayWhole) {
       MakePot("pot", 0.16, 0.12, cv::Vec3b(90, 90, 110))};
   SceneOptions scene_options;
   scene_options.max_camera_distance_m = 0.9;
-  for (int model = 0; model < 3; ++model)
-    for (uint64_t seed : {1, 2, 3}) {
-      const RenderedScene scene = Render(
-          TrainingViewScene(catalog, model, seed, scene_options), catalog);
-      ExpectObjects(scene,
-                    catalog[model].label + " seed " + std::to_string(seed));
-    }
+  ExpectEachModelWhole(catalog, 3, scene_options);
 }
 
 // Seen from 1.6 to 1.9 m, a container's thin rim gets no depth where its
@@ -447,13 +452,7 @@ TEST(ObjectsMethodTest, FarContainersStayWhole) {
       MakeBowl("bowl", 0.18, 0.08, cv::Vec3b(40, 160, 200)),
       MakeBowl("wide bowl", 0.22, 0.09, cv::Vec3b(200, 200, 200)),
       MakePot("pot", 0.16, 0.12, cv::Vec3b(90, 90, 110))};
-  for (int model = 0; model < 3; ++model)
-    for (uint64_t seed = 1; seed <= 8; ++seed) {
-      const RenderedScene scene = Render(
-          TrainingViewScene(catalog, model, seed, FarLowView()), catalog);
-      ExpectObjects(scene,
-                    catalog[model].label + " seed " + std::to_string(seed));
-    }
+  ExpectEachModelWhole(catalog, 8, FarLowView());
 }
 
 // Two open rims side by side, 2 cm apart, fit no one circle: objects of
