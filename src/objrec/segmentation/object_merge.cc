@@ -217,14 +217,13 @@ double FootprintOverlap(const Piece& a, const Piece& b) {
 
 // Whether pieces a and b are the inside and outside of one open container
 // that leave no 3-D contact (a thin or far rim): their rim points (within
-// kRimBand of each piece's top) lie on one circle on the plane, within
-// `max_residual` times its radius (RMS), each piece's rim covers at least
-// kRimMinArcBins of the circle's 36 ten-degree sectors and both together
-// kRimMinBins, and the feet of both lie inside it (kRimMinInside of them,
-// kRimBand beyond its radius). Each needs kRimMinPoints rim points. Open
-// rims only: a box's or can's top face
-// fills its outline and fits no circle, two objects' rims fit no one
-// circle.
+// kRimBand of each piece's top, at least kRimMinPoints each) lie on one
+// circle on the plane, within `max_residual` times its radius (RMS), each
+// piece's rim covers at least kRimMinArcBins of the circle's kSectors
+// sectors and both together kRimMinBins, and kRimMinInside of the feet of
+// both lie inside it (at most kRimBand beyond its radius). Open rims only:
+// a box's or can's top face fills its outline and fits no circle, two
+// objects' rims fit no one circle.
 bool OneRim(const Piece& a, const Piece& b, double max_residual) {
   constexpr double kRimBand = 0.01;
   constexpr int kSectors = 36;
@@ -260,28 +259,32 @@ bool OneRim(const Piece& a, const Piece& b, double max_residual) {
     return (Eigen::Vector2d(p.x, p.y) - centre).norm();
   };
   double sum = 0;
-  std::vector<char> sectors_a(kSectors, 0), sectors_b(kSectors, 0);
-  const auto arc = [&](const std::vector<cv::Point2f>& points,
-                       std::vector<char>& sectors) {
-    for (const cv::Point2f& p : points) {
+  for (const auto* points : {&rim_a, &rim_b})
+    for (const cv::Point2f& p : *points) {
       const double d = distance(p) - radius;
       sum += d * d;
+    }
+  if (std::sqrt(sum / (rim_a.size() + rim_b.size())) > max_residual * radius)
+    return false;
+  // The sectors of the circle that each rim covers.
+  const auto sectors = [&](const std::vector<cv::Point2f>& points) {
+    std::vector<char> covered(kSectors, 0);
+    for (const cv::Point2f& p : points) {
       const double angle = std::atan2(p.y - centre.y(), p.x - centre.x());
       const int sector =
           static_cast<int>((angle + M_PI) / (2 * M_PI) * kSectors);
-      sectors[std::clamp(sector, 0, kSectors - 1)] = 1;
+      covered[std::clamp(sector, 0, kSectors - 1)] = 1;
     }
+    return covered;
   };
-  arc(rim_a, sectors_a);
-  arc(rim_b, sectors_b);
+  const std::vector<char> sectors_a = sectors(rim_a),
+                          sectors_b = sectors(rim_b);
   int arc_a = 0, arc_b = 0, both = 0;
   for (int k = 0; k < kSectors; ++k) {
     arc_a += sectors_a[k];
     arc_b += sectors_b[k];
     both += sectors_a[k] || sectors_b[k];
   }
-  if (std::sqrt(sum / (rim_a.size() + rim_b.size())) > max_residual * radius)
-    return false;
   if (arc_a < kRimMinArcBins || arc_b < kRimMinArcBins || both < kRimMinBins)
     return false;
   size_t inside = 0;
@@ -289,6 +292,13 @@ bool OneRim(const Piece& a, const Piece& b, double max_residual) {
     for (const cv::Point2f& p : piece->feet)
       inside += distance(p) <= radius + kRimBand;
   return inside >= kRimMinInside * (a.feet.size() + b.feet.size());
+}
+
+// Whether the pixel boxes of a and b are at most `margin` pixels apart.
+bool BoxesMeet(const Piece& a, const Piece& b, int margin) {
+  const cv::Rect grown =
+      a.Box() - cv::Point(margin, margin) + cv::Size(2 * margin, 2 * margin);
+  return (grown & b.Box()).area() > 0;
 }
 
 bool OnTopOf(const Piece& upper, const Piece& lower, double tolerance_m) {
@@ -676,9 +686,7 @@ int MergeObjectPieces(const SegmentationOptions& options, const cv::Mat& points,
         if (stands_on(a, b) || stands_on(b, a)) continue;
         // A container's inside and outside that meet in the image but not
         // in 3-D.
-        if (options.objects_rim_residual > 0 &&
-            ((a.Box() - cv::Point(2, 2) + cv::Size(4, 4)) & b.Box()).area() >
-                0 &&
+        if (options.objects_rim_residual > 0 && BoxesMeet(a, b, 2) &&
             OneRim(a, b, options.objects_rim_residual)) {
           sets.Union(i, j);
           continue;
