@@ -120,6 +120,12 @@ else
 fi
 expect_error "repeated recognizer spec key" "key 'h_bins' is given twice" \
   "$objrec" eval views --train-views 1 --recognizer hs_histogram:h_bins=5,h_bins=6 --dataset "$h/ds_nul"
+for protocol in views fusion; do
+  expect_error "eval $protocol --runs 0" "--runs: Value 0 not in range 1 to 1000" \
+    "$objrec" eval "$protocol" --runs 0 --recognizer hs_histogram --dataset "$h/ds_nul"
+  expect_error "eval $protocol --mask_threshold abc" "--mask_threshold" \
+    "$objrec" eval "$protocol" --mask_threshold abc --recognizer hs_histogram --dataset "$h/ds_nul"
+done
 
 echo "== global options and config files"
 expect_error "--threads -1" "--threads: must be in \[0, [0-9]+\] \(0 = one per core\), got -1$" \

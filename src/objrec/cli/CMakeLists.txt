@@ -9,7 +9,7 @@ add_library(objrec_cli_options STATIC options.cc)
 target_link_libraries(objrec_cli_options PUBLIC objrec_cli_config objrec_segmentation)
 
 add_executable(objrec
-  main.cc bag_input.cc synth_writer.cc info_command.cc synth_command.cc demo_command.cc
+  main.cc bag_input.cc few_views_args.cc synth_writer.cc info_command.cc synth_command.cc demo_command.cc
   segment_command.cc eval_command.cc eval_fusion_command.cc recognize_command.cc
   gallery_command.cc learn_command.cc train_command.cc progress.cc)
 target_link_libraries(objrec PRIVATE objrec_cli_options objrec_cli_config

@@ -1,16 +1,14 @@
 // objrec eval ...: the evaluation protocols.
 
 #include <cstdio>
-#include <optional>
 
 #include "objrec/cli/commands.h"
+#include "objrec/cli/few_views_args.h"
 #include "objrec/cli/options.h"
 #include "objrec/core/error.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/eval/segmentation_eval.h"
 #include "objrec/eval/views_eval.h"
-#include "objrec/io/dataset.h"
-#include "objrec/io/image_io.h"
 #include "objrec/io/output.h"
 #include "objrec/pipeline/views.h"
 #include "objrec/recognizers/registry.h"
@@ -53,38 +51,21 @@ void RunEvalSegment(EvalSegmentArgs& args, const GlobalOptions& global) {
 }
 
 struct EvalViewsArgs {
-  std::string dataset;
-  std::vector<int> train_views = {1, 2, 4, 8};
-  std::vector<std::string> fixed_views;
-  int runs = 5;
-  std::optional<uint64_t> seed;
+  FewViewsArgs protocol;
   std::vector<std::string> recognizers;
-  bool rotate = false;
-  bool grey = false;
   std::string out_dir;
-  CropOptions crop;
-  DatasetOptions dataset_options;
 };
 
 void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
-  args.crop.Check();
-  ViewsProtocolOptions options;
-  options.train_views = args.train_views;
-  options.fixed_views = args.fixed_views;
-  options.runs = args.runs;
-  options.seed = args.seed.value_or(global.seed);
-  options.rotate = args.rotate;
-  options.Check();
+  const ViewsProtocolOptions options =
+      FewViewsProtocol(args.protocol, global.seed);
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
   // Fail on a bad spec or output folder before the data set is read.
   for (const std::string& spec : args.recognizers) registry.Create(spec);
   if (!args.out_dir.empty()) CreateOutputFolder(args.out_dir);
 
   ThreadPool pool(global.threads);
-  ViewLoadOptions load;
-  load.crop = args.crop;
-  const std::vector<View> views = LoadProtocolViews(
-      args.dataset, args.dataset_options, load, args.grey, "", pool);
+  const std::vector<View> views = LoadFewViews(args.protocol, pool);
 
   const std::vector<ViewsEvalResult> results =
       RunViewsEval(views, registry, args.recognizers, options, pool);
@@ -92,9 +73,8 @@ void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
 
   std::printf("%s", ViewsEvalTable(summary).c_str());
   if (!args.out_dir.empty()) {
-    WriteViewsEvalOutputs(
-        args.out_dir, "views", results,
-        ProtocolTitle(args.dataset, args.grey, !args.fixed_views.empty()));
+    WriteViewsEvalOutputs(args.out_dir, "views", results,
+                          FewViewsTitle(args.protocol));
     std::printf(
         "wrote %s/views.csv, views_runs.csv, views_top1.png, views_f1.png\n",
         args.out_dir.c_str());
@@ -135,46 +115,13 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
   auto* views = eval->add_subcommand("views",
                                      "paper B's few-views protocol: train on n "
                                      "views per object, test on the rest");
-  views
-      ->add_option(
-          "--dataset", views_args->dataset,
-          "folder of object images (COIL naming obj5__90.png or labels.csv)")
-      ->required();
-  auto* train_views =
-      views
-          ->add_option("--train-views", views_args->train_views,
-                       "numbers of random training views per object")
-          ->delimiter(',')
-          ->capture_default_str();
-  auto* fixed_views =
-      views
-          ->add_option(
-              "--fixed-views", views_args->fixed_views,
-              "train on exactly these view names of every object (one run)")
-          ->delimiter(',');
-  train_views->excludes(fixed_views);
-  views
-      ->add_option("--runs", views_args->runs,
-                   "random draws per number of views")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  views->add_option("--seed", views_args->seed,
-                    "seed of the draws (default: the global --seed)");
+  AddFewViewsOptions(
+      views, views_args->protocol,
+      "folder of object images (COIL naming obj5__90.png or labels.csv)");
   views
       ->add_option("--recognizer", views_args->recognizers,
                    "recognizer spec NAME[:key=value,...]; repeat for several")
       ->required();
-  views->add_flag("--rotate", views_args->rotate,
-                  "also test on in-plane rotated copies (random angles) of the "
-                  "test images");
-  views->add_flag("--grey", views_args->grey, "turn every image grey first");
-  views->add_flag("--allow-paths-outside",
-                  views_args->dataset_options.allow_paths_outside,
-                  "let labels.csv name files outside the dataset folder");
-  views
-      ->add_option("--mask_threshold", views_args->crop.mask_threshold,
-                   "object = max(B,G,R) above this (images without mask files)")
-      ->capture_default_str();
   views->add_option(
       "--out", views_args->out_dir,
       "write views.csv, views_runs.csv and views_{top1,f1}.png here");

@@ -4,15 +4,14 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <optional>
 
 #include "objrec/cli/commands.h"
+#include "objrec/cli/few_views_args.h"
 #include "objrec/core/error.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/eval/fusion_eval.h"
 #include "objrec/eval/views_eval.h"
 #include "objrec/fusion/cross_validation.h"
-#include "objrec/io/image_io.h"
 #include "objrec/io/output.h"
 #include "objrec/io/text_file.h"
 #include "objrec/pipeline/recognition_model.h"
@@ -21,17 +20,11 @@ namespace objrec::cli {
 namespace {
 
 struct EvalFusionArgs {
-  std::string dataset;
-  std::vector<int> train_views = {1, 2, 4, 8};
-  std::vector<std::string> fixed_views;
-  int runs = 5;
-  std::optional<uint64_t> seed;
+  FewViewsArgs protocol;
   std::vector<std::string> recognizers;
   std::vector<std::string> classifiers = {"svm"};
   std::vector<std::string> features = {"object"};
   bool per_object = false;
-  bool grey = false;
-  bool rotate = false;
   double unknown = 0.0;
   double threshold = FusionOptions().threshold;
   double target_false_accept = 0.0;
@@ -39,12 +32,9 @@ struct EvalFusionArgs {
   StackingOptions stacking;
   int cv_folds = 0;
   std::vector<std::string> cv_classifiers = {"svm", "tree", "mlp"};
-  std::string objects;
   std::string save_fusion;
   std::string fusion_model;
   std::string out_dir;
-  CropOptions crop;
-  DatasetOptions dataset_options;
 };
 
 void PrintOpenSet(const std::vector<OpenSetResult>& results) {
@@ -62,11 +52,7 @@ void PrintOpenSet(const std::vector<OpenSetResult>& results) {
 
 void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   FusionEvalOptions options;
-  options.protocol.train_views = args.train_views;
-  options.protocol.fixed_views = args.fixed_views;
-  options.protocol.runs = args.runs;
-  options.protocol.seed = args.seed.value_or(global.seed);
-  options.protocol.rotate = args.rotate;
+  options.protocol = FewViewsProtocol(args.protocol, global.seed);
   options.stacking = args.stacking;
   options.unknown_fraction = args.unknown;
   options.cv_folds = args.cv_folds;
@@ -89,14 +75,10 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   if (!args.fusion_model.empty())
     options.pretrained = ReadBinaryFile(args.fusion_model);
   options.Check();
-  args.crop.Check();
   if (!args.out_dir.empty()) CreateOutputFolder(args.out_dir);
 
   ThreadPool pool(global.threads);
-  ViewLoadOptions load;
-  load.crop = args.crop;
-  const std::vector<View> views = LoadProtocolViews(
-      args.dataset, args.dataset_options, load, args.grey, args.objects, pool);
+  const std::vector<View> views = LoadFewViews(args.protocol, pool);
   const FusionEvalResults results = RunFusionEval(
       views, DefaultRecognizerRegistry(), args.recognizers, options, pool);
 
@@ -121,8 +103,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
     std::printf("wrote the fusion model %s\n", args.save_fusion.c_str());
   }
   if (args.out_dir.empty()) return;
-  const std::string title =
-      ProtocolTitle(args.dataset, args.grey, !args.fixed_views.empty());
+  const std::string title = FewViewsTitle(args.protocol);
   WriteViewsEvalOutputs(args.out_dir, "fusion", results.rows, title);
   if (!results.open_set.empty()) {
     std::string csv =
@@ -166,29 +147,9 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
       "fusion",
       "paper B's few-views protocol with paper A's learned score fusion: "
       "every recognizer, their average and the fusion side by side");
-  command
-      ->add_option("--dataset", args->dataset,
-                   "folder of object images (COIL naming obj5__90.png or "
-                   "labels.csv) or RGB-D frames")
-      ->required();
-  auto* train_views =
-      command
-          ->add_option("--train-views", args->train_views,
-                       "numbers of random training views per object")
-          ->delimiter(',')
-          ->capture_default_str();
-  auto* fixed_views =
-      command
-          ->add_option("--fixed-views", args->fixed_views,
-                       "train on exactly these view names of every object "
-                       "(one run)")
-          ->delimiter(',');
-  train_views->excludes(fixed_views);
-  command->add_option("--runs", args->runs, "random draws per number of views")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
-  command->add_option("--seed", args->seed,
-                      "seed of the draws (default: the global --seed)");
+  AddFewViewsOptions(command, args->protocol,
+                     "folder of object images (COIL naming obj5__90.png or "
+                     "labels.csv) or RGB-D frames");
   command->add_option(
       "--recognizer", args->recognizers,
       "recognizer spec NAME[:key=value,...]; repeat for several (default: " +
@@ -249,9 +210,6 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                    "augmented copies per view of an object with one view")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
-  command->add_flag("--grey", args->grey, "turn every image grey first");
-  command->add_flag("--rotate", args->rotate,
-                    "also test on in-plane rotated copies of the test images");
   command
       ->add_option("--unknown", args->unknown,
                    "leave this fraction of the objects out of the gallery and "
@@ -278,20 +236,10 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                        : "must be 0 (off) or in [2, 50]";
           },
           "0 or 2..50"));
-  command->add_option("--objects", args->objects,
-                      "only these objects: labels and ranges first..last in "
-                      "natural order, comma-separated (obj2..obj50)");
   command->add_option("--save-fusion", args->save_fusion,
                       "write the first fusion trained on the last split here");
   command->add_option("--fusion-model", args->fusion_model,
                       "also test this trained fusion model, unchanged");
-  command->add_flag("--allow-paths-outside",
-                    args->dataset_options.allow_paths_outside,
-                    "let labels.csv name images outside the dataset folder");
-  command
-      ->add_option("--mask_threshold", args->crop.mask_threshold,
-                   "object = max(B,G,R) above this (images without mask files)")
-      ->capture_default_str();
   command->add_option("--out", args->out_dir,
                       "write fusion.csv, fusion_runs.csv, plots, open_set.csv, "
                       "roc.png and cross_validation.csv here");
