@@ -75,59 +75,36 @@ void HsHistogramRecognizer::Learn(const std::vector<View>& views,
       throw Error("hs_histogram: training view '" + view.source +
                   "' has no object pixels");
   }
-  std::vector<std::string> names;
-  if (!from_scratch) names = labels_.labels();
-  for (const View& view : views) names.push_back(view.label);
-  LabelSet labels(names);
-  std::vector<cv::Mat> histograms;
-  std::vector<ObjectId> view_objects;
-  if (!from_scratch) {
-    histograms = histograms_;
-    for (ObjectId old : view_objects_)
-      view_objects.push_back(labels.Id(labels_.Label(old)));
-  }
-  const size_t first = histograms.size();
-  histograms.resize(first + views.size());
+  std::vector<std::vector<cv::Mat>> histograms(views.size());
   context.ParallelFor(static_cast<int>(views.size()), [&](int i) {
     const Candidate& c = views[i].candidate;
-    histograms[first + i] = HueSaturationHistogram(
-        c.crop, c.mask, options_.h_bins, options_.s_bins);
+    histograms[i] = {HueSaturationHistogram(c.crop, c.mask, options_.h_bins,
+                                            options_.s_bins)};
   });
-  for (const View& view : views) view_objects.push_back(labels.Id(view.label));
-  labels_ = std::move(labels);
-  histograms_ = std::move(histograms);
-  view_objects_ = std::move(view_objects);
+  views_.Learn(views, std::move(histograms), from_scratch);
 }
 
 Scores HsHistogramRecognizer::Score(const Candidate& candidate) const {
-  if (labels_.empty()) throw Error("hs_histogram: not trained");
+  if (views_.empty()) throw Error("hs_histogram: not trained");
   if (candidate.crop.empty() || candidate.MaskArea() == 0)
-    return Scores::CannotScore(labels_.size(), Polarity::kDistance);
+    return Scores::CannotScore(views_.labels().size(), Polarity::kDistance);
   const cv::Mat histogram = HueSaturationHistogram(
       candidate.crop, candidate.mask, options_.h_bins, options_.s_bins);
-  Scores scores = Scores::Make(labels_.size(), Polarity::kDistance);
-  // Bhattacharyya distances lie in [0, 1]; start above that.
-  std::fill(scores.values.begin(), scores.values.end(), 2.0);
-  std::vector<bool> seen(labels_.size(), false);
-  for (size_t i = 0; i < histograms_.size(); ++i) {
-    const double distance =
-        cv::compareHist(histogram, histograms_[i], cv::HISTCMP_BHATTACHARYYA);
-    double& best = scores.values[view_objects_[i]];
-    best = std::min(best, distance);
-    seen[view_objects_[i]] = true;
-  }
-  for (int id = 0; id < labels_.size(); ++id) scores.valid[id] = seen[id];
-  return scores;
+  // Bhattacharyya distances, in [0, 1].
+  return views_.Nearest([&](const cv::Mat& view) {
+    return cv::compareHist(histogram, view, cv::HISTCMP_BHATTACHARYYA);
+  });
 }
 
 std::vector<uint8_t> HsHistogramRecognizer::Save() const {
-  if (labels_.empty()) throw Error("hs_histogram: not trained");
+  if (views_.empty()) throw Error("hs_histogram: not trained");
   BlobWriter writer(Name(), kFormatVersion);
   writer.Write<int32_t>(options_.h_bins);
   writer.Write<int32_t>(options_.s_bins);
-  writer.WriteStrings(labels_.labels());
-  writer.WriteVector(view_objects_);
-  for (const cv::Mat& histogram : histograms_) writer.WriteMat(histogram);
+  writer.WriteStrings(views_.labels().labels());
+  writer.WriteVector(views_.objects());
+  for (const cv::Mat& histogram : views_.descriptors())
+    writer.WriteMat(histogram);
   return writer.Finish();
 }
 
@@ -143,17 +120,14 @@ void HsHistogramRecognizer::Load(const std::vector<uint8_t>& blob) {
   for (size_t i = 0; i < view_objects.size(); ++i) {
     cv::Mat histogram = reader.ReadMat();
     if (histogram.type() != CV_32FC1 || histogram.rows != options.h_bins ||
-        histogram.cols != options.s_bins || view_objects[i] < 0 ||
-        view_objects[i] >= labels.size())
+        histogram.cols != options.s_bins)
       throw Error("hs_histogram model: corrupt view " + std::to_string(i));
     histograms.push_back(histogram);
   }
   reader.Finish();
-  if (labels.empty()) throw Error("hs_histogram model: no objects");
+  views_.Set(std::move(labels), std::move(histograms), std::move(view_objects),
+             "hs_histogram model");
   options_ = options;
-  labels_ = std::move(labels);
-  view_objects_ = std::move(view_objects);
-  histograms_ = std::move(histograms);
 }
 
 }  // namespace objrec

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "objrec/recognizers/nearest_views.h"
 #include "objrec/recognizers/recognizer.h"
 #include "objrec/recognizers/registry.h"
 
@@ -60,7 +61,7 @@ class HsHistogramRecognizer : public Recognizer {
   std::unique_ptr<Recognizer> NewUntrained() const override {
     return std::make_unique<HsHistogramRecognizer>(options_);
   }
-  const LabelSet& Labels() const override { return labels_; }
+  const LabelSet& Labels() const override { return views_.labels(); }
   Scores Score(const Candidate& candidate) const override;
   // The blob holds the options too: Load() replaces this recognizer's
   // options with the saved ones.
@@ -77,16 +78,14 @@ class HsHistogramRecognizer : public Recognizer {
              const TrainingContext& context) override;
 
  private:
-  // Adds the histograms of `views` to those of `labels_` / `histograms_`
-  // (cleared first when `from_scratch`).
+  // Adds the histograms of `views` to the stored ones (cleared first when
+  // `from_scratch`).
   void Learn(const std::vector<View>& views, const TrainingContext& context,
              bool from_scratch);
 
   HsHistogramOptions options_;
-  LabelSet labels_;
   // One histogram per training view and the object it shows.
-  std::vector<cv::Mat> histograms_;
-  std::vector<ObjectId> view_objects_;
+  NearestViews<cv::Mat> views_;
 };
 
 }  // namespace objrec

@@ -83,11 +83,6 @@ bool ShapeRecognizer::DoAdd(const std::vector<View>& views,
 
 void ShapeRecognizer::Learn(const std::vector<View>& views,
                             const TrainingContext& context, bool from_scratch) {
-  std::vector<std::string> names;
-  if (!from_scratch) names = labels_.labels();
-  for (const View& view : views) names.push_back(view.label);
-  LabelSet labels(std::move(names));
-
   std::vector<std::vector<GlobalDescriptor>> per_view(views.size());
   context.ParallelFor(static_cast<int>(views.size()), [&](int i) {
     const View& view = views[i];
@@ -105,28 +100,12 @@ void ShapeRecognizer::Learn(const std::vector<View>& views,
                   std::to_string(options_.descriptor.voxel_size_m) +
                   " m voxels)");
   });
-  std::vector<GlobalDescriptor> descriptors;
-  std::vector<ObjectId> objects;
-  if (!from_scratch) {
-    descriptors = descriptors_;
-    for (ObjectId old : descriptor_objects_)
-      objects.push_back(labels.Id(labels_.Label(old)));
-  }
-  for (size_t i = 0; i < views.size(); ++i) {
-    const ObjectId object = labels.Id(views[i].label);
-    for (const GlobalDescriptor& d : per_view[i]) {
-      descriptors.push_back(d);
-      objects.push_back(object);
-    }
-  }
-  labels_ = std::move(labels);
-  descriptors_ = std::move(descriptors);
-  descriptor_objects_ = std::move(objects);
+  views_.Learn(views, std::move(per_view), from_scratch);
 }
 
 Scores ShapeRecognizer::Score(const Candidate& candidate) const {
-  if (labels_.empty()) throw Error("shape: the recognizer is not trained");
-  const int num_objects = labels_.size();
+  if (views_.empty()) throw Error("shape: the recognizer is not trained");
+  const int num_objects = views_.labels().size();
   if (!candidate.HasPoints())
     return Scores::CannotScore(num_objects, Polarity::kDistance);
   const std::vector<GlobalDescriptor> query =
@@ -134,17 +113,12 @@ Scores ShapeRecognizer::Score(const Candidate& candidate) const {
   if (query.empty())
     return Scores::CannotScore(num_objects, Polarity::kDistance);
 
-  Scores scores = Scores::Make(num_objects, Polarity::kDistance);
-  std::fill(scores.values.begin(), scores.values.end(),
-            std::numeric_limits<double>::infinity());
-  for (size_t i = 0; i < descriptors_.size(); ++i) {
-    double& best = scores.values[descriptor_objects_[i]];
-    for (const GlobalDescriptor& q : query) {
-      best = std::min(best,
-                      DescriptorDistance(q, descriptors_[i], options_.metric));
-    }
-  }
-  return scores;
+  return views_.Nearest([&](const GlobalDescriptor& view) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const GlobalDescriptor& q : query)
+      best = std::min(best, DescriptorDistance(q, view, options_.metric));
+    return best;
+  });
 }
 
 std::vector<uint8_t> ShapeRecognizer::Save() const {
@@ -160,9 +134,9 @@ std::vector<uint8_t> ShapeRecognizer::Save() const {
   writer.Write<double>(d.eps_angle_deg);
   writer.Write<double>(d.curvature_threshold);
   writer.Write<int32_t>(d.min_region_points);
-  writer.WriteStrings(labels_.labels());
-  writer.WriteVector(descriptor_objects_);
-  writer.WriteVector(descriptors_);
+  writer.WriteStrings(views_.labels().labels());
+  writer.WriteVector(views_.objects());
+  writer.WriteVector(views_.descriptors());
   return writer.Finish();
 }
 
@@ -198,24 +172,11 @@ void ShapeRecognizer::Load(const std::vector<uint8_t>& blob) {
     throw Error(std::string("shape model: ") + e.what());
   }
   LabelSet labels(names);
-  if (labels.size() != static_cast<int>(names.size()) || labels.empty())
+  if (labels.size() != static_cast<int>(names.size()))
     throw Error("shape model: corrupt label list");
-  if (objects.size() != descriptors.size())
-    throw Error("shape model: descriptor and object counts differ");
-  std::vector<bool> seen(labels.size(), false);
-  for (ObjectId object : objects) {
-    if (object < 0 || object >= labels.size())
-      throw Error("shape model: object id " + std::to_string(object) +
-                  " out of range");
-    seen[object] = true;
-  }
-  if (std::find(seen.begin(), seen.end(), false) != seen.end())
-    throw Error("shape model: an object has no descriptor");
-
+  views_.Set(std::move(labels), std::move(descriptors), std::move(objects),
+             "shape model");
   options_ = options;
-  labels_ = std::move(labels);
-  descriptor_objects_ = std::move(objects);
-  descriptors_ = std::move(descriptors);
 }
 
 std::unique_ptr<Recognizer> CreateShapeRecognizer(

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "objrec/features/global_descriptor.h"
+#include "objrec/recognizers/nearest_views.h"
 #include "objrec/recognizers/recognizer.h"
 #include "objrec/recognizers/registry.h"
 
@@ -63,7 +64,7 @@ class ShapeRecognizer : public Recognizer {
     return std::make_unique<ShapeRecognizer>(options_);
   }
 
-  const LabelSet& Labels() const override { return labels_; }
+  const LabelSet& Labels() const override { return views_.labels(); }
 
   // Distances of `candidate` to every known object, all valid, or
   // Scores::CannotScore when the candidate has no points (image-only) or
@@ -83,7 +84,9 @@ class ShapeRecognizer : public Recognizer {
   const ShapeRecognizerOptions& options() const { return options_; }
   // Number of training descriptors (one per view for VFH, one or more for
   // CVFH and OUR-CVFH).
-  int NumDescriptors() const { return static_cast<int>(descriptors_.size()); }
+  int NumDescriptors() const {
+    return static_cast<int>(views_.descriptors().size());
+  }
 
  protected:
   // Computes the descriptors of every view's points. Throws objrec::Error
@@ -101,10 +104,8 @@ class ShapeRecognizer : public Recognizer {
              bool from_scratch);
 
   ShapeRecognizerOptions options_;
-  LabelSet labels_;
-  // Training descriptors and the object each belongs to.
-  std::vector<GlobalDescriptor> descriptors_;
-  std::vector<ObjectId> descriptor_objects_;
+  // Training descriptors (one or more per view) and the object of each.
+  NearestViews<GlobalDescriptor> views_;
 };
 
 // The registry factory of "shape": a ShapeRecognizer with

@@ -137,64 +137,43 @@ bool SilhouetteRecognizer::DoAdd(const std::vector<View>& views,
 void SilhouetteRecognizer::Learn(const std::vector<View>& views,
                                  const TrainingContext& context,
                                  bool from_scratch) {
-  std::vector<std::vector<float>> computed(views.size());
+  // One descriptor per view.
+  std::vector<std::vector<std::vector<float>>> per_view(views.size());
   context.ParallelFor(static_cast<int>(views.size()), [&](int i) {
-    computed[i] = SilhouetteDescriptor(views[i].candidate.mask, options_);
+    per_view[i] = {SilhouetteDescriptor(views[i].candidate.mask, options_)};
   });
   for (size_t i = 0; i < views.size(); ++i)
-    if (computed[i].empty())
+    if (per_view[i][0].empty())
       throw Error("silhouette: training view '" + views[i].source +
                   "' has no usable mask outline");
-  std::vector<std::string> names;
-  if (!from_scratch) names = labels_.labels();
-  for (const View& view : views) names.push_back(view.label);
-  LabelSet labels(names);
-  std::vector<std::vector<float>> descriptors;
-  std::vector<ObjectId> objects;
-  if (!from_scratch) {
-    descriptors = descriptors_;
-    for (ObjectId old : view_objects_)
-      objects.push_back(labels.Id(labels_.Label(old)));
-  }
-  for (size_t i = 0; i < views.size(); ++i) {
-    descriptors.push_back(std::move(computed[i]));
-    objects.push_back(labels.Id(views[i].label));
-  }
-  labels_ = std::move(labels);
-  descriptors_ = std::move(descriptors);
-  view_objects_ = std::move(objects);
+  views_.Learn(views, std::move(per_view), from_scratch);
 }
 
 Scores SilhouetteRecognizer::Score(const Candidate& candidate) const {
-  if (labels_.empty()) throw Error("silhouette: not trained");
+  if (views_.empty()) throw Error("silhouette: not trained");
   const std::vector<float> query =
       SilhouetteDescriptor(candidate.mask, options_);
   if (query.empty())
-    return Scores::CannotScore(labels_.size(), Polarity::kDistance);
-  Scores scores = Scores::Make(labels_.size(), Polarity::kDistance);
-  std::fill(scores.values.begin(), scores.values.end(),
-            std::numeric_limits<double>::infinity());
-  for (size_t v = 0; v < descriptors_.size(); ++v) {
+    return Scores::CannotScore(views_.labels().size(), Polarity::kDistance);
+  return views_.Nearest([&](const std::vector<float>& view) {
     double d2 = 0;
     for (size_t j = 0; j < query.size(); ++j) {
-      const double diff = query[j] - descriptors_[v][j];
+      const double diff = query[j] - view[j];
       d2 += diff * diff;
     }
-    double& best = scores.values[view_objects_[v]];
-    best = std::min(best, std::sqrt(d2));
-  }
-  return scores;
+    return std::sqrt(d2);
+  });
 }
 
 std::vector<uint8_t> SilhouetteRecognizer::Save() const {
-  if (labels_.empty()) throw Error("silhouette: not trained");
+  if (views_.empty()) throw Error("silhouette: not trained");
   BlobWriter writer(Name(), kFormatVersion);
   writer.Write<int32_t>(options_.contour_samples);
   writer.Write<int32_t>(options_.fourier_coefficients);
   writer.Write(options_.region_weight);
-  writer.WriteStrings(labels_.labels());
-  writer.WriteVector(view_objects_);
-  for (const auto& d : descriptors_) writer.WriteVector(d);
+  writer.WriteStrings(views_.labels().labels());
+  writer.WriteVector(views_.objects());
+  for (const auto& d : views_.descriptors()) writer.WriteVector(d);
   return writer.Finish();
 }
 
@@ -211,16 +190,13 @@ void SilhouetteRecognizer::Load(const std::vector<uint8_t>& blob) {
   for (size_t i = 0; i < objects.size(); ++i) {
     descriptors.push_back(reader.ReadVector<float>());
     if (descriptors.back().size() !=
-            static_cast<size_t>(options.fourier_coefficients + 4) ||
-        objects[i] < 0 || objects[i] >= labels.size())
+        static_cast<size_t>(options.fourier_coefficients + 4))
       throw Error("silhouette model: corrupt view " + std::to_string(i));
   }
   reader.Finish();
-  if (labels.empty()) throw Error("silhouette model: no objects");
+  views_.Set(std::move(labels), std::move(descriptors), std::move(objects),
+             "silhouette model");
   options_ = options;
-  labels_ = std::move(labels);
-  view_objects_ = std::move(objects);
-  descriptors_ = std::move(descriptors);
 }
 
 }  // namespace objrec

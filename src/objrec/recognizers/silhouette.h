@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "objrec/recognizers/nearest_views.h"
 #include "objrec/recognizers/recognizer.h"
 #include "objrec/recognizers/registry.h"
 
@@ -60,7 +61,7 @@ class SilhouetteRecognizer : public Recognizer {
   std::unique_ptr<Recognizer> NewUntrained() const override {
     return std::make_unique<SilhouetteRecognizer>(options_);
   }
-  const LabelSet& Labels() const override { return labels_; }
+  const LabelSet& Labels() const override { return views_.labels(); }
   Scores Score(const Candidate& candidate) const override;
   // The blob holds the options; Load() replaces this recognizer's options.
   std::vector<uint8_t> Save() const override;
@@ -79,9 +80,8 @@ class SilhouetteRecognizer : public Recognizer {
              bool from_scratch);
 
   SilhouetteOptions options_;
-  LabelSet labels_;
-  std::vector<std::vector<float>> descriptors_;  // One per training view.
-  std::vector<ObjectId> view_objects_;
+  // One descriptor per training view and the object it shows.
+  NearestViews<std::vector<float>> views_;
 };
 
 }  // namespace objrec
