@@ -22,8 +22,9 @@ class NearestViews {
  public:
   // Learns per_view[i], the descriptors of views[i] (of its label), after
   // the stored ones, or instead of them when `from_scratch`. The labels
-  // become those stored (unless from scratch) and then those of `views`,
-  // in order (LabelSet), and the stored descriptors keep their objects.
+  // become the sorted union (LabelSet) of the stored ones (unless from
+  // scratch) and those of `views`; the stored descriptors keep their
+  // objects under the new ids.
   void Learn(const std::vector<View>& views,
              std::vector<std::vector<Descriptor>> per_view, bool from_scratch) {
     OBJREC_CHECK(per_view.size() == views.size(),
