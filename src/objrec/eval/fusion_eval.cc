@@ -254,20 +254,9 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         std::vector<int> predicted(known, -1);
         for (int t = 0; t < known; ++t)
           if (named[t] >= 0) predicted[t] = labels.Id(gallery.Label(named[t]));
-        ViewsEvalResult row;
-        row.recognizer = name;
-        row.condition = condition == 0 ? "upright" : "rotated";
-        row.train_views = split.train_views;
-        row.run = split.run;
-        row.metrics =
-            ComputeClassificationMetrics(truth, predicted, labels.size());
-        row.train_s = row_train_s;
-        row.score_ms = score_ms;
-        OBJREC_LOG_INFO(
-            "{} {} views {} run {}: top-1 {:.4f} F1 {:.4f} coverage {:.4f}",
-            name, row.condition, row.train_views, row.run, row.metrics.top1,
-            row.metrics.mean_f1, row.metrics.coverage);
-        results.rows.push_back(row);
+        results.rows.push_back(MakeViewsEvalRow(name, condition, split, truth,
+                                                predicted, labels.size(),
+                                                row_train_s, score_ms));
       };
       double all_ms = 0;
       for (size_t r = 0; r < models.size(); ++r) {

@@ -211,29 +211,38 @@ std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
           const ObjectId named = scores.Named();
           if (named >= 0) predicted[t] = to_ours[named];
         });
-        ViewsEvalResult r;
-        r.recognizer = spec;
-        r.condition = condition == 0 ? "upright" : "rotated";
-        r.train_views = split.train_views;
-        r.run = split.run;
-        r.metrics =
-            ComputeClassificationMetrics(truth, predicted, labels.size());
-        r.train_s = train_s;
         double sum = 0;
         for (double x : ms) sum += x;
-        r.score_ms = n ? sum / n : 0.0;
-        OBJREC_LOG_INFO(
-            "{} {} views {} run {}: top-1 {:.4f} F1 {:.4f} recall {:.4f} "
-            "coverage {:.4f} (train {:.1f} s, {:.1f} ms/image, {} test "
-            "images)",
-            spec, r.condition, r.train_views, r.run, r.metrics.top1,
-            r.metrics.mean_f1, r.metrics.mean_recall, r.metrics.coverage,
-            train_s, r.score_ms, n);
-        results.push_back(r);
+        results.push_back(MakeViewsEvalRow(spec, condition, split, truth,
+                                           predicted, labels.size(), train_s,
+                                           n ? sum / n : 0.0));
       }
     }
   }
   return results;
+}
+
+ViewsEvalResult MakeViewsEvalRow(const std::string& name, int condition,
+                                 const ViewsSplit& split,
+                                 const std::vector<int>& truth,
+                                 const std::vector<int>& predicted,
+                                 int num_objects, double train_s,
+                                 double score_ms) {
+  ViewsEvalResult r;
+  r.recognizer = name;
+  r.condition = condition == 0 ? "upright" : "rotated";
+  r.train_views = split.train_views;
+  r.run = split.run;
+  r.metrics = ComputeClassificationMetrics(truth, predicted, num_objects);
+  r.train_s = train_s;
+  r.score_ms = score_ms;
+  OBJREC_LOG_INFO(
+      "{} {} views {} run {}: top-1 {:.4f} F1 {:.4f} recall {:.4f} "
+      "coverage {:.4f} (train {:.1f} s, {:.1f} ms/image, {} test images)",
+      name, r.condition, r.train_views, r.run, r.metrics.top1,
+      r.metrics.mean_f1, r.metrics.mean_recall, r.metrics.coverage, train_s,
+      score_ms, truth.size());
+  return r;
 }
 
 std::vector<ViewsEvalSummary> SummarizeViewsEval(

@@ -90,6 +90,17 @@ struct ViewsEvalResult {
   double score_ms = 0;  // Mean wall time of one Score() call.
 };
 
+// The row of one answer (`name`: a spec, "average", a fusion) on one split
+// in one condition (0 upright, 1 rotated): the metrics of `predicted`
+// (object ids in [0, num_objects), -1 for no answer) against `truth`, with
+// the training and mean scoring times; logged at info level.
+ViewsEvalResult MakeViewsEvalRow(const std::string& name, int condition,
+                                 const ViewsSplit& split,
+                                 const std::vector<int>& truth,
+                                 const std::vector<int>& predicted,
+                                 int num_objects, double train_s,
+                                 double score_ms);
+
 // Mean and standard deviation over the runs of one (recognizer, condition,
 // train_views).
 struct ViewsEvalSummary {
