@@ -114,7 +114,7 @@ void HsHistogramRecognizer::Load(const std::vector<uint8_t>& blob) {
   options.h_bins = reader.Read<int32_t>();
   options.s_bins = reader.Read<int32_t>();
   options.Check();
-  LabelSet labels(reader.ReadStrings());
+  const std::vector<std::string> names = reader.ReadStrings();
   std::vector<ObjectId> view_objects = reader.ReadVector<ObjectId>();
   std::vector<cv::Mat> histograms;
   for (size_t i = 0; i < view_objects.size(); ++i) {
@@ -125,7 +125,7 @@ void HsHistogramRecognizer::Load(const std::vector<uint8_t>& blob) {
     histograms.push_back(histogram);
   }
   reader.Finish();
-  views_.Set(std::move(labels), std::move(histograms), std::move(view_objects),
+  views_.Set(names, std::move(histograms), std::move(view_objects),
              "hs_histogram model");
   options_ = options;
 }

@@ -52,13 +52,18 @@ class NearestViews {
     objects_ = std::move(objects);
   }
 
-  // Replaces the memory by a loaded one. Throws objrec::Error, its message
-  // starting with `what`, when there are no objects, the counts of
-  // descriptors and objects differ, an object id is out of range or an
-  // object has no descriptor.
-  void Set(LabelSet labels, std::vector<Descriptor> descriptors,
-           std::vector<ObjectId> objects, const std::string& what) {
+  // Replaces the memory by a loaded one: `names` as saved (labels().labels(),
+  // sorted and without repeats), the descriptors and their objects. Throws
+  // objrec::Error, its message starting with `what`, when there are no
+  // objects, the names are not a sorted list without repeats (the ids would
+  // name other objects), the counts of descriptors and objects differ, an
+  // object id is out of range or an object has no descriptor.
+  void Set(const std::vector<std::string>& names,
+           std::vector<Descriptor> descriptors, std::vector<ObjectId> objects,
+           const std::string& what) {
+    LabelSet labels(names);
     if (labels.empty()) throw Error(what + ": no objects");
+    if (labels.labels() != names) throw Error(what + ": corrupt label list");
     if (objects.size() != descriptors.size())
       throw Error(what + ": descriptor and object counts differ");
     std::vector<bool> seen(labels.size(), false);

@@ -48,8 +48,11 @@ TEST(NearestViewsTest, LearningMoreKeepsTheOldObjectsOfTheOldDescriptors) {
 TEST(NearestViewsTest, SetRefusesAMemoryThatDoesNotAddUp) {
   NearestViews<double> memory;
   memory.Learn(Labelled({"a"}), {{1.0}}, true);
-  const LabelSet two({"a", "b"});
-  EXPECT_THROW(memory.Set(LabelSet(), {}, {}, "test"), Error);
+  const std::vector<std::string> two = {"a", "b"};
+  EXPECT_THROW(memory.Set({}, {}, {}, "test"), Error);
+  // Unsorted or repeated names would give the ids to other objects.
+  EXPECT_THROW(memory.Set({"b", "a"}, {1.0, 2.0}, {0, 1}, "test"), Error);
+  EXPECT_THROW(memory.Set({"a", "a"}, {1.0, 2.0}, {0, 1}, "test"), Error);
   EXPECT_THROW(memory.Set(two, {1.0}, {0, 1}, "test"), Error);       // counts
   EXPECT_THROW(memory.Set(two, {1.0, 2.0}, {0, 2}, "test"), Error);  // range
   EXPECT_THROW(memory.Set(two, {1.0, 2.0}, {0, 0}, "test"), Error);  // "b"

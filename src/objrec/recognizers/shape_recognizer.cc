@@ -171,11 +171,7 @@ void ShapeRecognizer::Load(const std::vector<uint8_t>& blob) {
   } catch (const Error& e) {
     throw Error(std::string("shape model: ") + e.what());
   }
-  LabelSet labels(names);
-  if (labels.size() != static_cast<int>(names.size()))
-    throw Error("shape model: corrupt label list");
-  views_.Set(std::move(labels), std::move(descriptors), std::move(objects),
-             "shape model");
+  views_.Set(names, std::move(descriptors), std::move(objects), "shape model");
   options_ = options;
 }
 

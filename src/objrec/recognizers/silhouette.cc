@@ -184,7 +184,7 @@ void SilhouetteRecognizer::Load(const std::vector<uint8_t>& blob) {
   options.fourier_coefficients = reader.Read<int32_t>();
   options.region_weight = reader.Read<double>();
   options.Check();
-  LabelSet labels(reader.ReadStrings());
+  const std::vector<std::string> names = reader.ReadStrings();
   std::vector<ObjectId> objects = reader.ReadVector<ObjectId>();
   std::vector<std::vector<float>> descriptors;
   for (size_t i = 0; i < objects.size(); ++i) {
@@ -194,7 +194,7 @@ void SilhouetteRecognizer::Load(const std::vector<uint8_t>& blob) {
       throw Error("silhouette model: corrupt view " + std::to_string(i));
   }
   reader.Finish();
-  views_.Set(std::move(labels), std::move(descriptors), std::move(objects),
+  views_.Set(names, std::move(descriptors), std::move(objects),
              "silhouette model");
   options_ = options;
 }
