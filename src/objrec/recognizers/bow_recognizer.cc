@@ -49,7 +49,8 @@ class BowModel {
     if (soft_words <= 1) {
       const std::vector<int> assigned = vocabulary.Assign(descriptors);
       for (size_t i = 0; i < assigned.size(); ++i)
-        histogram[static_cast<size_t>(ring[i]) * words + assigned[i]] += 1.0f;
+        if (assigned[i] >= 0)
+          histogram[static_cast<size_t>(ring[i]) * words + assigned[i]] += 1.0f;
     } else {
       cv::Mat nearest, distances;
       vocabulary.Nearest(descriptors, soft_words, nearest, distances);
@@ -57,11 +58,15 @@ class BowModel {
       for (int i = 0; i < nearest.rows; ++i) {
         const float* d = distances.ptr<float>(i);
         double sum = 0;
+        const int* word = nearest.ptr<int>(i);
         for (int j = 0; j < nearest.cols; ++j)
-          sum += weight[j] = std::exp(-(d[j] - d[0]) / (2.0 * sigma2));
+          sum += weight[j] =
+              word[j] >= 0 ? std::exp(-(d[j] - d[0]) / (2.0 * sigma2)) : 0.0;
+        if (!(sum > 0)) continue;
         float* block = histogram.data() + static_cast<size_t>(ring[i]) * words;
         for (int j = 0; j < nearest.cols; ++j)
-          block[nearest.at<int>(i, j)] += static_cast<float>(weight[j] / sum);
+          if (word[j] >= 0)
+            block[word[j]] += static_cast<float>(weight[j] / sum);
       }
     }
     const float inv = 1.0f / static_cast<float>(descriptors.rows);
@@ -134,15 +139,19 @@ class BowModel {
       throw Error("bow model: unknown classifier " + std::to_string(kind));
     classifier = static_cast<BowClassifier>(kind);
     rings = reader.Read<int32_t>();
+    if (rings < 1 || rings > 16) throw Error("bow model: corrupt ring count");
     if (classifier == BowClassifier::kSvm) {
       soft_words = reader.Read<int32_t>();
       sigma2 = reader.Read<double>();
       svm_cost = reader.Read<double>();
+      if (soft_words < 1 || !(sigma2 > 0) || !std::isfinite(sigma2))
+        throw Error("bow model: corrupt soft assignment");
       cv::Mat centers = reader.ReadMat();
-      if (centers.type() != CV_32FC1)
+      if (centers.empty() || centers.type() != CV_32FC1 ||
+          centers.cols != DescriptorLength(type) || !cv::checkRange(centers))
         throw Error("bow model: corrupt vocabulary");
       vocabulary = Vocabulary(std::move(centers));
-      svm.Load(reader);
+      svm.Load(reader, static_cast<size_t>(vocabulary.size()) * rings);
       const uint64_t n = reader.Read<uint64_t>();
       train_histograms.clear();
       for (uint64_t i = 0; i < n; ++i) {
@@ -165,6 +174,11 @@ class BowModel {
         throw Error("bow model: corrupt NBNN parameters");
       seed = reader.Read<uint64_t>();
       database = reader.ReadMat();
+      // FLANN throws cv::Exception on other types; Score() compares rows
+      // with descriptors of `type`.
+      if (!database.empty() && (database.type() != CV_32FC1 ||
+                                database.cols != DescriptorLength(type)))
+        throw Error("bow model: corrupt NBNN database");
       database_object = reader.ReadVector<int32_t>();
       if (database_object.size() != static_cast<size_t>(database.rows))
         throw Error("bow model: corrupt NBNN database");
@@ -736,6 +750,9 @@ void BowRecognizer::Load(const std::vector<uint8_t>& blob) {
       throw Error(name_ + " model: corrupt label count");
     if (model->type != type)
       throw Error(name_ + " model: corrupt descriptor type");
+    if (model->rings != options.rings ||
+        model->classifier != options.classifier)
+      throw Error(name_ + " model: model and options disagree");
     models.push_back(std::move(model));
   }
   reader.Finish();

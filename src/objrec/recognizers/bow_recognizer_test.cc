@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "objrec/core/error.h"
@@ -161,6 +163,49 @@ TEST(BowRecognizerTest, SaveLoadRoundTripsExactly) {
   fused.Train(Synthetic().train, TwoThreads());
   EXPECT_THROW(bow.Load(fused.Save()), Error);
   EXPECT_THROW(bow.Score(Synthetic().test[0].first), Error);
+}
+
+// Offset of the header (rows, cols, type) of the first CV_32FC1 matrix with
+// `cols` columns in a saved blob, or -1.
+long FindMatHeader(const std::vector<uint8_t>& blob, int32_t cols) {
+  for (size_t at = 0; at + 12 <= blob.size(); ++at) {
+    int32_t header[3];
+    std::memcpy(header, blob.data() + at, sizeof(header));
+    if (header[0] > 0 && header[1] == cols && header[2] == CV_32FC1)
+      return static_cast<long>(at);
+  }
+  return -1;
+}
+
+// A blob whose descriptor matrix (the SVM's vocabulary, the NBNN database)
+// has the right bytes but another element type or width is rejected with
+// objrec::Error, not a cv::Exception from FLANN (found by fuzz_load_bow),
+// and the loaded model stays.
+TEST(BowRecognizerTest, LoadRejectsDescriptorMatricesOfTheWrongShape) {
+  for (const bool use_nbnn : {true, false}) {
+    SCOPED_TRACE(use_nbnn ? "nbnn" : "svm");
+    BowOptions options = SmallOptions();
+    if (use_nbnn) options.classifier = BowClassifier::kNbnn;
+    BowRecognizer bow(options);
+    bow.Train(Synthetic().train, TwoThreads());
+    const std::vector<uint8_t> blob = bow.Save();
+    const long at = FindMatHeader(blob, 128);
+    ASSERT_GE(at, 0);
+    int32_t rows;
+    std::memcpy(&rows, blob.data() + at, sizeof(rows));
+    const Scores before = bow.Score(Synthetic().test[0].first);
+    // Same bytes: rows x 64 doubles, rows x 512 bytes, 2 x rows x 64 floats.
+    for (const std::array<int32_t, 3>& header :
+         {std::array<int32_t, 3>{rows, 64, CV_64FC1},
+          std::array<int32_t, 3>{rows, 512, CV_8UC1},
+          std::array<int32_t, 3>{rows, 64, CV_32FC2},
+          std::array<int32_t, 3>{2 * rows, 64, CV_32FC1}}) {
+      std::vector<uint8_t> corrupt = blob;
+      std::memcpy(corrupt.data() + at, header.data(), sizeof(int32_t) * 3);
+      EXPECT_THROW(bow.Load(corrupt), Error) << header[1] << " " << header[2];
+    }
+    EXPECT_EQ(bow.Score(Synthetic().test[0].first).values, before.values);
+  }
 }
 
 TEST(BowRecognizerTest, ScoreIsThreadSafeAndDeterministic) {

@@ -120,11 +120,14 @@ void IntersectionSvm::Save(BlobWriter& writer) const {
   }
 }
 
-void IntersectionSvm::Load(BlobReader& reader) {
+void IntersectionSvm::Load(BlobReader& reader, size_t histogram_length) {
   const uint64_t num_support = reader.Read<uint64_t>();
   std::vector<std::vector<float>> support;
-  for (uint64_t i = 0; i < num_support; ++i)
+  for (uint64_t i = 0; i < num_support; ++i) {
     support.push_back(reader.ReadVector<float>());
+    if (support.back().size() != histogram_length)
+      throw Error("SVM model: corrupt support histogram");
+  }
   const uint64_t num_machines = reader.Read<uint64_t>();
   std::vector<Machine> machines;
   for (uint64_t k = 0; k < num_machines; ++k) {

@@ -26,9 +26,11 @@ class IntersectionSvm {
   // f_c(x) for every class c. Thread-safe.
   std::vector<double> Decision(const std::vector<float>& histogram) const;
 
-  // Exact binary round trip.
+  // Exact binary round trip. Load() throws objrec::Error (and keeps the
+  // current model) when the blob is corrupt or a support histogram does not
+  // have `histogram_length` values.
   void Save(BlobWriter& writer) const;
-  void Load(BlobReader& reader);
+  void Load(BlobReader& reader, size_t histogram_length);
 
  private:
   struct Machine {

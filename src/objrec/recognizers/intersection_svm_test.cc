@@ -47,11 +47,17 @@ TEST(IntersectionSvmTest, SeparatesClassesAndRoundTrips) {
   BlobWriter writer("svm", 1);
   svm.Save(writer);
   const std::vector<uint8_t> blob = writer.Finish();
+  const std::vector<float> probe = ClassHistogram(1, 0.03f);
+  const size_t length = probe.size();
   BlobReader reader(blob, "svm", 1);
   IntersectionSvm loaded;
-  loaded.Load(reader);
+  loaded.Load(reader, length);
   reader.Finish();
-  const std::vector<float> probe = ClassHistogram(1, 0.03f);
+  EXPECT_EQ(svm.Decision(probe), loaded.Decision(probe));
+  // Support histograms of another length than the caller's are corrupt,
+  // and the model already loaded stays.
+  BlobReader longer(blob, "svm", 1);
+  EXPECT_THROW(loaded.Load(longer, length + 1), Error);
   EXPECT_EQ(svm.Decision(probe), loaded.Decision(probe));
 }
 
