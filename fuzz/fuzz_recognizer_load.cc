@@ -1,9 +1,10 @@
 // A recognizer's model blob (OBJREC_FUZZ_RECOGNIZER names it): Load(). A
 // hostile model file must not crash the program either. With the
 // environment variable OBJREC_FUZZ_SCORE=1, an accepted blob is also used:
-// Score() of a small candidate with colour, depth and points. Load() does not
-// yet check that a model's parts agree with each other, so that mode finds
-// crashes in Score() (bench/results.md, "Hardening / fuzzing").
+// Score() of a small candidate with colour, depth and points: Load() must
+// refuse a model whose parts disagree (matrix types and widths, vocabulary and
+// histogram lengths, non-finite values) rather than let Score() fail on it
+// (bench/results.md, "Hardening / fuzzing").
 
 #include <cstdint>
 #include <cstdlib>

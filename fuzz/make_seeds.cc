@@ -268,6 +268,7 @@ void ModelSeeds(const fs::path& root) {
       {"shape", "shape"},
       {"silhouette", "silhouette"},
       {"bow", "bow:words=8,d_step=16"},
+      {"bow", "bow:classifier=nbnn,nbnn_neighbors=2,d_step=4"},
       {"bow_fused", "bow_fused:words=8,d_step=16"}};
   int tag = 0;
   for (const auto& [name, spec] : kModels) {
