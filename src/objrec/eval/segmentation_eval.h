@@ -102,7 +102,8 @@ SegmentationTruth MosdTruth(const Frame& frame);
 SegmentationTruth SyntheticTruth(const Frame& frame);
 
 // mOSD's scene category of file testN.pcd (boxes, stacked, occluded,
-// cylinders, mixed, complex), or "all" for other names.
+// cylinders, mixed, complex; any N past 54, however long, is complex), or
+// "all" for other names. Never throws.
 std::string MosdCategory(const std::string& path);
 
 // Position of a category in mOSD's own order (boxes first), for tables;

@@ -104,6 +104,10 @@ TEST(MosdCategoryTest, FollowsTheReadme) {
   EXPECT_EQ(MosdCategory("test54.pcd"), "mixed");
   EXPECT_EQ(MosdCategory("test64.pcd"), "complex");
   EXPECT_EQ(MosdCategory("scene.pcd"), "all");
+  // Leading zeros and numbers too long for an int.
+  EXPECT_EQ(MosdCategory("test0000000000016.pcd"), "stacked");
+  EXPECT_EQ(MosdCategory("test000.pcd"), "boxes");
+  EXPECT_EQ(MosdCategory("test99999999999999999999.pcd"), "complex");
 }
 
 // A data set folder of synthetic frame folders: scene_1..scene_3 good,
