@@ -45,12 +45,15 @@ class Vocabulary {
   const cv::Mat& centers() const { return centers_; }
 
   // The nearest word (L2) of each row of `descriptors` (CV_32FC1 with
-  // dimension() columns). Thread-safe.
+  // dimension() columns), or -1 where no centre is nearer than FLT_MAX in
+  // squared distance (NaN, infinite or huge values, as in a corrupt model
+  // file): callers skip those. Thread-safe.
   std::vector<int> Assign(const cv::Mat& descriptors) const;
 
   // The min(k, size()) nearest words of each row of `descriptors`, nearest
   // first: `words` (CV_32SC1) and their squared L2 distances `distances`
-  // (CV_32FC1), one row per descriptor. Thread-safe.
+  // (CV_32FC1), one row per descriptor; -1 as in Assign() where fewer than
+  // k centres are nearer than FLT_MAX. Thread-safe.
   void Nearest(const cv::Mat& descriptors, int k, cv::Mat& words,
                cv::Mat& distances) const;
 

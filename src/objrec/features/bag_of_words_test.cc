@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <map>
 #include <opencv2/imgproc.hpp>
 
@@ -47,6 +48,23 @@ TEST(BagOfWordsTest, NearestWordsAreSortedAndAgreeWithAssign) {
   EXPECT_EQ(words.cols, 4);
   EXPECT_THROW(vocabulary.Nearest(cv::Mat(2, 3, CV_32FC1), 1, words, distances),
                Error);
+}
+
+// A descriptor with no finite distance to any centre gets word -1, which
+// callers skip (bow's Histogram); a finite one still gets its word.
+TEST(BagOfWordsTest, NonFiniteDistancesGiveNoWord) {
+  const cv::Mat centers = (cv::Mat_<float>(2, 1) << 0, 1);
+  const Vocabulary vocabulary(centers);
+  const cv::Mat points =
+      (cv::Mat_<float>(3, 1) << std::numeric_limits<float>::quiet_NaN(), 1e30f,
+       0.9f);
+  EXPECT_EQ(vocabulary.Assign(points), (std::vector<int>{-1, -1, 1}));
+  cv::Mat words, distances;
+  vocabulary.Nearest(points, 2, words, distances);
+  EXPECT_EQ(words.at<int>(0, 0), -1);
+  EXPECT_EQ(words.at<int>(1, 1), -1);
+  EXPECT_EQ(words.at<int>(2, 0), 1);
+  EXPECT_EQ(words.at<int>(2, 1), 0);
 }
 
 TEST(BagOfWordsTest, KMeansFindsClustersDeterministically) {
