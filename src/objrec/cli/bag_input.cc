@@ -77,4 +77,14 @@ std::vector<Input> BagInputs(const BagArgs& args) {
   return inputs;
 }
 
+std::vector<Input> InputsOrBag(const std::string& command,
+                               const InputArgs& inputs, const BagArgs& bag) {
+  if (bag.path.empty()) return MakeInputs(inputs);
+  if (!inputs.paths.empty() || !inputs.colors.empty())
+    throw Error(command +
+                ": give INPUT... (or --color/--depth pairs) or --bag FILE, "
+                "not both");
+  return BagInputs(bag);
+}
+
 }  // namespace objrec::cli

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "objrec/cli/options.h"
 #include "objrec/io/input.h"
 
 namespace objrec::cli {
@@ -32,5 +33,12 @@ void RequireBagSupport(const BagArgs& args);
 // read one at a time when used. Throws objrec::Error when objrec is built
 // without ROS 1 (see RequireBagSupport), or as BagFrameReader.
 std::vector<Input> BagInputs(const BagArgs& args);
+
+// The frames a command reads: those of --bag when it is given (BagInputs),
+// else INPUT... and the --color/--depth pairs (MakeInputs). Throws
+// objrec::Error "`command`: give INPUT... (or --color/--depth pairs) or
+// --bag FILE, not both" when both are given, and as the two functions do.
+std::vector<Input> InputsOrBag(const std::string& command,
+                               const InputArgs& inputs, const BagArgs& bag);
 
 }  // namespace objrec::cli

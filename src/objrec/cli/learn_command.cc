@@ -111,11 +111,6 @@ Namer MakeNamer(const LearnArgs& args) {
 
 void Run(LearnArgs& args, const GlobalOptions& global) {
   RequireBagSupport(args.bag);
-  if (!args.bag.path.empty() &&
-      (!args.inputs.paths.empty() || !args.inputs.colors.empty()))
-    throw Error(
-        "learn: give INPUT... (or --color/--depth pairs) or --bag FILE, not "
-        "both");
   const int ways = !args.name.empty() + !args.names.empty() +
                    !args.labels_file.empty() + args.interactive;
   if (ways != 1)
@@ -129,8 +124,7 @@ void Run(LearnArgs& args, const GlobalOptions& global) {
                              : !args.labels_file.empty() ? "labels-file"
                                                          : "cli";
   args.options.Check();
-  const std::vector<Input> inputs =
-      args.bag.path.empty() ? MakeInputs(args.inputs) : BagInputs(args.bag);
+  const std::vector<Input> inputs = InputsOrBag("learn", args.inputs, args.bag);
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
   for (const std::string& spec : args.recognizers) registry.Create(spec);
   if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);

@@ -75,14 +75,8 @@ void Run(RecognizeArgs& args, const GlobalOptions& global) {
   FinishSegmentationOptions(args.options.input.segmentation, args.method);
   args.options.threshold = args.threshold;
   args.options.Check();
-  RequireBagSupport(args.bag);
-  if (!args.bag.path.empty() &&
-      (!args.inputs.paths.empty() || !args.inputs.colors.empty()))
-    throw Error(
-        "recognize: give INPUT... (or --color/--depth pairs) or --bag FILE, "
-        "not both");
   const std::vector<Input> inputs =
-      args.bag.path.empty() ? MakeInputs(args.inputs) : BagInputs(args.bag);
+      InputsOrBag("recognize", args.inputs, args.bag);
   if (!args.annotate_dir.empty()) CreateOutputFolder(args.annotate_dir);
   if (args.gallery.empty() == args.train.empty())
     throw Error("recognize: give exactly one of --gallery and --train");
