@@ -512,16 +512,9 @@ void ReadBowOptions(OptionReader& reader, BowOptions& options,
   if (with_descriptor) reader.Read("descriptor", descriptor);
   reader.Read("orientation", orientation);
   reader.Read("d_step", options.grid.d_step);
-  std::string size_reference =
-      options.grid.size_reference == SizeReference::kMoments ? "moments"
-                                                             : "bbox";
-  reader.Read("size_reference", size_reference);
-  if (size_reference != "bbox" && size_reference != "moments")
-    throw Error("bow: size_reference must be bbox or moments, not '" +
-                size_reference + "'");
-  options.grid.size_reference = size_reference == "moments"
-                                    ? SizeReference::kMoments
-                                    : SizeReference::kBoundingBox;
+  reader.ReadChoice("size_reference", options.grid.size_reference,
+                    {{"bbox", SizeReference::kBoundingBox},
+                     {"moments", SizeReference::kMoments}});
   reader.Read("words", options.vocabulary.num_words);
   reader.Read("max_descriptors", options.vocabulary.max_descriptors);
   reader.Read("kmeans_iterations", options.vocabulary.max_iterations);
@@ -532,25 +525,15 @@ void ReadBowOptions(OptionReader& reader, BowOptions& options,
   reader.Read("soft_words", options.soft_words);
   reader.Read("soft_sigma", options.soft_sigma);
   reader.Read("root_sift", options.root_sift);
-  std::string classifier =
-      options.classifier == BowClassifier::kNbnn ? "nbnn" : "svm";
-  reader.Read("classifier", classifier);
-  if (classifier != "svm" && classifier != "nbnn")
-    throw Error("bow: classifier must be svm or nbnn, not '" + classifier +
-                "'");
-  options.classifier =
-      classifier == "nbnn" ? BowClassifier::kNbnn : BowClassifier::kSvm;
+  reader.ReadChoice(
+      "classifier", options.classifier,
+      {{"svm", BowClassifier::kSvm}, {"nbnn", BowClassifier::kNbnn}});
   reader.Read("nbnn_neighbors", options.nbnn_neighbors);
   reader.Read("nbnn_checks", options.nbnn_checks);
   reader.Read("mask_background", options.mask_background);
-  std::string sift_scale =
-      options.sift_scale == SiftScale::kOctave ? "octave" : "full";
-  reader.Read("sift_scale", sift_scale);
-  if (sift_scale != "full" && sift_scale != "octave")
-    throw Error("bow: sift_scale must be full or octave, not '" + sift_scale +
-                "'");
-  options.sift_scale =
-      sift_scale == "octave" ? SiftScale::kOctave : SiftScale::kFullResolution;
+  reader.ReadChoice(
+      "sift_scale", options.sift_scale,
+      {{"full", SiftScale::kFullResolution}, {"octave", SiftScale::kOctave}});
   reader.Finish();
   options.descriptor = ParseDescriptorType(descriptor);
   options.orientation = ParseKeypointOrientation(orientation);

@@ -97,6 +97,16 @@ void OptionReader::Read(const std::string& key, std::string& value) {
   if (const std::string* text = Take(key)) value = *text;
 }
 
+void OptionReader::ThrowBadChoice(const std::string& key,
+                                  const std::string& text,
+                                  const std::vector<std::string>& names) const {
+  std::string list;
+  for (size_t i = 0; i < names.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  throw Error(recognizer_ + ": option " + key + " must be " + list + ", got '" +
+              text + "'");
+}
+
 void OptionReader::Finish() const {
   for (const auto& [key, value] : options_) {
     if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;

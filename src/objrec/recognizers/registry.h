@@ -4,6 +4,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "objrec/recognizers/recognizer.h"
@@ -36,11 +37,31 @@ class OptionReader {
   void Read(const std::string& key, bool& value);
   void Read(const std::string& key, std::string& value);
   void Read(const std::string& key, uint64_t& value);
+  // A value that names one of `choices` (text -> value); other text throws
+  // objrec::Error "<recognizer>: option <key> must be a, b or c, got '...'".
+  template <typename T>
+  void ReadChoice(const std::string& key, T& value,
+                  const std::vector<std::pair<std::string, T>>& choices) {
+    const std::string* text = Take(key);
+    if (!text) return;
+    std::vector<std::string> names;
+    for (const auto& [name, choice] : choices) {
+      if (*text == name) {
+        value = choice;
+        return;
+      }
+      names.push_back(name);
+    }
+    ThrowBadChoice(key, *text, names);
+  }
   // Throws objrec::Error when a key was given that no Read() asked for.
   void Finish() const;
 
  private:
   const std::string* Take(const std::string& key);
+  [[noreturn]] void ThrowBadChoice(const std::string& key,
+                                   const std::string& text,
+                                   const std::vector<std::string>& names) const;
   std::string recognizer_;
   RecognizerOptionMap options_;
   std::vector<std::string> known_;

@@ -105,6 +105,31 @@ TEST(RecognizerRegistryTest, UnknownNameOrKeyListsValidOnes) {
   EXPECT_THROW(registry.Create("constant:value=abc"), Error);
 }
 
+TEST(OptionReaderTest, ReadChoiceNamesTheChoices) {
+  enum class Size { kSmall, kMedium, kLarge };
+  const std::vector<std::pair<std::string, Size>> choices = {
+      {"small", Size::kSmall},
+      {"medium", Size::kMedium},
+      {"large", Size::kLarge}};
+  Size size = Size::kMedium;
+  OptionReader absent("box", {});
+  absent.ReadChoice("size", size, choices);
+  EXPECT_EQ(size, Size::kMedium);
+  OptionReader given("box", {{"size", "large"}});
+  given.ReadChoice("size", size, choices);
+  EXPECT_EQ(size, Size::kLarge);
+  given.Finish();
+  OptionReader wrong("box", {{"size", "huge"}});
+  try {
+    wrong.ReadChoice("size", size, choices);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "box: option size must be small, medium or large, got 'huge'");
+  }
+  EXPECT_EQ(size, Size::kLarge);
+}
+
 TEST(RecognizerRegistryTest, DuplicateNamesAreRejected) {
   RecognizerRegistry registry = TestRegistry();
   EXPECT_THROW(registry.Register("constant", "", nullptr), Error);
