@@ -1083,8 +1083,6 @@ void SegmentationOptions::Check() const {
           "max_depth_m must exceed min_depth_m >= 0");
   require(plane_threshold_m > 0, "plane_threshold_m must be positive");
   require(plane_max_iterations > 0, "plane_max_iterations must be positive");
-  require(plane_min_inlier_ratio >= 0 && plane_min_inlier_ratio <= 1,
-          "plane_min_inlier_ratio must be in [0, 1]");
   require(plane_min_area_m2 >= 0, "plane_min_area_m2 must be non-negative");
   require(max_height_m > min_height_m, "max_height_m must exceed min_height_m");
   require(voxel_size_m > 0, "voxel_size_m must be positive");
@@ -1100,35 +1098,18 @@ void SegmentationOptions::Check() const {
   require(objects_color_crease_angle_deg >= 0 &&
               objects_color_crease_angle_deg <= crease_angle_deg,
           "objects_color_crease_angle_deg must be in [0, crease_angle_deg]");
-  require(objects_color_cut_delta >= 0 && objects_color_cut_delta <= 200,
-          "objects_color_cut_delta must be in [0, 200]");
-  require(objects_footprint_overlap >= 0 && objects_footprint_overlap <= 1,
-          "objects_footprint_overlap must be in [0, 1]");
   require(
       objects_ambiguous_overlap >= 0 &&
           objects_ambiguous_overlap <= objects_footprint_overlap,
       "objects_ambiguous_overlap must be in [0, objects_footprint_overlap]");
-  require(objects_color_similarity >= 0 && objects_color_similarity <= 1,
-          "objects_color_similarity must be in [0, 1]");
-  require(objects_attachment_ratio >= 0 && objects_attachment_ratio <= 1,
-          "objects_attachment_ratio must be in [0, 1]");
-  require(objects_stack_tolerance_m >= 0 && objects_stack_tolerance_m <= 0.2,
-          "objects_stack_tolerance_m must be in [0, 0.2]");
-  require(objects_height_tolerance_m >= 0 && objects_height_tolerance_m <= 0.2,
-          "objects_height_tolerance_m must be in [0, 0.2]");
-  require(objects_max_gap_m >= 0 && objects_max_gap_m <= 2,
-          "objects_max_gap_m must be in [0, 2]");
-  require(objects_min_gap_cover >= 0 && objects_min_gap_cover <= 1,
-          "objects_min_gap_cover must be in [0, 1]");
-  require(objects_rim_residual >= 0 && objects_rim_residual <= 0.5,
-          "objects_rim_residual must be in [0, 0.5]");
   require(objects_flush_min_share > 0 && objects_flush_min_share <= 0.5,
           "objects_flush_min_share must be in (0, 0.5]");
   require(mask_growth_factor >= 0, "mask_growth_factor must be non-negative");
   require(occlusion_tolerance_m >= 0,
           "occlusion_tolerance_m must be non-negative");
-  // Upper (and some lower) bounds that keep the work finite: grids PCL and
-  // the rasters can index, searches that end (docs/limits.md).
+  // Closed ranges: fractions, and upper (and some lower) bounds that keep the
+  // work finite: grids PCL and the rasters can index, searches that end
+  // (docs/limits.md).
   struct Range {
     const char* name;
     double value, lo, hi;
@@ -1158,6 +1139,16 @@ void SegmentationOptions::Check() const {
       {"min_piece_area_m2", min_piece_area_m2, 0, 10},
       {"mask_growth_factor", mask_growth_factor, 0, 10},
       {"occlusion_tolerance_m", occlusion_tolerance_m, 0, 10},
+      {"plane_min_inlier_ratio", plane_min_inlier_ratio, 0, 1},
+      {"objects_color_cut_delta", objects_color_cut_delta, 0, 200},
+      {"objects_footprint_overlap", objects_footprint_overlap, 0, 1},
+      {"objects_color_similarity", objects_color_similarity, 0, 1},
+      {"objects_attachment_ratio", objects_attachment_ratio, 0, 1},
+      {"objects_stack_tolerance_m", objects_stack_tolerance_m, 0, 0.2},
+      {"objects_height_tolerance_m", objects_height_tolerance_m, 0, 0.2},
+      {"objects_max_gap_m", objects_max_gap_m, 0, 2},
+      {"objects_min_gap_cover", objects_min_gap_cover, 0, 1},
+      {"objects_rim_residual", objects_rim_residual, 0, 0.5},
   };
   for (const Range& r : ranges)
     if (r.value < r.lo || r.value > r.hi)

@@ -335,29 +335,46 @@ TEST(SegmenterTest, OptionsAreChecked) {
 
 TEST(SegmenterTest, OptionRangesBoundTheWork) {
   // Each out of range value is refused with the option's name.
-  const std::vector<std::pair<double SegmentationOptions::*, double>> bad = {
-      {&SegmentationOptions::voxel_size_m, 1e-30},
-      {&SegmentationOptions::voxel_size_m, 1e-4},
-      {&SegmentationOptions::hull_margin_m, -0.01},
-      {&SegmentationOptions::hull_margin_m, 1e6},
-      {&SegmentationOptions::max_depth_m, 1e9},
-      {&SegmentationOptions::normal_radius_m, 5},
-      {&SegmentationOptions::support_join_gap_m, -1},
-      {&SegmentationOptions::support_min_inside_share, 1.5},
-      {&SegmentationOptions::support_max_gap_m, 1e3},
-      {&SegmentationOptions::support_floating_rim_m,
-       std::numeric_limits<double>::quiet_NaN()},
-      {&SegmentationOptions::occlusion_tolerance_m,
-       std::numeric_limits<double>::quiet_NaN()},
-      {&SegmentationOptions::min_height_slope_per_m,
-       std::numeric_limits<double>::quiet_NaN()},
-      {&SegmentationOptions::neighbor_distance_slope_per_m,
-       std::numeric_limits<double>::infinity()},
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Bad {
+    double SegmentationOptions::*field;
+    double value;
+    const char* name;
   };
-  for (const auto& [field, value] : bad) {
+  using O = SegmentationOptions;
+  const std::vector<Bad> bad = {
+      {&O::voxel_size_m, 1e-30, "voxel_size_m"},
+      {&O::voxel_size_m, 1e-4, "voxel_size_m"},
+      {&O::hull_margin_m, -0.01, "hull_margin_m"},
+      {&O::hull_margin_m, 1e6, "hull_margin_m"},
+      {&O::max_depth_m, 1e9, "max_depth_m"},
+      {&O::normal_radius_m, 5, "normal_radius_m"},
+      {&O::support_join_gap_m, -1, "support_join_gap_m"},
+      {&O::support_min_inside_share, 1.5, "support_min_inside_share"},
+      {&O::support_max_gap_m, 1e3, "support_max_gap_m"},
+      {&O::support_floating_rim_m, nan, "support_floating_rim_m"},
+      {&O::occlusion_tolerance_m, nan, "occlusion_tolerance_m"},
+      {&O::min_height_slope_per_m, nan, "min_height_slope_per_m"},
+      {&O::neighbor_distance_slope_per_m, inf, "neighbor_distance_slope_per_m"},
+      {&O::plane_min_inlier_ratio, 1.1, "plane_min_inlier_ratio"},
+      {&O::objects_color_cut_delta, 201, "objects_color_cut_delta"},
+      {&O::objects_footprint_overlap, -0.1, "objects_footprint_overlap"},
+      {&O::objects_attachment_ratio, 1.5, "objects_attachment_ratio"},
+      {&O::objects_stack_tolerance_m, 0.3, "objects_stack_tolerance_m"},
+      {&O::objects_height_tolerance_m, -0.01, "objects_height_tolerance_m"},
+      {&O::objects_min_gap_cover, 2, "objects_min_gap_cover"},
+  };
+  for (const Bad& b : bad) {
     SegmentationOptions o;
-    o.*field = value;
-    EXPECT_THROW(Segmenter{o}, Error) << value;
+    o.*b.field = b.value;
+    try {
+      Segmenter{o};
+      ADD_FAILURE() << b.name << " = " << b.value << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(b.name), std::string::npos)
+          << e.what();
+    }
   }
   SegmentationOptions o;
   o.plane_subsample_step = 1000;
