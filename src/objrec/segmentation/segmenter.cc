@@ -1082,19 +1082,12 @@ void SegmentationOptions::Check() const {
   require(min_depth_m >= 0 && max_depth_m > min_depth_m,
           "max_depth_m must exceed min_depth_m >= 0");
   require(plane_threshold_m > 0, "plane_threshold_m must be positive");
-  require(plane_max_iterations > 0, "plane_max_iterations must be positive");
-  require(plane_min_area_m2 >= 0, "plane_min_area_m2 must be non-negative");
   require(max_height_m > min_height_m, "max_height_m must exceed min_height_m");
-  require(voxel_size_m > 0, "voxel_size_m must be positive");
   require(cluster_tolerance_m > 0, "cluster_tolerance_m must be positive");
-  require(min_cluster_voxels >= 1 && min_cluster_pixels >= 1,
-          "min_cluster_voxels and min_cluster_pixels must be at least 1");
-  require(plane_subsample_step >= 1, "plane_subsample_step must be at least 1");
   require(neighbor_distance_m > 0, "neighbor_distance_m must be positive");
   require(normal_radius_m > 0, "normal_radius_m must be positive");
   require(crease_angle_deg > 0 && crease_angle_deg < 180,
           "crease_angle_deg must be in (0, 180)");
-  require(min_piece_area_m2 >= 0, "min_piece_area_m2 must be non-negative");
   require(objects_color_crease_angle_deg >= 0 &&
               objects_color_crease_angle_deg <= crease_angle_deg,
           "objects_color_crease_angle_deg must be in [0, crease_angle_deg]");
@@ -1104,12 +1097,9 @@ void SegmentationOptions::Check() const {
       "objects_ambiguous_overlap must be in [0, objects_footprint_overlap]");
   require(objects_flush_min_share > 0 && objects_flush_min_share <= 0.5,
           "objects_flush_min_share must be in (0, 0.5]");
-  require(mask_growth_factor >= 0, "mask_growth_factor must be non-negative");
-  require(occlusion_tolerance_m >= 0,
-          "occlusion_tolerance_m must be non-negative");
-  // Closed ranges: fractions, and upper (and some lower) bounds that keep the
-  // work finite: grids PCL and the rasters can index, searches that end
-  // (docs/limits.md).
+  // Every closed range with constant bounds (the checks above are open or
+  // relative ones): fractions, and the bounds that keep the work finite:
+  // grids PCL and the rasters can index, searches that end (docs/limits.md).
   struct Range {
     const char* name;
     double value, lo, hi;
