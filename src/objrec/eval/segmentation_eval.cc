@@ -237,15 +237,13 @@ SegmentationTruth SyntheticTruth(const Frame& frame) {
 }
 
 std::string MosdCategory(const std::string& path) {
-  static const std::regex kName(R"(test(\d+)\.pcd)");
+  static const std::regex kName(R"(test0*(\d+)\.pcd)");
   std::smatch match;
   const std::string name = std::filesystem::path(path).filename().string();
   if (!std::regex_match(name, match, kName)) return "all";
   // Any number past mOSD's 65 scenes is "complex"; long ones would overflow.
-  std::string digits = match[1];
-  digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size() - 1));
-  if (digits.size() > 6) return "complex";
-  const int n = std::stoi(digits);
+  if (match[1].length() > 6) return "complex";
+  const int n = std::stoi(match[1]);
   if (n <= 15) return "boxes";
   if (n <= 23) return "stacked";
   if (n <= 30) return "occluded";

@@ -44,14 +44,13 @@ class OptionReader {
                   const std::vector<std::pair<std::string, T>>& choices) {
     const std::string* text = Take(key);
     if (!text) return;
-    std::vector<std::string> names;
-    for (const auto& [name, choice] : choices) {
+    for (const auto& [name, choice] : choices)
       if (*text == name) {
         value = choice;
         return;
       }
-      names.push_back(name);
-    }
+    std::vector<std::string> names;
+    for (const auto& choice : choices) names.push_back(choice.first);
     ThrowBadChoice(key, *text, names);
   }
   // Throws objrec::Error when a key was given that no Read() asked for.
