@@ -25,18 +25,24 @@ struct HsHistogramOptions {
   // tints.
   int h_bins = 45;
   int s_bins = 16;
+  // Bins along value ([0, 256)). Default 1: value ignored, as paper A does.
+  // More bins tell apart objects of one hue and saturation but another
+  // brightness (white from grey), at the price of sensitivity to shading.
+  int v_bins = 1;
 
-  // Throws objrec::Error when a bin count is outside [1, 256].
+  // Throws objrec::Error when a bin count is outside [1, 256] or the
+  // histogram would have more than 2^20 bins.
   void Check() const;
 };
 
 // The hue-saturation histogram of the masked pixels of a BGR image (paper A
-// §III-C): HSV with the value channel ignored, h_bins x s_bins, CV_32FC1,
-// normalised to sum 1 (OpenCV calcHist + normalize). `mask` is CV_8UC1 of the
-// image's size (nonzero = use the pixel) or empty for every pixel. Returns an
-// all-zero histogram when the mask selects no pixel.
+// §III-C): HSV with the value channel ignored when v_bins is 1, a 2-D
+// CV_32FC1 matrix of h_bins rows and s_bins x v_bins columns (column
+// s * v_bins + v), normalised to sum 1 (OpenCV calcHist + normalize). `mask`
+// is CV_8UC1 of the image's size (nonzero = use the pixel) or empty for
+// every pixel. Returns an all-zero histogram when the mask selects no pixel.
 cv::Mat HueSaturationHistogram(const cv::Mat& bgr, const cv::Mat& mask,
-                               int h_bins, int s_bins);
+                               int h_bins, int s_bins, int v_bins = 1);
 
 // Colour recognizer of paper A §III-C: one hue-saturation histogram per
 // training view; the score of an object is the smallest Bhattacharyya
@@ -44,7 +50,7 @@ cv::Mat HueSaturationHistogram(const cv::Mat& bgr, const cv::Mat& mask,
 // the candidate's histogram and any of the object's view histograms
 // (Polarity::kDistance, lower is better). A candidate without mask pixels
 // gets Scores::CannotScore. Needs colour only.
-class HsHistogramRecognizer : public Recognizer {
+class HsHistogramRecognizer : public NearestViewRecognizer<cv::Mat> {
  public:
   // Throws objrec::Error when the options are invalid.
   explicit HsHistogramRecognizer(const HsHistogramOptions& options = {});
@@ -61,31 +67,23 @@ class HsHistogramRecognizer : public Recognizer {
   std::unique_ptr<Recognizer> NewUntrained() const override {
     return std::make_unique<HsHistogramRecognizer>(options_);
   }
-  const LabelSet& Labels() const override { return views_.labels(); }
-  Scores Score(const Candidate& candidate) const override;
   // The blob holds the options too: Load() replaces this recognizer's
   // options with the saved ones.
   std::vector<uint8_t> Save() const override;
   void Load(const std::vector<uint8_t>& blob) override;
 
  protected:
-  // Throws objrec::Error when a view has no crop or no mask pixels (naming
-  // the view's source).
-  void DoTrain(const std::vector<View>& views,
-               const TrainingContext& context) override;
-  // Exact: the same model as Train() on the old and the new views.
-  bool DoAdd(const std::vector<View>& views,
-             const TrainingContext& context) override;
+  // The histogram; none for a candidate without a crop or mask pixels (a
+  // training view without them is refused).
+  std::optional<cv::Mat> Describe(const Candidate& candidate) const override;
+  // Bhattacharyya distance, in [0, 1].
+  double Distance(const cv::Mat& query, const cv::Mat& view) const override;
+  std::string NoDescriptorReason() const override {
+    return "has no object pixels";
+  }
 
  private:
-  // Adds the histograms of `views` to the stored ones (cleared first when
-  // `from_scratch`).
-  void Learn(const std::vector<View>& views, const TrainingContext& context,
-             bool from_scratch);
-
   HsHistogramOptions options_;
-  // One histogram per training view and the object it shows.
-  NearestViews<cv::Mat> views_;
 };
 
 }  // namespace objrec

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "objrec/core/blob.h"
 #include "objrec/core/error.h"
 #include "objrec/io/dataset.h"
 #include "objrec/io/image_io.h"
@@ -26,13 +27,7 @@ Candidate SolidCandidate(const cv::Scalar& bgr, double brightness = 1.0) {
   return c;
 }
 
-View MakeView(const Candidate& c, const std::string& label) {
-  View v;
-  v.candidate = c;
-  v.label = label;
-  v.source = label + ".png";
-  return v;
-}
+using test::MakeView;
 
 std::vector<View> ColourViews() {
   return {MakeView(SolidCandidate({40, 40, 200}), "red"),
@@ -118,26 +113,94 @@ TEST(HsHistogramRecognizerTest, RegistryOptionsAndErrors) {
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(
-                  "unknown option 'bins' (valid: h_bins, s_bins)"),
+                  "unknown option 'bins' (valid: h_bins, s_bins, v_bins)"),
               std::string::npos)
         << e.what();
   }
   EXPECT_THROW(registry.Create("hs_histogram:h_bins=0"), Error);
+  EXPECT_THROW(registry.Create("hs_histogram:v_bins=0"), Error);
+  EXPECT_THROW(registry.Create("hs_histogram:v_bins=257"), Error);
+  // 256 x 256 x 32 bins would be 8 MB per view: refused.
+  EXPECT_THROW(registry.Create("hs_histogram:h_bins=256,s_bins=256,v_bins=32"),
+               Error);
+  EXPECT_EQ(dynamic_cast<HsHistogramRecognizer&>(
+                *registry.Create("hs_histogram:v_bins=4"))
+                .options()
+                .v_bins,
+            4);
+}
+
+// White and light grey have the same hue and saturation (none): only value
+// bins tell them apart.
+TEST(HsHistogramRecognizerTest, ValueBinsTellBrightnessApart) {
+  const std::vector<View> views = {
+      MakeView(SolidCandidate({235, 235, 235}), "white"),
+      MakeView(SolidCandidate({110, 110, 110}), "grey")};
+  const Candidate grey = SolidCandidate({115, 115, 115});
+  HsHistogramRecognizer hue_saturation;
+  hue_saturation.Train(views);
+  const Scores ignored = hue_saturation.Score(grey);
+  EXPECT_NEAR(ignored.values[0], ignored.values[1], 1e-9);
+
+  HsHistogramOptions options;
+  options.v_bins = 8;
+  HsHistogramRecognizer with_value(options);
+  with_value.Train(views);
+  const Scores scores = with_value.Score(grey);
+  const LabelSet& labels = with_value.Labels();
+  EXPECT_LT(scores.values[labels.Id("grey")], 0.05);
+  EXPECT_GT(scores.values[labels.Id("white")], 0.9);
+
+  const cv::Mat h = HueSaturationHistogram(grey.crop, grey.mask, 6, 5, 8);
+  EXPECT_EQ(h.dims, 2);
+  EXPECT_EQ(h.rows, 6);
+  EXPECT_EQ(h.cols, 40);
+  EXPECT_NEAR(cv::sum(h)[0], 1.0, 1e-5);
+}
+
+// A blob of format version 1 (before v_bins) still loads, with v_bins 1.
+TEST(HsHistogramRecognizerTest, LoadsTheFormatWithoutValueBins) {
+  HsHistogramOptions options;
+  options.h_bins = 10;
+  options.s_bins = 6;
+  HsHistogramRecognizer recognizer(options);
+  const std::vector<View> views = ColourViews();
+  recognizer.Train(views);
+  BlobWriter writer("hs_histogram", 1);
+  writer.Write<int32_t>(10);
+  writer.Write<int32_t>(6);
+  writer.WriteStrings(recognizer.Labels().labels());
+  std::vector<ObjectId> objects;
+  for (const View& v : views)
+    objects.push_back(recognizer.Labels().Id(v.label));
+  writer.WriteVector(objects);
+  for (const View& v : views)
+    writer.WriteMat(
+        HueSaturationHistogram(v.candidate.crop, v.candidate.mask, 10, 6));
+  HsHistogramRecognizer loaded;
+  loaded.Load(writer.Finish());
+  EXPECT_EQ(loaded.options().v_bins, 1);
+  EXPECT_EQ(loaded.options().h_bins, 10);
+  const Candidate query = SolidCandidate({40, 200, 200}, 0.8);
+  EXPECT_EQ(loaded.Score(query).values, recognizer.Score(query).values);
 }
 
 TEST(HsHistogramRecognizerTest, SaveLoadAndThreadsGiveIdenticalScores) {
   HsHistogramOptions options;
   options.h_bins = 12;
+  options.v_bins = 3;
   HsHistogramRecognizer recognizer(options);
   recognizer.Train(ColourViews());
   std::vector<Candidate> queries;
   for (int i = 0; i < 16; ++i)
     queries.push_back(
         SolidCandidate({40.0 + 10 * i, 200.0 - 9 * i, 30.0 + 5 * i}));
-  HsHistogramRecognizer loaded;  // Default options: Load() restores 12 bins.
+  // Default options: Load() restores 12 hue and 3 value bins.
+  HsHistogramRecognizer loaded;
   test::ExpectSaveLoadRoundTrip(recognizer, loaded, queries);
   loaded.Load(recognizer.Save());
   EXPECT_EQ(loaded.options().h_bins, 12);
+  EXPECT_EQ(loaded.options().v_bins, 3);
   test::ExpectThreadSafeScores(recognizer, queries);
 }
 

@@ -1,19 +1,26 @@
 #pragma once
 
-// What the nearest-view recognizers (hs_histogram, silhouette, shape) keep
-// and how they score: descriptors of the training views, each with the
-// object its view shows; a candidate's score for an object is the smallest
-// distance between the candidate's descriptors and any of the object's.
+// What the nearest-view recognizers (hs_histogram, correlogram, silhouette,
+// shape) keep and how they score: descriptors of the training views, each
+// with the object its view shows; a candidate's score for an object is the
+// smallest distance between the candidate's descriptors and any of the
+// object's. NearestViewRecognizer is the recognizer built on it for one
+// descriptor per view (hs_histogram, correlogram, silhouette).
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "objrec/core/blob.h"
 #include "objrec/core/candidate.h"
 #include "objrec/core/error.h"
 #include "objrec/core/scores.h"
+#include "objrec/core/training_context.h"
+#include "objrec/recognizers/recognizer.h"
 
 namespace objrec {
 
@@ -108,6 +115,115 @@ class NearestViews {
   LabelSet labels_;
   std::vector<Descriptor> descriptors_;
   std::vector<ObjectId> objects_;
+};
+
+// A recognizer that keeps one descriptor per training view in a
+// NearestViews and scores each object by its nearest view's distance
+// (Polarity::kDistance). A subclass says how a candidate is described and
+// how two descriptors compare; training, exact incremental adding and
+// scoring are done here:
+// * Train() and Add() describe every view on the context's pool and throw
+//   objrec::Error naming the first view without a descriptor; Add() is exact
+//   (the same model as Train() on the old and the new views).
+// * Score() throws objrec::Error when not trained and gives
+//   Scores::CannotScore to a candidate without a descriptor.
+template <typename Descriptor>
+class NearestViewRecognizer : public Recognizer {
+ public:
+  const LabelSet& Labels() const override { return views_.labels(); }
+
+  Scores Score(const Candidate& candidate) const override {
+    if (views_.empty()) throw Error(Name() + ": not trained");
+    const std::optional<Descriptor> query = Describe(candidate);
+    if (!query)
+      return Scores::CannotScore(views_.labels().size(), Polarity::kDistance);
+    return views_.Nearest(
+        [&](const Descriptor& view) { return Distance(*query, view); });
+  }
+
+ protected:
+  // The descriptor of `candidate`, or nullopt when it has none.
+  virtual std::optional<Descriptor> Describe(
+      const Candidate& candidate) const = 0;
+  // The distance between a candidate's and a training view's descriptor.
+  virtual double Distance(const Descriptor& query,
+                          const Descriptor& view) const = 0;
+  // Why a training view has no descriptor, as the end of a sentence that
+  // starts with the view ("has no object pixels").
+  virtual std::string NoDescriptorReason() const = 0;
+
+  void DoTrain(const std::vector<View>& views,
+               const TrainingContext& context) override {
+    Learn(views, context, /*from_scratch=*/true);
+  }
+  bool DoAdd(const std::vector<View>& views,
+             const TrainingContext& context) override {
+    Learn(views, context, /*from_scratch=*/false);
+    return true;
+  }
+
+  // For Save(), after the options: the labels, each view's object and its
+  // descriptor. Throws objrec::Error "<name>: not trained" without views.
+  void WriteViews(BlobWriter& writer) const {
+    if (views_.empty()) throw Error(Name() + ": not trained");
+    writer.WriteStrings(views_.labels().labels());
+    writer.WriteVector(views_.objects());
+    for (const Descriptor& d : views_.descriptors()) WriteOne(writer, d);
+  }
+  // For Load(): reads what WriteViews() wrote. `fits(descriptor)` says
+  // whether a descriptor fits the loaded options. Throws objrec::Error
+  // "<name> model: corrupt view i" for one that does not, and as
+  // NearestViews::Set does; the caller assigns the result to views_ once the
+  // rest of the blob is read.
+  template <typename Fits>
+  NearestViews<Descriptor> ReadViews(BlobReader& reader,
+                                     const Fits& fits) const {
+    const std::vector<std::string> names = reader.ReadStrings();
+    std::vector<ObjectId> objects = reader.ReadVector<ObjectId>();
+    std::vector<Descriptor> descriptors;
+    for (size_t i = 0; i < objects.size(); ++i) {
+      descriptors.push_back(ReadOne(reader));
+      if (!fits(descriptors.back()))
+        throw Error(Name() + " model: corrupt view " + std::to_string(i));
+    }
+    NearestViews<Descriptor> views;
+    views.Set(names, std::move(descriptors), std::move(objects),
+              Name() + " model");
+    return views;
+  }
+
+  // The stored descriptors.
+  NearestViews<Descriptor> views_;
+
+ private:
+  static void WriteOne(BlobWriter& writer, const cv::Mat& d) {
+    writer.WriteMat(d);
+  }
+  static void WriteOne(BlobWriter& writer, const std::vector<float>& d) {
+    writer.WriteVector(d);
+  }
+  static Descriptor ReadOne(BlobReader& reader) {
+    if constexpr (std::is_same_v<Descriptor, cv::Mat>)
+      return reader.ReadMat();
+    else
+      return reader.template ReadVector<typename Descriptor::value_type>();
+  }
+
+  void Learn(const std::vector<View>& views, const TrainingContext& context,
+             bool from_scratch) {
+    std::vector<std::optional<Descriptor>> described(views.size());
+    context.ParallelFor(static_cast<int>(views.size()), [&](int i) {
+      described[i] = Describe(views[i].candidate);
+    });
+    std::vector<std::vector<Descriptor>> per_view(views.size());
+    for (size_t i = 0; i < views.size(); ++i) {
+      if (!described[i])
+        throw Error(Name() + ": training view '" + views[i].source + "' " +
+                    NoDescriptorReason());
+      per_view[i].push_back(std::move(*described[i]));
+    }
+    views_.Learn(views, std::move(per_view), from_scratch);
+  }
 };
 
 }  // namespace objrec

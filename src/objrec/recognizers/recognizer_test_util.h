@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <set>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -17,6 +18,15 @@
 
 namespace objrec {
 namespace test {
+
+// A training view of `candidate` showing `label`, its source "<label>.png".
+inline View MakeView(const Candidate& candidate, const std::string& label) {
+  View v;
+  v.candidate = candidate;
+  v.label = label;
+  v.source = label + ".png";
+  return v;
+}
 
 // The scores of `candidates`, in order, from this thread.
 inline std::vector<Scores> ScoreAll(const Recognizer& recognizer,

@@ -123,57 +123,30 @@ std::unique_ptr<Recognizer> SilhouetteRecognizer::Create(
   return std::make_unique<SilhouetteRecognizer>(options);
 }
 
-void SilhouetteRecognizer::DoTrain(const std::vector<View>& views,
-                                   const TrainingContext& context) {
-  Learn(views, context, /*from_scratch=*/true);
-}
-
-bool SilhouetteRecognizer::DoAdd(const std::vector<View>& views,
-                                 const TrainingContext& context) {
-  Learn(views, context, /*from_scratch=*/false);
-  return true;
-}
-
-void SilhouetteRecognizer::Learn(const std::vector<View>& views,
-                                 const TrainingContext& context,
-                                 bool from_scratch) {
-  // One descriptor per view.
-  std::vector<std::vector<std::vector<float>>> per_view(views.size());
-  context.ParallelFor(static_cast<int>(views.size()), [&](int i) {
-    per_view[i] = {SilhouetteDescriptor(views[i].candidate.mask, options_)};
-  });
-  for (size_t i = 0; i < views.size(); ++i)
-    if (per_view[i][0].empty())
-      throw Error("silhouette: training view '" + views[i].source +
-                  "' has no usable mask outline");
-  views_.Learn(views, std::move(per_view), from_scratch);
-}
-
-Scores SilhouetteRecognizer::Score(const Candidate& candidate) const {
-  if (views_.empty()) throw Error("silhouette: not trained");
-  const std::vector<float> query =
+std::optional<std::vector<float>> SilhouetteRecognizer::Describe(
+    const Candidate& candidate) const {
+  std::vector<float> descriptor =
       SilhouetteDescriptor(candidate.mask, options_);
-  if (query.empty())
-    return Scores::CannotScore(views_.labels().size(), Polarity::kDistance);
-  return views_.Nearest([&](const std::vector<float>& view) {
-    double d2 = 0;
-    for (size_t j = 0; j < query.size(); ++j) {
-      const double diff = query[j] - view[j];
-      d2 += diff * diff;
-    }
-    return std::sqrt(d2);
-  });
+  if (descriptor.empty()) return std::nullopt;
+  return descriptor;
+}
+
+double SilhouetteRecognizer::Distance(const std::vector<float>& query,
+                                      const std::vector<float>& view) const {
+  double d2 = 0;
+  for (size_t j = 0; j < query.size(); ++j) {
+    const double diff = query[j] - view[j];
+    d2 += diff * diff;
+  }
+  return std::sqrt(d2);
 }
 
 std::vector<uint8_t> SilhouetteRecognizer::Save() const {
-  if (views_.empty()) throw Error("silhouette: not trained");
   BlobWriter writer(Name(), kFormatVersion);
   writer.Write<int32_t>(options_.contour_samples);
   writer.Write<int32_t>(options_.fourier_coefficients);
   writer.Write(options_.region_weight);
-  writer.WriteStrings(views_.labels().labels());
-  writer.WriteVector(views_.objects());
-  for (const auto& d : views_.descriptors()) writer.WriteVector(d);
+  WriteViews(writer);
   return writer.Finish();
 }
 
@@ -184,18 +157,13 @@ void SilhouetteRecognizer::Load(const std::vector<uint8_t>& blob) {
   options.fourier_coefficients = reader.Read<int32_t>();
   options.region_weight = reader.Read<double>();
   options.Check();
-  const std::vector<std::string> names = reader.ReadStrings();
-  std::vector<ObjectId> objects = reader.ReadVector<ObjectId>();
-  std::vector<std::vector<float>> descriptors;
-  for (size_t i = 0; i < objects.size(); ++i) {
-    descriptors.push_back(reader.ReadVector<float>());
-    if (descriptors.back().size() !=
-        static_cast<size_t>(options.fourier_coefficients + 4))
-      throw Error("silhouette model: corrupt view " + std::to_string(i));
-  }
+  NearestViews<std::vector<float>> views =
+      ReadViews(reader, [&](const std::vector<float>& d) {
+        return d.size() ==
+               static_cast<size_t>(options.fourier_coefficients + 4);
+      });
   reader.Finish();
-  views_.Set(names, std::move(descriptors), std::move(objects),
-             "silhouette model");
+  views_ = std::move(views);
   options_ = options;
 }
 

@@ -46,7 +46,7 @@ std::vector<float> SilhouetteDescriptor(const cv::Mat& mask,
 // Colour and texture play no part, so it tells apart objects of one
 // colour and texture by their outline (the white and the wooden objects of
 // COIL-100). A candidate without a usable mask gets Scores::CannotScore.
-class SilhouetteRecognizer : public Recognizer {
+class SilhouetteRecognizer : public NearestViewRecognizer<std::vector<float>> {
  public:
   // Throws objrec::Error when the options are invalid.
   explicit SilhouetteRecognizer(const SilhouetteOptions& options = {});
@@ -61,27 +61,24 @@ class SilhouetteRecognizer : public Recognizer {
   std::unique_ptr<Recognizer> NewUntrained() const override {
     return std::make_unique<SilhouetteRecognizer>(options_);
   }
-  const LabelSet& Labels() const override { return views_.labels(); }
-  Scores Score(const Candidate& candidate) const override;
   // The blob holds the options; Load() replaces this recognizer's options.
   std::vector<uint8_t> Save() const override;
   void Load(const std::vector<uint8_t>& blob) override;
 
  protected:
-  // Throws objrec::Error when a view's mask has no usable outline.
-  void DoTrain(const std::vector<View>& views,
-               const TrainingContext& context) override;
-  // Exact: the same model as Train() on the old and the new views.
-  bool DoAdd(const std::vector<View>& views,
-             const TrainingContext& context) override;
+  // The SilhouetteDescriptor; none for a mask without a usable outline (a
+  // training view without one is refused).
+  std::optional<std::vector<float>> Describe(
+      const Candidate& candidate) const override;
+  // L2 distance.
+  double Distance(const std::vector<float>& query,
+                  const std::vector<float>& view) const override;
+  std::string NoDescriptorReason() const override {
+    return "has no usable mask outline";
+  }
 
  private:
-  void Learn(const std::vector<View>& views, const TrainingContext& context,
-             bool from_scratch);
-
   SilhouetteOptions options_;
-  // One descriptor per training view and the object it shows.
-  NearestViews<std::vector<float>> views_;
 };
 
 }  // namespace objrec
