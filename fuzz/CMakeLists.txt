@@ -21,7 +21,7 @@ objrec_add_fuzzer(fuzz_image_crop fuzz_image_crop.cc objrec_io)
 objrec_add_fuzzer(fuzz_dataset fuzz_dataset.cc objrec_io)
 objrec_add_fuzzer(fuzz_recognizer_spec fuzz_recognizer_spec.cc objrec_recognizers)
 objrec_add_fuzzer(fuzz_config fuzz_config.cc objrec_cli_config)
-foreach(recognizer hs_histogram sift_match shape silhouette bow bow_fused)
+foreach(recognizer hs_histogram sift_match shape silhouette correlogram bow bow_fused)
   objrec_add_fuzzer(fuzz_load_${recognizer} fuzz_recognizer_load.cc objrec_recognizers
                     opencv_imgproc)
   target_compile_definitions(fuzz_load_${recognizer} PRIVATE

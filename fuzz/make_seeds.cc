@@ -242,6 +242,7 @@ void TextSeeds(const fs::path& root) {
   Corpus spec(root, "recognizer_spec");
   for (const char* text :
        {"hs_histogram:h_bins=30,s_bins=32,metric=bhattacharyya",
+        "hs_histogram:v_bins=4", "correlogram:distances=2,size_px=64",
         "sift_match:ratio=0.8,min_inliers=8,ransac_threshold_px=4",
         "shape:descriptor=cvfh,normal_radius_m=0.01",
         "bow:descriptor=gray,orientation=radial,d_step=4,words=50",
@@ -264,9 +265,11 @@ void ModelSeeds(const fs::path& root) {
   const std::vector<View> views = MakeViews(3);
   const std::pair<const char*, const char*> kModels[] = {
       {"hs_histogram", "hs_histogram"},
+      {"hs_histogram", "hs_histogram:h_bins=8,s_bins=4,v_bins=4"},
       {"sift_match", "sift_match"},
       {"shape", "shape"},
       {"silhouette", "silhouette"},
+      {"correlogram", "correlogram:h_bins=4,s_bins=2,v_bins=2,distances=2"},
       {"bow", "bow:words=8,d_step=16"},
       {"bow", "bow:classifier=nbnn,nbnn_neighbors=2,d_step=4"},
       {"bow_fused", "bow_fused:words=8,d_step=16"}};

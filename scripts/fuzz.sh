@@ -16,8 +16,8 @@ harnesses=("$@")
 if [ ${#harnesses[@]} -eq 0 ]; then
   harnesses=(fuzz_pcd fuzz_camera_json fuzz_frame_folder fuzz_image_crop fuzz_dataset
              fuzz_recognizer_spec fuzz_config fuzz_load_hs_histogram fuzz_load_sift_match
-             fuzz_load_shape fuzz_load_silhouette fuzz_load_bow fuzz_load_bow_fused
-             fuzz_load_fusion)
+             fuzz_load_shape fuzz_load_silhouette fuzz_load_correlogram fuzz_load_bow
+             fuzz_load_bow_fused fuzz_load_fusion)
 fi
 mkdir -p "$dir/corpus" "$dir/crashes" "$dir/logs"
 failed=0

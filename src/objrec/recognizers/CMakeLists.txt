@@ -1,6 +1,7 @@
 objrec_add_library(recognizers
   SRCS
     bow_recognizer.cc
+    correlogram.cc
     default_registry.cc
     hs_histogram.cc
     intersection_svm.cc
@@ -26,5 +27,6 @@ objrec_add_test(sift_match_test SRCS sift_match_test.cc
        opencv_calib3d)
 objrec_add_test(intersection_svm_test SRCS intersection_svm_test.cc LINK objrec_recognizers)
 objrec_add_test(silhouette_test SRCS silhouette_test.cc LINK objrec_recognizers opencv_imgproc)
+objrec_add_test(correlogram_test SRCS correlogram_test.cc LINK objrec_recognizers opencv_imgproc)
 objrec_add_test(bow_recognizer_test SRCS bow_recognizer_test.cc
   LINK objrec_recognizers objrec_synth opencv_imgproc)

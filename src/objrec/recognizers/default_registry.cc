@@ -2,6 +2,7 @@
 // one Register line here.
 
 #include "objrec/recognizers/bow_recognizer.h"
+#include "objrec/recognizers/correlogram.h"
 #include "objrec/recognizers/hs_histogram.h"
 #include "objrec/recognizers/registry.h"
 #include "objrec/recognizers/shape_recognizer.h"
@@ -20,6 +21,11 @@ RecognizerRegistry DefaultRecognizerRegistry() {
       "hs_histogram",
       "colour: hue-saturation histogram, Bhattacharyya distance (paper A)",
       HsHistogramRecognizer::Create);
+  registry.Register(
+      "correlogram",
+      "colour layout: HSV colour auto-correlogram (Huang et al.), "
+      "d1 distance, nearest training view",
+      CorrelogramRecognizer::Create);
   registry.Register("sift_match",
                     "texture: SIFT matching + RANSAC verification, with pose "
                     "(paper A, MOPED)",
