@@ -45,8 +45,10 @@ for c in cs:
     assert len(c["extent_m"]) == 3
     names = [a["recognizer"] for a in c["recognizers"]]
     # The training views are image crops: shape (3-D) is left out.
-    assert names == ["hs_histogram", "sift_match", "bow_fused:sift_scale=octave",
-                     "silhouette"], names
+    assert names == ["hs_histogram:v_bins=4",
+                     "hs_histogram:h_bins=1,s_bins=1,v_bins=16", "sift_match",
+                     "bow_fused:sift_scale=octave,d_step=20", "silhouette",
+                     "correlogram:h_bins=1,s_bins=1,v_bins=16"], names
     for a in c["recognizers"]:
         assert a["status"] in ("ok", "cannot_score", "no_evidence")
         assert len(a["top"]) <= 5

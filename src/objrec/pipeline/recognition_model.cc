@@ -16,13 +16,23 @@ const char kFusionPart[] = "fusion";
 
 }  // namespace
 
-// Paper B's Fused with each SIFT descriptor sampled at its keypoint's
-// octave: as accurate on COIL-100 and 2.4x faster to train, 4.8x to score
-// (bench/results.md, issue 10).
-const char kDefaultBowFused[] = "bow_fused:sift_scale=octave";
-
+// The default set (bench/results.md, "The 2026-12-22 default set"):
+// hs_histogram with 4 value bins, which tell white from grey objects (top-1
+// on COIL-100 with 1 view 0.932 against the hue-saturation histogram's
+// 0.912); a grey-level histogram, the one colour cue left in grey images;
+// paper B's Fused with each SIFT descriptor sampled at its keypoint's octave
+// (on paper B's grid as accurate as at full resolution, 2.4x faster to train
+// and 4.8x to score) on a denser grid, step ΔD/20 (top-1 with 4 views 0.983
+// against 0.977 on paper B's grid of step ΔD/14); a grey-level
+// auto-correlogram, the layout of grey levels (fusion with 4 grey views
+// 0.904 against 0.887 without it, colour unchanged).
 std::vector<std::string> DefaultRecognizerSpecs() {
-  return {"hs_histogram", "sift_match", kDefaultBowFused, "silhouette",
+  return {"hs_histogram:v_bins=4",
+          "hs_histogram:h_bins=1,s_bins=1,v_bins=16",
+          "sift_match",
+          "bow_fused:sift_scale=octave,d_step=20",
+          "silhouette",
+          "correlogram:h_bins=1,s_bins=1,v_bins=16",
           "shape"};
 }
 
