@@ -211,6 +211,12 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
   command
+      ->add_option("--augment-squash", args->stacking.augment.max_squash,
+                   "augmented copies: squash the upright crop horizontally by "
+                   "up to this fraction (a stand-in for a turn of the object)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.9));
+  command
       ->add_option("--unknown", args->unknown,
                    "leave this fraction of the objects out of the gallery and "
                    "report how their views are rejected (open set)")

@@ -22,6 +22,8 @@ void AugmentOptions::Check() const {
     throw Error("augment: occlusion_probability must be in [0, 1]");
   if (!in(max_occlusion, 0, 0.9))
     throw Error("augment: max_occlusion must be in [0, 0.9]");
+  if (!in(max_squash, 0, 0.9))
+    throw Error("augment: max_squash must be in [0, 0.9]");
 }
 
 Candidate AugmentCandidate(const Candidate& view, const AugmentOptions& options,
@@ -35,8 +37,21 @@ Candidate AugmentCandidate(const Candidate& view, const AugmentOptions& options,
   const bool occlude = unit(rng) < options.occlusion_probability;
   const int side = static_cast<int>(unit(rng) * 4) % 4;
   const double band = unit(rng) * options.max_occlusion;
+  // Drawn last, and only when on, so that the other changes stay those of
+  // the same seed without it.
+  const double squash =
+      options.max_squash > 0 ? 1 - unit(rng) * options.max_squash : 1.0;
 
-  Candidate out = angle != 0 ? RotateCandidate(view, angle) : view;
+  Candidate squashed = view;
+  if (squash != 1.0 && !view.crop.empty()) {
+    const cv::Size size(std::max(1, static_cast<int>(view.crop.cols * squash)),
+                        view.crop.rows);
+    cv::resize(view.crop, squashed.crop, size, 0, 0, cv::INTER_AREA);
+    cv::resize(view.mask, squashed.mask, size, 0, 0, cv::INTER_NEAREST);
+    squashed.bbox = cv::Rect(view.bbox.tl(), size);
+    if (cv::countNonZero(squashed.mask) == 0) squashed = view;
+  }
+  Candidate out = angle != 0 ? RotateCandidate(squashed, angle) : squashed;
   out.crop = out.crop.clone();
   out.mask = out.mask.clone();
   if (scale != 1.0 && !out.crop.empty()) {

@@ -24,13 +24,22 @@ struct AugmentOptions {
   // an occluder or the image border would.
   double occlusion_probability = 0.5;
   double max_occlusion = 0.3;
+  // Horizontal squash before the in-plane rotation: the upright crop's
+  // width times a factor uniform in [1 - max_squash, 1] (default 0.5; 0 is
+  // off). A crude stand-in for a turn of the object about its vertical axis,
+  // which narrows what faces the camera as cos(angle) does (a factor 0.7 is
+  // about 45 degrees). Chosen on COIL-100's objects 2-31 with 1 grey view
+  // (0.3 / 0.5 / 0.7: fusion top-1 0.825 / 0.840 / 0.837, 0.803 without);
+  // on all of COIL-100 it lifts the fusion by up to 3 points with 1 and 2
+  // views (bench/results.md, "Squashed copies"). In [0, 0.9].
+  double max_squash = 0.5;
 
   // Throws objrec::Error when a value is out of range or not finite.
   void Check() const;
 };
 
 // A randomly changed copy of `view` (deterministic given `seed`): crop and
-// mask are rotated, scaled, brightened and occluded. The 3-D points (and
+// mask are squashed, rotated, scaled, brightened and occluded. The 3-D points (and
 // centroid, extent) are kept as they are, since they describe the same
 // object; the registered depth and the camera are dropped, because the
 // crop's pixels no longer match the camera. An occlusion never removes the

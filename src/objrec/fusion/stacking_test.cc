@@ -38,6 +38,7 @@ StackingOptions IdentityCopies() {
   options.augment.max_rotation_deg = 0;
   options.augment.max_scale = 1;
   options.augment.max_brightness = 0;
+  options.augment.max_squash = 0;
   options.augment.occlusion_probability = 0;
   return options;
 }
@@ -198,6 +199,45 @@ TEST(AugmentTest, CopiesChangeButKeepTheObject) {
   EXPECT_EQ(cv::countNonZero(c.mask), 40 * 30);
   options.max_rotation_deg = 200;
   EXPECT_THROW(options.Check(), Error);
+}
+
+TEST(AugmentTest, SquashNarrowsTheUprightCropAndLeavesTheOtherChanges) {
+  Candidate c;
+  c.crop = cv::Mat(40, 30, CV_8UC3, cv::Scalar(20, 100, 200));
+  c.mask = cv::Mat(40, 30, CV_8UC1, cv::Scalar(255));
+  AugmentOptions plain;
+  plain.max_rotation_deg = 0;
+  plain.max_scale = 1;
+  plain.occlusion_probability = 0;
+  plain.max_squash = 0;
+  AugmentOptions squash = plain;
+  squash.max_squash = 0.5;
+  int narrower = 0;
+  for (uint64_t seed = 0; seed < 20; ++seed) {
+    const Candidate a = AugmentCandidate(c, plain, seed);
+    const Candidate b = AugmentCandidate(c, squash, seed);
+    EXPECT_EQ(a.crop.size(), c.crop.size());
+    // Only the width changes, by a factor in [0.5, 1].
+    EXPECT_EQ(b.crop.rows, 40);
+    EXPECT_GE(b.crop.cols, 15);
+    EXPECT_LE(b.crop.cols, 30);
+    EXPECT_EQ(b.mask.size(), b.crop.size());
+    EXPECT_EQ(b.bbox.size(), b.crop.size());
+    EXPECT_EQ(b.MaskArea(), b.crop.rows * b.crop.cols);
+    if (b.crop.cols < 27) ++narrower;
+    // The brightness drawn from the seed is the same with and without it.
+    EXPECT_NEAR(cv::mean(a.crop)[2], cv::mean(b.crop)[2], 1.0);
+  }
+  EXPECT_GE(narrower, 5);
+  // A one-pixel-wide view keeps a pixel.
+  c.crop = cv::Mat(10, 1, CV_8UC3, cv::Scalar(20, 100, 200));
+  c.mask = cv::Mat(10, 1, CV_8UC1, cv::Scalar(255));
+  for (uint64_t seed = 0; seed < 5; ++seed)
+    EXPECT_GT(AugmentCandidate(c, squash, seed).MaskArea(), 0);
+  squash.max_squash = 0.95;
+  EXPECT_THROW(squash.Check(), Error);
+  squash.max_squash = -0.1;
+  EXPECT_THROW(squash.Check(), Error);
 }
 
 }  // namespace
