@@ -39,8 +39,8 @@ struct AugmentOptions {
 };
 
 // A randomly changed copy of `view` (deterministic given `seed`): crop and
-// mask are squashed, rotated, scaled, brightened and occluded. The 3-D points (and
-// centroid, extent) are kept as they are, since they describe the same
+// mask are squashed, rotated, scaled, brightened and occluded. The 3-D points
+// (and centroid, extent) are kept as they are, since they describe the same
 // object; the registered depth and the camera are dropped, because the
 // crop's pixels no longer match the camera. An occlusion never removes the
 // whole mask.
