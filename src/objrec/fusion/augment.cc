@@ -1,5 +1,6 @@
 #include "objrec/fusion/augment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -8,6 +9,20 @@
 #include "objrec/features/image_rotation.h"
 
 namespace objrec {
+namespace {
+
+// Resizes `c`'s crop (with `interpolation`) and mask (nearest neighbour) to
+// fx times their width and fy times their height, at least 1 pixel each;
+// the box keeps its top-left corner.
+void ResizeCrop(Candidate& c, double fx, double fy, int interpolation) {
+  const cv::Size size(std::max(1, static_cast<int>(c.crop.cols * fx)),
+                      std::max(1, static_cast<int>(c.crop.rows * fy)));
+  cv::resize(c.crop, c.crop, size, 0, 0, interpolation);
+  cv::resize(c.mask, c.mask, size, 0, 0, cv::INTER_NEAREST);
+  c.bbox = cv::Rect(c.bbox.tl(), size);
+}
+
+}  // namespace
 
 void AugmentOptions::Check() const {
   auto in = [](double v, double lo, double hi) {
@@ -44,23 +59,14 @@ Candidate AugmentCandidate(const Candidate& view, const AugmentOptions& options,
 
   Candidate squashed = view;
   if (squash != 1.0 && !view.crop.empty()) {
-    const cv::Size size(std::max(1, static_cast<int>(view.crop.cols * squash)),
-                        view.crop.rows);
-    cv::resize(view.crop, squashed.crop, size, 0, 0, cv::INTER_AREA);
-    cv::resize(view.mask, squashed.mask, size, 0, 0, cv::INTER_NEAREST);
-    squashed.bbox = cv::Rect(view.bbox.tl(), size);
+    ResizeCrop(squashed, squash, 1.0, cv::INTER_AREA);
     if (cv::countNonZero(squashed.mask) == 0) squashed = view;
   }
   Candidate out = angle != 0 ? RotateCandidate(squashed, angle) : squashed;
   out.crop = out.crop.clone();
   out.mask = out.mask.clone();
-  if (scale != 1.0 && !out.crop.empty()) {
-    const cv::Size size(std::max(1, static_cast<int>(out.crop.cols * scale)),
-                        std::max(1, static_cast<int>(out.crop.rows * scale)));
-    cv::resize(out.crop, out.crop, size, 0, 0, cv::INTER_LINEAR);
-    cv::resize(out.mask, out.mask, size, 0, 0, cv::INTER_NEAREST);
-    out.bbox = cv::Rect(out.bbox.tl(), size);
-  }
+  if (scale != 1.0 && !out.crop.empty())
+    ResizeCrop(out, scale, scale, cv::INTER_LINEAR);
   out.crop.convertTo(out.crop, -1, brightness, 0);
   if (occlude && !out.mask.empty()) {
     const cv::Rect box = cv::boundingRect(out.mask);
