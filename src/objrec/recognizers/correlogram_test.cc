@@ -218,16 +218,7 @@ TEST(CorrelogramRecognizerTest, AddIsExactAndOutOfFoldFollowsTheContract) {
                                                                   : 24);
     views.push_back(nearer);
   }
-  const std::vector<View> first(views.begin(), views.begin() + 2);
-  const std::vector<View> second(views.begin() + 2, views.end());
-  std::vector<Candidate> candidates;
-  for (const View& v : views) candidates.push_back(v.candidate);
-  const CorrelogramRecognizer prototype;
-  test::ExpectExactAdd(prototype, first, second, candidates);
-  CorrelogramRecognizer recognizer;
-  ThreadPool pool(2);
-  test::ExpectOutOfFoldContract(
-      recognizer, views, test::RoundRobinPlan(views.size(), 2), {&pool, 3});
+  test::ExpectExactAddAndOutOfFoldContract(CorrelogramRecognizer(), views, 2);
 }
 
 }  // namespace

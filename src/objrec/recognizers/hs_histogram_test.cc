@@ -212,16 +212,7 @@ TEST(HsHistogramRecognizerTest, AddIsExactAndOutOfFoldFollowsTheContract) {
     darker.candidate = SolidCandidate(cv::mean(v.candidate.crop), 0.7);
     views.push_back(darker);
   }
-  const std::vector<View> first(views.begin(), views.begin() + 3);
-  const std::vector<View> second(views.begin() + 3, views.end());
-  std::vector<Candidate> candidates;
-  for (const View& v : views) candidates.push_back(v.candidate);
-  const HsHistogramRecognizer prototype;
-  test::ExpectExactAdd(prototype, first, second, candidates);
-  HsHistogramRecognizer recognizer;
-  ThreadPool pool(2);
-  test::ExpectOutOfFoldContract(
-      recognizer, views, test::RoundRobinPlan(views.size(), 2), {&pool, 3});
+  test::ExpectExactAddAndOutOfFoldContract(HsHistogramRecognizer(), views, 3);
 }
 
 TEST(HsHistogramRecognizerTest, Coil100FourViewProtocol) {

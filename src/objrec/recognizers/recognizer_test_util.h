@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "objrec/core/error.h"
+#include "objrec/core/thread_pool.h"
 #include "objrec/recognizers/recognizer.h"
 
 namespace objrec {
@@ -225,6 +226,24 @@ inline void ExpectOutOfFoldContract(Recognizer& recognizer,
       EXPECT_FALSE(scores[i].AnyValid());
     }
   }
+}
+
+// For a recognizer whose Add() is exact: ExpectExactAdd() with views[0,
+// split) first and the rest added, scored on the views' own candidates,
+// then ExpectOutOfFoldContract() on all views in 2 round-robin folds, on a
+// pool of 2 threads with seed 3.
+inline void ExpectExactAddAndOutOfFoldContract(const Recognizer& prototype,
+                                               const std::vector<View>& views,
+                                               size_t split) {
+  const std::vector<View> first(views.begin(), views.begin() + split);
+  const std::vector<View> second(views.begin() + split, views.end());
+  std::vector<Candidate> candidates;
+  for (const View& v : views) candidates.push_back(v.candidate);
+  ExpectExactAdd(prototype, first, second, candidates);
+  std::unique_ptr<Recognizer> recognizer = prototype.NewUntrained();
+  ThreadPool pool(2);
+  ExpectOutOfFoldContract(*recognizer, views, RoundRobinPlan(views.size(), 2),
+                          {&pool, 3});
 }
 
 }  // namespace test
