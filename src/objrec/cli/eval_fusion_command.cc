@@ -105,6 +105,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   if (args.out_dir.empty()) return;
   const std::string title = FewViewsTitle(args.protocol);
   WriteViewsEvalOutputs(args.out_dir, "fusion", results.rows, title);
+  WriteOutputFile(args.out_dir + "/answers.csv", FusionAnswersCsv(results));
   if (!results.open_set.empty()) {
     std::string csv =
         "fusion,train_views,run,known,unknown,threshold,known_top1,known_"
@@ -132,7 +133,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
     WriteOutputFile(args.out_dir + "/cross_validation.csv", csv);
   }
   std::printf(
-      "wrote %s/fusion.csv, fusion_runs.csv, fusion_top1.png, "
+      "wrote %s/fusion.csv, fusion_runs.csv, answers.csv, fusion_top1.png, "
       "fusion_f1.png%s%s\n",
       args.out_dir.c_str(),
       results.open_set.empty() ? "" : ", open_set.csv, roc.png",
@@ -246,9 +247,10 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                       "write the first fusion trained on the last split here");
   command->add_option("--fusion-model", args->fusion_model,
                       "also test this trained fusion model, unchanged");
-  command->add_option("--out", args->out_dir,
-                      "write fusion.csv, fusion_runs.csv, plots, open_set.csv, "
-                      "roc.png and cross_validation.csv here");
+  command->add_option(
+      "--out", args->out_dir,
+      "write fusion.csv, fusion_runs.csv, answers.csv, plots, open_set.csv, "
+      "roc.png and cross_validation.csv here");
   command->callback([args, &global] {
     ApplyGlobalOptions(global);
     Run(*args, global);

@@ -6,4 +6,5 @@ objrec_add_library(eval
 
 objrec_add_test(segmentation_eval_test SRCS segmentation_eval_test.cc LINK objrec_eval objrec_io objrec_synth)
 objrec_add_test(views_eval_test SRCS views_eval_test.cc LINK objrec_eval)
+objrec_add_test(fusion_eval_test SRCS fusion_eval_test.cc LINK objrec_eval opencv_imgproc)
 objrec_add_test(raw_frames_test SRCS raw_frames_test.cc LINK objrec_eval objrec_io objrec_segmentation)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
@@ -244,32 +245,58 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         for (int i : *list)
           tests.push_back(condition == 0 ? &views[i].candidate : &rotated[i]);
       const TestScores scored = ScoreTests(tests, models, gallery, pool);
+      const int n = static_cast<int>(tests.size());
       const int known = static_cast<int>(known_tests.size());
       std::vector<int> truth(known);
       for (int t = 0; t < known; ++t)
         truth[t] = labels.Id(views[known_tests[t]].label);
+      // One answers record per test view, filled by add_row.
+      const size_t first_answer = results.answers.size();
+      const bool first_columns = results.answer_names.empty();
+      for (int t = 0; t < n; ++t) {
+        const View& v =
+            views[t < known ? known_tests[t] : unknown_tests[t - known]];
+        ViewAnswers a;
+        a.train_views = split.train_views;
+        a.run = split.run;
+        a.condition = condition == 0 ? "upright" : "rotated";
+        a.source = v.source.empty() ? v.label + "__" + v.view_name : v.source;
+        a.truth = v.label;
+        a.known = t < known;
+        results.answers.push_back(std::move(a));
+      }
+      // `named`: per test view (known ones first); `best`: a fusion's best
+      // confidences, else null.
       auto add_row = [&](const std::string& name,
                          const std::vector<ObjectId>& named, double row_train_s,
-                         double score_ms) {
+                         double score_ms, const std::vector<double>* best) {
         std::vector<int> predicted(known, -1);
         for (int t = 0; t < known; ++t)
           if (named[t] >= 0) predicted[t] = labels.Id(gallery.Label(named[t]));
         results.rows.push_back(MakeViewsEvalRow(name, condition, split, truth,
                                                 predicted, labels.size(),
                                                 row_train_s, score_ms));
+        if (first_columns) results.answer_names.push_back(name);
+        for (int t = 0; t < n; ++t) {
+          ViewAnswers& a = results.answers[first_answer + t];
+          a.named.push_back(named[t] >= 0 ? gallery.Label(named[t])
+                                          : std::string());
+          a.confidence.push_back(
+              best ? (*best)[t] : std::numeric_limits<double>::quiet_NaN());
+        }
       };
       double all_ms = 0;
       for (size_t r = 0; r < models.size(); ++r) {
-        std::vector<ObjectId> named(known);
-        for (int t = 0; t < known; ++t) named[t] = scored.scores[t][r].Named();
-        add_row(used[r], named, train_s[r], scored.ms[r]);
+        std::vector<ObjectId> named(n);
+        for (int t = 0; t < n; ++t) named[t] = scored.scores[t][r].Named();
+        add_row(used[r], named, train_s[r], scored.ms[r], nullptr);
         all_ms += scored.ms[r];
       }
       {
-        std::vector<ObjectId> named(known);
-        for (int t = 0; t < known; ++t)
+        std::vector<ObjectId> named(n);
+        for (int t = 0; t < n; ++t)
           named[t] = AverageOfStandardizedScores(scored.scores[t]).Named();
-        add_row("average", named, all_train_s, all_ms);
+        add_row("average", named, all_train_s, all_ms, nullptr);
       }
       std::vector<const FusionModel*> applied;
       std::vector<std::string> applied_names;
@@ -285,7 +312,6 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         applied_train_s.push_back(all_train_s);
       }
       for (size_t f = 0; f < applied.size(); ++f) {
-        const int n = static_cast<int>(tests.size());
         std::vector<std::vector<double>> confidences(n);
         std::vector<double> ms(n);
         pool.ParallelFor(n, [&](int t) {
@@ -295,13 +321,16 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         });
         double fusion_ms = 0;
         for (double m : ms) fusion_ms += m / std::max(1, n);
-        std::vector<ObjectId> named(known);
-        for (int t = 0; t < known; ++t)
-          named[t] =
-              FusionModel::DecideFrom(confidences[t], applied[f]->threshold())
-                  .object;
-        add_row(applied_names[f], named, applied_train_s[f],
-                all_ms + fusion_ms);
+        std::vector<ObjectId> named(n);
+        std::vector<double> best(n);
+        for (int t = 0; t < n; ++t) {
+          const FusionDecision d =
+              FusionModel::DecideFrom(confidences[t], applied[f]->threshold());
+          named[t] = d.object;
+          best[t] = d.confidence;
+        }
+        add_row(applied_names[f], named, applied_train_s[f], all_ms + fusion_ms,
+                &best);
         if (unknown_tests.empty()) continue;
         OpenSetResult open;
         open.name = applied_names[f];
@@ -309,12 +338,6 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         open.run = split.run;
         open.known = known;
         open.unknown = n - known;
-        std::vector<double> best(n);
-        for (int t = 0; t < n; ++t)
-          best[t] = confidences[t].empty()
-                        ? 0.0
-                        : *std::max_element(confidences[t].begin(),
-                                            confidences[t].end());
         for (double threshold : {0.02, applied[f]->threshold()}) {
           OpenSetResult::AtThreshold at;
           at.threshold = threshold;
@@ -408,6 +431,42 @@ cv::Mat PlotRoc(const std::vector<OpenSetResult>& results,
     legend_y += 20;
   }
   return plot;
+}
+
+std::string FusionAnswersCsv(const FusionEvalResults& results) {
+  // A CSV field in quotes, inner quotes doubled.
+  auto quoted = [](const std::string& text) {
+    std::string out = "\"";
+    for (char c : text) {
+      if (c == '"') out += '"';
+      out += c;
+    }
+    return out + "\"";
+  };
+  // The recognizers and the average come first, then the fusions.
+  auto is_fusion = [&](size_t k) { return k > results.recognizers.size(); };
+  std::string csv = "train_views,run,condition,view,truth,known";
+  for (size_t k = 0; k < results.answer_names.size(); ++k) {
+    csv += "," + quoted(results.answer_names[k]);
+    if (is_fusion(k))
+      csv += "," + quoted(results.answer_names[k] + " confidence");
+  }
+  csv += "\n";
+  for (const ViewAnswers& a : results.answers) {
+    csv += std::to_string(a.train_views) + "," + std::to_string(a.run) + "," +
+           a.condition + "," + quoted(a.source) + "," + quoted(a.truth) + "," +
+           (a.known ? "1" : "0");
+    for (size_t k = 0; k < a.named.size(); ++k) {
+      csv += "," + quoted(a.named[k]);
+      if (is_fusion(k)) {
+        char value[32];
+        std::snprintf(value, sizeof value, ",%.4f", a.confidence[k]);
+        csv += value;
+      }
+    }
+    csv += "\n";
+  }
+  return csv;
 }
 
 }  // namespace objrec

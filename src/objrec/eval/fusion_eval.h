@@ -79,6 +79,22 @@ struct CrossValidationRow {
   double train_s = 0;  // Wall time of all folds.
 };
 
+// What every answer said of one test view (answers.csv): the views a
+// fusion gets wrong, and which recognizers got them right.
+struct ViewAnswers {
+  int train_views = 0, run = 0;
+  std::string condition;  // "upright" or "rotated".
+  std::string source;     // View::source, else "<label>__<view_name>".
+  std::string truth;      // The view's object.
+  bool known = true;      // False: its object was left out of the gallery.
+  // Per answer, in the order of FusionEvalResults::answer_names: the label
+  // it named, "" for no answer.
+  std::vector<std::string> named;
+  // Per answer: a fusion's best confidence (also when it rejected), NaN for
+  // the recognizers and the average.
+  std::vector<double> confidence;
+};
+
 struct FusionEvalResults {
   // Per split and condition: one row per recognizer (its spec), "average",
   // and each fusion (FusionOptions::Name()), in that order. train_s is the
@@ -92,7 +108,17 @@ struct FusionEvalResults {
   std::vector<std::vector<uint8_t>> fusion_models;
   // The recognizers that took part (specs that could learn from the views).
   std::vector<std::string> recognizers;
+  // Per test view of every split and condition (known views first, then
+  // the unknown ones of an open-set split), what each answer named; the
+  // columns are the row names (recognizers, "average", fusions).
+  std::vector<std::string> answer_names;
+  std::vector<ViewAnswers> answers;
 };
+
+// answers.csv: train_views, run, condition, view, truth, known (1 or 0),
+// then per answer the label it named (empty: none) and, after a fusion's,
+// its best confidence (column "<name> confidence"). Text fields are quoted.
+std::string FusionAnswersCsv(const FusionEvalResults& results);
 
 // Runs the protocol on `views` with the recognizers of `specs` (empty:
 // DefaultRecognizerSpecs()) created from `registry`, on `pool`. Logs

@@ -1,0 +1,115 @@
+#include "objrec/eval/fusion_eval.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+namespace objrec {
+namespace {
+
+// `objects` objects of clearly different hues, six views each (0, 60, ...,
+// 300), every view with its own pixel noise.
+std::vector<View> HueViews(int objects) {
+  std::vector<View> views;
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> noise(-12, 12);
+  for (int k = 0; k < objects; ++k)
+    for (int a = 0; a < 6; ++a) {
+      View v;
+      v.label = "obj" + std::to_string(k);
+      v.view_name = std::to_string(a * 60);
+      v.source = v.label + "__" + v.view_name + ".png";
+      cv::Mat hsv(24, 24, CV_8UC3);
+      for (int y = 0; y < hsv.rows; ++y)
+        for (int x = 0; x < hsv.cols; ++x)
+          hsv.at<cv::Vec3b>(y, x) = cv::Vec3b(
+              cv::saturate_cast<uint8_t>(10 + 170 * k / objects + noise(rng) / 4),
+              cv::saturate_cast<uint8_t>(200 + noise(rng)),
+              cv::saturate_cast<uint8_t>(180 + noise(rng)));
+      cv::cvtColor(hsv, v.candidate.crop, cv::COLOR_HSV2BGR);
+      v.candidate.mask = cv::Mat(24, 24, CV_8UC1, cv::Scalar(255));
+      views.push_back(v);
+    }
+  return views;
+}
+
+TEST(FusionEvalTest, AnswersRecordWhatEveryRowNamedForEveryTestView) {
+  const std::vector<View> views = HueViews(6);
+  FusionEvalOptions options;
+  options.protocol.fixed_views = {"0", "180"};
+  options.unknown_fraction = 0.2;  // One of the six objects.
+  ThreadPool pool(2);
+  const FusionEvalResults results =
+      RunFusionEval(views, DefaultRecognizerRegistry(), {"hs_histogram"},
+                    options, pool);
+
+  const std::string fusion = FusionOptions().Name();
+  ASSERT_EQ(results.answer_names,
+            (std::vector<std::string>{"hs_histogram", "average", fusion}));
+  // Five known objects with 4 test views each, one unknown with all 6.
+  ASSERT_EQ(results.answers.size(), 5u * 4u + 6u);
+  std::map<std::string, int> right;
+  int known = 0;
+  std::string unknown_label;
+  for (const ViewAnswers& a : results.answers) {
+    EXPECT_EQ(a.train_views, 2);
+    EXPECT_EQ(a.condition, "upright");
+    ASSERT_EQ(a.named.size(), 3u);
+    ASSERT_EQ(a.confidence.size(), 3u);
+    EXPECT_TRUE(std::isnan(a.confidence[0]));
+    EXPECT_TRUE(std::isnan(a.confidence[1]));
+    EXPECT_GE(a.confidence[2], 0.0);
+    EXPECT_LE(a.confidence[2], 1.0);
+    if (!a.known) {
+      if (unknown_label.empty()) unknown_label = a.truth;
+      EXPECT_EQ(a.truth, unknown_label);
+      // No answer may name an object that is not in the gallery.
+      for (const std::string& named : a.named) EXPECT_NE(named, a.truth);
+      continue;
+    }
+    EXPECT_NE(a.truth, unknown_label);
+    // A known object's training views are never tested.
+    EXPECT_EQ(a.source.find("__0.png"), std::string::npos) << a.source;
+    EXPECT_EQ(a.source.find("__180.png"), std::string::npos) << a.source;
+    ++known;
+    for (size_t k = 0; k < a.named.size(); ++k)
+      right[results.answer_names[k]] += a.named[k] == a.truth;
+  }
+  EXPECT_EQ(known, 20);
+  // The rows' top-1 is the answers' fraction of right names.
+  ASSERT_EQ(results.rows.size(), 3u);
+  for (const ViewsEvalResult& row : results.rows) {
+    EXPECT_EQ(row.metrics.num_test, 20);
+    EXPECT_DOUBLE_EQ(row.metrics.top1, right[row.recognizer] / 20.0)
+        << row.recognizer;
+  }
+  // Well separated hues: the histogram names every known view.
+  EXPECT_EQ(right["hs_histogram"], 20);
+
+  const std::string csv = FusionAnswersCsv(results);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "train_views,run,condition,view,truth,known,\"hs_histogram\","
+            "\"average\",\"" + fusion + "\",\"" + fusion + " confidence\"");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'),
+            1 + static_cast<long>(results.answers.size()));
+  const ViewAnswers& first = results.answers.front();
+  EXPECT_NE(csv.find("2,0,upright,\"" + first.source + "\",\"" + first.truth +
+                     "\",1,\"" + first.named[0] + "\""),
+            std::string::npos);
+}
+
+TEST(FusionEvalTest, AurocCountsOrderedPairsAndHalvesTies) {
+  EXPECT_DOUBLE_EQ(Auroc({0.9, 0.8}, {0.1, 0.2}), 1.0);
+  EXPECT_DOUBLE_EQ(Auroc({0.1}, {0.9}), 0.0);
+  EXPECT_DOUBLE_EQ(Auroc({0.5}, {0.5}), 0.5);
+  // Known 0.6 beats 0.2 and 0.4; known 0.3 beats 0.2: 3 of 4 pairs.
+  EXPECT_DOUBLE_EQ(Auroc({0.6, 0.3}, {0.2, 0.4}), 0.75);
+  EXPECT_DOUBLE_EQ(Auroc({}, {0.5}), 0.0);
+}
+
+}  // namespace
+}  // namespace objrec
