@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -265,39 +266,60 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         a.known = t < known;
         results.answers.push_back(std::move(a));
       }
-      // `named`: per test view (known ones first); `best`: a fusion's best
-      // confidences, else null.
-      auto add_row = [&](const std::string& name,
-                         const std::vector<ObjectId>& named, double row_train_s,
-                         double score_ms, const std::vector<double>* best) {
-        std::vector<int> predicted(known, -1);
-        for (int t = 0; t < known; ++t)
-          if (named[t] >= 0) predicted[t] = labels.Id(gallery.Label(named[t]));
-        results.rows.push_back(MakeViewsEvalRow(name, condition, split, truth,
-                                                predicted, labels.size(),
-                                                row_train_s, score_ms));
-        if (first_columns) results.answer_names.push_back(name);
+      // `named` and `second` (the runner-up, -1 for none): per test view
+      // (known ones first); `confidences`: a fusion's best and second
+      // confidence per view, else null.
+      auto add_row =
+          [&](const std::string& name, const std::vector<ObjectId>& named,
+              const std::vector<ObjectId>& second, double row_train_s,
+              double score_ms,
+              const std::vector<std::pair<double, double>>* confidences) {
+            std::vector<int> predicted(known, -1);
+            for (int t = 0; t < known; ++t)
+              if (named[t] >= 0)
+                predicted[t] = labels.Id(gallery.Label(named[t]));
+            results.rows.push_back(
+                MakeViewsEvalRow(name, condition, split, truth, predicted,
+                                 labels.size(), row_train_s, score_ms));
+            if (first_columns) results.answer_names.push_back(name);
+            auto label = [&](ObjectId o) {
+              return o >= 0 ? gallery.Label(o) : std::string();
+            };
+            const double nan = std::numeric_limits<double>::quiet_NaN();
+            for (int t = 0; t < n; ++t) {
+              ViewAnswers& a = results.answers[first_answer + t];
+              a.named.push_back(label(named[t]));
+              a.second.push_back(label(second[t]));
+              a.confidence.push_back(confidences ? (*confidences)[t].first
+                                                 : nan);
+              a.second_confidence.push_back(
+                  confidences ? (*confidences)[t].second : nan);
+            }
+          };
+      // The answer and runner-up of a recognizer or the average.
+      auto add_scores_row = [&](const std::string& name,
+                                const std::function<Scores(int)>& scores_of,
+                                double row_train_s, double score_ms) {
+        std::vector<ObjectId> named(n), second(n);
         for (int t = 0; t < n; ++t) {
-          ViewAnswers& a = results.answers[first_answer + t];
-          a.named.push_back(named[t] >= 0 ? gallery.Label(named[t])
-                                          : std::string());
-          a.confidence.push_back(
-              best ? (*best)[t] : std::numeric_limits<double>::quiet_NaN());
+          const Scores scores = scores_of(t);
+          named[t] = scores.Named();
+          const std::vector<ObjectId> ranking = scores.Ranking();
+          second[t] = ranking.size() > 1 ? ranking[1] : -1;
         }
+        add_row(name, named, second, row_train_s, score_ms, nullptr);
       };
       double all_ms = 0;
       for (size_t r = 0; r < models.size(); ++r) {
-        std::vector<ObjectId> named(n);
-        for (int t = 0; t < n; ++t) named[t] = scored.scores[t][r].Named();
-        add_row(used[r], named, train_s[r], scored.ms[r], nullptr);
+        add_scores_row(
+            used[r], [&](int t) { return scored.scores[t][r]; }, train_s[r],
+            scored.ms[r]);
         all_ms += scored.ms[r];
       }
-      {
-        std::vector<ObjectId> named(n);
-        for (int t = 0; t < n; ++t)
-          named[t] = AverageOfStandardizedScores(scored.scores[t]).Named();
-        add_row("average", named, all_train_s, all_ms, nullptr);
-      }
+      add_scores_row(
+          "average",
+          [&](int t) { return AverageOfStandardizedScores(scored.scores[t]); },
+          all_train_s, all_ms);
       std::vector<const FusionModel*> applied;
       std::vector<std::string> applied_names;
       std::vector<double> applied_train_s;
@@ -321,16 +343,22 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         });
         double fusion_ms = 0;
         for (double m : ms) fusion_ms += m / std::max(1, n);
-        std::vector<ObjectId> named(n);
+        std::vector<ObjectId> named(n), second(n, -1);
         std::vector<double> best(n);
+        std::vector<std::pair<double, double>> best_two(n, {0.0, 0.0});
         for (int t = 0; t < n; ++t) {
           const FusionDecision d =
               FusionModel::DecideFrom(confidences[t], applied[f]->threshold());
           named[t] = d.object;
           best[t] = d.confidence;
+          best_two[t].first = d.confidence;
+          if (d.ranking.size() > 1) {
+            second[t] = d.ranking[1].object;
+            best_two[t].second = d.ranking[1].confidence;
+          }
         }
-        add_row(applied_names[f], named, applied_train_s[f], all_ms + fusion_ms,
-                &best);
+        add_row(applied_names[f], named, second, applied_train_s[f],
+                all_ms + fusion_ms, &best_two);
         if (unknown_tests.empty()) continue;
         OpenSetResult open;
         open.name = applied_names[f];
@@ -447,9 +475,11 @@ std::string FusionAnswersCsv(const FusionEvalResults& results) {
   auto is_fusion = [&](size_t k) { return k > results.recognizers.size(); };
   std::string csv = "train_views,run,condition,view,truth,known";
   for (size_t k = 0; k < results.answer_names.size(); ++k) {
-    csv += "," + quoted(results.answer_names[k]);
+    const std::string& name = results.answer_names[k];
+    csv += "," + quoted(name) + "," + quoted(name + " second");
     if (is_fusion(k))
-      csv += "," + quoted(results.answer_names[k] + " confidence");
+      csv += "," + quoted(name + " confidence") + "," +
+             quoted(name + " second confidence");
   }
   csv += "\n";
   for (const ViewAnswers& a : results.answers) {
@@ -457,10 +487,11 @@ std::string FusionAnswersCsv(const FusionEvalResults& results) {
            a.condition + "," + quoted(a.source) + "," + quoted(a.truth) + "," +
            (a.known ? "1" : "0");
     for (size_t k = 0; k < a.named.size(); ++k) {
-      csv += "," + quoted(a.named[k]);
+      csv += "," + quoted(a.named[k]) + "," + quoted(a.second[k]);
       if (is_fusion(k)) {
-        char value[32];
-        std::snprintf(value, sizeof value, ",%.4f", a.confidence[k]);
+        char value[64];
+        std::snprintf(value, sizeof value, ",%.4f,%.4f", a.confidence[k],
+                      a.second_confidence[k]);
         csv += value;
       }
     }

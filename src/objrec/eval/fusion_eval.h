@@ -90,9 +90,13 @@ struct ViewAnswers {
   // Per answer, in the order of FusionEvalResults::answer_names: the label
   // it named, "" for no answer.
   std::vector<std::string> named;
-  // Per answer: a fusion's best confidence (also when it rejected), NaN for
-  // the recognizers and the average.
-  std::vector<double> confidence;
+  // Per answer: the runner-up, the second of its ranking ("" when there is
+  // none), also when it named nothing.
+  std::vector<std::string> second;
+  // Per answer: a fusion's best and second confidence (the best also when
+  // it rejected; 0 without a runner-up), NaN for the recognizers and the
+  // average.
+  std::vector<double> confidence, second_confidence;
 };
 
 struct FusionEvalResults {
@@ -116,8 +120,10 @@ struct FusionEvalResults {
 };
 
 // answers.csv: train_views, run, condition, view, truth, known (1 or 0),
-// then per answer the label it named (empty: none) and, after a fusion's,
-// its best confidence (column "<name> confidence"). Text fields are quoted.
+// then per answer the label it named (empty: none) and its runner-up
+// ("<name> second"), and after a fusion's also both confidences
+// ("<name> confidence", "<name> second confidence"). Text fields are
+// quoted.
 std::string FusionAnswersCsv(const FusionEvalResults& results);
 
 // Runs the protocol on `views` with the recognizers of `specs` (empty:

@@ -26,10 +26,11 @@ std::vector<View> HueViews(int objects) {
       cv::Mat hsv(24, 24, CV_8UC3);
       for (int y = 0; y < hsv.rows; ++y)
         for (int x = 0; x < hsv.cols; ++x)
-          hsv.at<cv::Vec3b>(y, x) = cv::Vec3b(
-              cv::saturate_cast<uint8_t>(10 + 170 * k / objects + noise(rng) / 4),
-              cv::saturate_cast<uint8_t>(200 + noise(rng)),
-              cv::saturate_cast<uint8_t>(180 + noise(rng)));
+          hsv.at<cv::Vec3b>(y, x) =
+              cv::Vec3b(cv::saturate_cast<uint8_t>(10 + 170 * k / objects +
+                                                   noise(rng) / 4),
+                        cv::saturate_cast<uint8_t>(200 + noise(rng)),
+                        cv::saturate_cast<uint8_t>(180 + noise(rng)));
       cv::cvtColor(hsv, v.candidate.crop, cv::COLOR_HSV2BGR);
       v.candidate.mask = cv::Mat(24, 24, CV_8UC1, cv::Scalar(255));
       views.push_back(v);
@@ -43,9 +44,8 @@ TEST(FusionEvalTest, AnswersRecordWhatEveryRowNamedForEveryTestView) {
   options.protocol.fixed_views = {"0", "180"};
   options.unknown_fraction = 0.2;  // One of the six objects.
   ThreadPool pool(2);
-  const FusionEvalResults results =
-      RunFusionEval(views, DefaultRecognizerRegistry(), {"hs_histogram"},
-                    options, pool);
+  const FusionEvalResults results = RunFusionEval(
+      views, DefaultRecognizerRegistry(), {"hs_histogram"}, options, pool);
 
   const std::string fusion = FusionOptions().Name();
   ASSERT_EQ(results.answer_names,
@@ -59,11 +59,20 @@ TEST(FusionEvalTest, AnswersRecordWhatEveryRowNamedForEveryTestView) {
     EXPECT_EQ(a.train_views, 2);
     EXPECT_EQ(a.condition, "upright");
     ASSERT_EQ(a.named.size(), 3u);
+    ASSERT_EQ(a.second.size(), 3u);
     ASSERT_EQ(a.confidence.size(), 3u);
+    ASSERT_EQ(a.second_confidence.size(), 3u);
     EXPECT_TRUE(std::isnan(a.confidence[0]));
     EXPECT_TRUE(std::isnan(a.confidence[1]));
-    EXPECT_GE(a.confidence[2], 0.0);
+    EXPECT_TRUE(std::isnan(a.second_confidence[0]));
+    EXPECT_GE(a.confidence[2], a.second_confidence[2]);
+    EXPECT_GE(a.second_confidence[2], 0.0);
     EXPECT_LE(a.confidence[2], 1.0);
+    // The histogram ranks all five gallery objects: a runner-up other than
+    // its answer.
+    EXPECT_FALSE(a.second[0].empty());
+    EXPECT_NE(a.second[0], a.named[0]);
+    if (!a.second[2].empty()) EXPECT_NE(a.second[2], a.named[2]);
     if (!a.known) {
       if (unknown_label.empty()) unknown_label = a.truth;
       EXPECT_EQ(a.truth, unknown_label);
@@ -93,13 +102,16 @@ TEST(FusionEvalTest, AnswersRecordWhatEveryRowNamedForEveryTestView) {
   const std::string csv = FusionAnswersCsv(results);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "train_views,run,condition,view,truth,known,\"hs_histogram\","
-            "\"average\",\"" + fusion + "\",\"" + fusion + " confidence\"");
+            "\"hs_histogram second\",\"average\",\"average second\",\"" +
+                fusion + "\",\"" + fusion + " second\",\"" + fusion +
+                " confidence\",\"" + fusion + " second confidence\"");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'),
             1 + static_cast<long>(results.answers.size()));
   const ViewAnswers& first = results.answers.front();
-  EXPECT_NE(csv.find("2,0,upright,\"" + first.source + "\",\"" + first.truth +
-                     "\",1,\"" + first.named[0] + "\""),
-            std::string::npos);
+  EXPECT_NE(
+      csv.find("2,0,upright,\"" + first.source + "\",\"" + first.truth +
+               "\",1,\"" + first.named[0] + "\",\"" + first.second[0] + "\""),
+      std::string::npos);
 }
 
 TEST(FusionEvalTest, AurocCountsOrderedPairsAndHalvesTies) {
