@@ -344,13 +344,11 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         double fusion_ms = 0;
         for (double m : ms) fusion_ms += m / std::max(1, n);
         std::vector<ObjectId> named(n), second(n, -1);
-        std::vector<double> best(n);
         std::vector<std::pair<double, double>> best_two(n, {0.0, 0.0});
         for (int t = 0; t < n; ++t) {
           const FusionDecision d =
               FusionModel::DecideFrom(confidences[t], applied[f]->threshold());
           named[t] = d.object;
-          best[t] = d.confidence;
           best_two[t].first = d.confidence;
           if (d.ranking.size() > 1) {
             second[t] = d.ranking[1].object;
@@ -388,9 +386,9 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
           at.unknown_named = 1.0 - at.unknown_rejected;
           open.thresholds.push_back(at);
         }
-        const std::vector<double> known_best(best.begin(),
-                                             best.begin() + known),
-            unknown_best(best.begin() + known, best.end());
+        std::vector<double> known_best, unknown_best;
+        for (int t = 0; t < n; ++t)
+          (t < known ? known_best : unknown_best).push_back(best_two[t].first);
         open.auroc = Auroc(known_best, unknown_best);
         open.roc = RocCurve(known_best, unknown_best);
         OBJREC_LOG_INFO(
