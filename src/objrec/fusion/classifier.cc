@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <mutex>
+#include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
+#include <random>
 
 #include "objrec/core/error.h"
-#include "objrec/core/random.h"
 #include "objrec/fusion/ml_models.h"
 
 namespace objrec {
@@ -40,69 +43,199 @@ double ConstantAnswer(const std::vector<int>& labels) {
 
 // ------------------------------------------------------------------ SVM
 
+constexpr int kPlattFolds = 5;
+
+struct SvmModelDeleter {
+  void operator()(svm_model* model) const { svm_free_and_destroy_model(&model); }
+};
+using SvmModelPtr = std::unique_ptr<svm_model, SvmModelDeleter>;
+
+// P(positive | decision value f) = 1 / (1 + exp(a f + b)).
+struct Sigmoid {
+  double a = 0, b = 0;
+};
+
+// Platt's sigmoid fitted to held-out decision values (positive = label 1)
+// by the Newton method with backtracking of Lin, Lin and Weng ("A note on
+// Platt's probabilistic outputs for support vector machines", 2007): the
+// targets are regularised to (N+ + 1) / (N+ + 2) and 1 / (N- + 2).
+Sigmoid FitSigmoid(const std::vector<double>& decision,
+                   const std::vector<int>& labels) {
+  const int n = static_cast<int>(decision.size());
+  double positives = 0, negatives = 0;
+  for (int y : labels) (y == 1 ? positives : negatives) += 1;
+  const double high = (positives + 1) / (positives + 2);
+  const double low = 1 / (negatives + 2);
+  std::vector<double> target(n);
+  for (int i = 0; i < n; ++i) target[i] = labels[i] == 1 ? high : low;
+  // The negative log-likelihood, computed without overflow.
+  auto objective = [&](double a, double b) {
+    double value = 0;
+    for (int i = 0; i < n; ++i) {
+      const double z = decision[i] * a + b;
+      value += z >= 0 ? target[i] * z + std::log1p(std::exp(-z))
+                      : (target[i] - 1) * z + std::log1p(std::exp(z));
+    }
+    return value;
+  };
+  Sigmoid s{0.0, std::log((negatives + 1) / (positives + 1))};
+  double value = objective(s.a, s.b);
+  constexpr int kMaxIterations = 100;
+  constexpr double kMinStep = 1e-10, kRidge = 1e-12, kTolerance = 1e-5;
+  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+    double h11 = kRidge, h22 = kRidge, h21 = 0, g1 = 0, g2 = 0;
+    for (int i = 0; i < n; ++i) {
+      const double z = decision[i] * s.a + s.b;
+      // p = 1 / (1 + exp(z)), q = 1 - p.
+      const double p = z >= 0 ? std::exp(-z) / (1 + std::exp(-z))
+                              : 1 / (1 + std::exp(z));
+      const double q = 1 - p;
+      const double w = p * q;
+      h11 += decision[i] * decision[i] * w;
+      h22 += w;
+      h21 += decision[i] * w;
+      g1 += decision[i] * (target[i] - p);
+      g2 += target[i] - p;
+    }
+    if (std::abs(g1) < kTolerance && std::abs(g2) < kTolerance) break;
+    const double det = h11 * h22 - h21 * h21;
+    const double da = -(h22 * g1 - h21 * g2) / det;
+    const double db = -(-h21 * g1 + h11 * g2) / det;
+    const double slope = g1 * da + g2 * db;
+    double step = 1;
+    while (step >= kMinStep) {
+      const double a = s.a + step * da, b = s.b + step * db;
+      const double candidate = objective(a, b);
+      if (candidate < value + 1e-4 * step * slope) {
+        s = {a, b};
+        value = candidate;
+        break;
+      }
+      step /= 2;
+    }
+    if (step < kMinStep) break;  // No descent along the Newton direction.
+  }
+  return s;
+}
+
+// An RBF C-SVM trained by libsvm on `x` (rows ending in index -1) with
+// labels 0 / 1 in `y`, without probability estimates.
+SvmModelPtr TrainSvm(std::vector<svm_node*>& x, std::vector<double>& y,
+                     const ClassifierOptions& options) {
+  svm_problem problem{};
+  problem.l = static_cast<int>(x.size());
+  problem.y = y.data();
+  problem.x = x.data();
+  int weight_label[] = {1};
+  double weight[] = {options.svm_positive_weight};
+  svm_parameter param{};
+  param.svm_type = C_SVC;
+  param.kernel_type = RBF;
+  param.gamma = options.svm_gamma;
+  param.C = options.svm_cost;
+  param.eps = 1e-3;
+  param.cache_size = 100;
+  param.shrinking = 1;
+  param.probability = 0;
+  param.nr_weight = 1;
+  param.weight_label = weight_label;
+  param.weight = weight;
+  if (const char* error = svm_check_parameter(&problem, &param))
+    throw Error(std::string("libsvm: ") + error);
+  // libsvm's printer is process-wide: silenced once, before any training.
+  static std::once_flag silenced;
+  std::call_once(silenced, [] { svm_set_print_string_function(&Silent); });
+  return SvmModelPtr(svm_train(&problem, &param));
+}
+
+// The decision value of `row` under a two-class `model`, positive for
+// label 1.
+double DecisionOfPositive(const svm_model& model, const svm_node* row) {
+  double value = 0;
+  svm_predict_values(&model, row, &value);
+  return model.label[0] == 1 ? value : -value;
+}
+
+
 class SvmClassifier : public BinaryClassifier {
  public:
   explicit SvmClassifier(const ClassifierOptions& options)
       : options_(options) {}
 
   void Train(const std::vector<std::vector<float>>& rows,
-             const std::vector<int>& labels, uint64_t seed) override {
+             const std::vector<int>& labels,
+             const TrainingContext& context) override {
     CheckRows(rows, labels);
     support_.clear();
     coef_.clear();
     constant_ = ConstantAnswer(labels);
     dimension_ = static_cast<int>(rows[0].size());
     if (constant_ >= 0) return;
+    const int n = static_cast<int>(rows.size());
     // libsvm's sparse rows; zeros are left out (the RBF kernel is the same).
-    std::vector<std::vector<svm_node>> nodes(rows.size());
-    std::vector<svm_node*> x(rows.size());
-    std::vector<double> y(rows.size());
-    for (size_t i = 0; i < rows.size(); ++i) {
+    std::vector<std::vector<svm_node>> nodes(n);
+    std::vector<svm_node*> x(n);
+    std::vector<double> y(n);
+    for (int i = 0; i < n; ++i) {
       for (int j = 0; j < dimension_; ++j)
         if (rows[i][j] != 0.0f) nodes[i].push_back({j + 1, rows[i][j]});
       nodes[i].push_back({-1, 0.0});
       x[i] = nodes[i].data();
       y[i] = labels[i];
     }
-    svm_problem problem{};
-    problem.l = static_cast<int>(rows.size());
-    problem.y = y.data();
-    problem.x = x.data();
-    int weight_label[] = {1};
-    double weight[] = {options_.svm_positive_weight};
-    svm_parameter param{};
-    param.svm_type = C_SVC;
-    param.kernel_type = RBF;
-    param.gamma = options_.svm_gamma;
-    param.C = options_.svm_cost;
-    param.eps = 1e-3;
-    param.cache_size = 100;
-    param.shrinking = 1;
-    param.probability = 1;
-    param.nr_weight = 1;
-    param.weight_label = weight_label;
-    param.weight = weight;
-    svm_set_print_string_function(&Silent);
-    if (const char* error = svm_check_parameter(&problem, &param))
-      throw Error(std::string("libsvm: ") + error);
-    svm_model* model = nullptr;
-    {
-      // libsvm's probability estimates shuffle with std::rand.
-      const SeededGlobalRand rand(seed);
-      model = svm_train(&problem, &param);
-    }
-    first_is_positive_ = model->label[0] == 1;
-    rho_ = model->rho[0];
-    prob_a_ = model->probA[0];
-    prob_b_ = model->probB[0];
-    for (int s = 0; s < model->l; ++s) {
+
+    // Platt's probabilities as libsvm's `probability` option makes them
+    // (a sigmoid fitted to decision values from a 5-fold cross-validation),
+    // but with folds drawn from `context.seed` instead of std::rand: no
+    // process-wide lock, so SVMs train in parallel. Job k < kPlattFolds
+    // trains without fold k and scores it; the last job is the final model.
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::mt19937_64 rng(context.seed);
+    std::shuffle(order.begin(), order.end(), rng);
+    std::vector<double> held_out(n, 0.0);
+    std::vector<SvmModelPtr> models(kPlattFolds + 1);
+    context.ParallelFor(kPlattFolds + 1, [&](int k) {
+      std::vector<svm_node*> fold_x;
+      std::vector<double> fold_y;
+      if (k == kPlattFolds) {
+        models[k] = TrainSvm(x, y, options_);
+        return;
+      }
+      const int begin = k * n / kPlattFolds, end = (k + 1) * n / kPlattFolds;
+      int positives = 0;
+      for (int r = 0; r < n; ++r) {
+        if (r >= begin && r < end) continue;
+        fold_x.push_back(x[order[r]]);
+        fold_y.push_back(y[order[r]]);
+        positives += labels[order[r]];
+      }
+      const int negatives = static_cast<int>(fold_y.size()) - positives;
+      if (positives == 0 || negatives == 0) {
+        // One label only (or none): its side, as libsvm does.
+        const double side = positives ? 1.0 : negatives ? -1.0 : 0.0;
+        for (int r = begin; r < end; ++r) held_out[order[r]] = side;
+        return;
+      }
+      const SvmModelPtr model = TrainSvm(fold_x, fold_y, options_);
+      for (int r = begin; r < end; ++r)
+        held_out[order[r]] = DecisionOfPositive(*model, x[order[r]]);
+    });
+    const Sigmoid sigmoid = FitSigmoid(held_out, labels);
+
+    const svm_model& model = *models[kPlattFolds];
+    first_is_positive_ = model.label[0] == 1;
+    rho_ = model.rho[0];
+    // Probability() applies the sigmoid to the decision value of label[0].
+    prob_a_ = sigmoid.a;
+    prob_b_ = first_is_positive_ ? sigmoid.b : -sigmoid.b;
+    for (int s = 0; s < model.l; ++s) {
       std::vector<float> dense(dimension_, 0.0f);
-      for (const svm_node* n = model->SV[s]; n->index != -1; ++n)
-        dense[n->index - 1] = static_cast<float>(n->value);
+      for (const svm_node* node = model.SV[s]; node->index != -1; ++node)
+        dense[node->index - 1] = static_cast<float>(node->value);
       support_.push_back(std::move(dense));
-      coef_.push_back(model->sv_coef[0][s]);
+      coef_.push_back(model.sv_coef[0][s]);
     }
-    svm_free_and_destroy_model(&model);
   }
 
   double Probability(const std::vector<float>& row) const override {
@@ -255,7 +388,8 @@ class TreeClassifier : public OpenCvTrainedClassifier<RegressionTree> {
       : options_(options) {}
 
   void Train(const std::vector<std::vector<float>>& rows,
-             const std::vector<int>& labels, uint64_t seed) override {
+             const std::vector<int>& labels,
+             const TrainingContext& context) override {
     if (!BeginTraining(rows, labels)) return;
     auto tree = cv::ml::DTrees::create();
     tree->setMaxDepth(options_.tree_max_depth);
@@ -264,7 +398,7 @@ class TreeClassifier : public OpenCvTrainedClassifier<RegressionTree> {
     tree->setUseSurrogates(false);
     tree->setRegressionAccuracy(1e-6f);
     tree->setMaxCategories(2);
-    cv::theRNG().state = seed ? seed : 1;
+    cv::theRNG().state = context.seed ? context.seed : 1;
     tree->train(cv::ml::TrainData::create(RowsToMat(rows), cv::ml::ROW_SAMPLE,
                                           LabelsToMat(labels)));
     model_ = RegressionTree::FromOpenCv(*tree);
@@ -280,7 +414,8 @@ class MlpClassifier : public OpenCvTrainedClassifier<Perceptron> {
       : options_(options) {}
 
   void Train(const std::vector<std::vector<float>>& rows,
-             const std::vector<int>& labels, uint64_t seed) override {
+             const std::vector<int>& labels,
+             const TrainingContext& context) override {
     if (!BeginTraining(rows, labels)) return;
     auto mlp = cv::ml::ANN_MLP::create();
     const cv::Mat layers = (cv::Mat_<int>(1, 4) << dimension_,
@@ -293,7 +428,7 @@ class MlpClassifier : public OpenCvTrainedClassifier<Perceptron> {
         cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS,
                          options_.mlp_iterations, 1e-6));
     // The initial weights come from this thread's cv::RNG.
-    cv::theRNG().state = seed ? seed : 1;
+    cv::theRNG().state = context.seed ? context.seed : 1;
     mlp->train(cv::ml::TrainData::create(RowsToMat(rows), cv::ml::ROW_SAMPLE,
                                          LabelsToMat(labels)),
                cv::ml::ANN_MLP::NO_INPUT_SCALE);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "objrec/core/blob.h"
+#include "objrec/core/training_context.h"
 
 namespace objrec {
 
@@ -26,8 +27,8 @@ ClassifierType ParseClassifierType(const std::string& name);
 struct ClassifierOptions {
   ClassifierType type = ClassifierType::kSvm;
   // SVM: RBF kernel exp(-gamma |x - y|^2) on FeatureScaler's rows (squared
-  // distances of about 2), cost C, Platt probabilities from libsvm's
-  // internal 5-fold cross-validation (seeded). Paper A chose gamma 5, C 10
+  // distances of about 2), cost C, Platt probabilities from a 5-fold
+  // cross-validation as libsvm's own (with seeded folds, run in parallel). Paper A chose gamma 5, C 10
   // on its own feature scaling; on ours, 5-fold cross-validation of the
   // out-of-fold training samples of COIL-100 (4 views per object, not the
   // test views) puts gamma 5, C 10 lowest (top-1 0.965) and gamma <= 1 with
@@ -66,10 +67,12 @@ class BinaryClassifier {
   // Learns from `rows` (one feature vector each, all of one length) and
   // their labels (1 = positive, 0 = negative). With only one label among
   // the rows the classifier always answers that label's probability (0 or
-  // 1). Deterministic given `seed`. Throws objrec::Error for empty or
-  // inconsistent input.
+  // 1). Deterministic given context.seed, whatever the number of threads
+  // (the SVM trains its Platt folds on context.pool). Throws objrec::Error
+  // for empty or inconsistent input.
   virtual void Train(const std::vector<std::vector<float>>& rows,
-                     const std::vector<int>& labels, uint64_t seed) = 0;
+                     const std::vector<int>& labels,
+                     const TrainingContext& context) = 0;
   // P(positive | row), in [0, 1]. The row must have Dimension() values.
   virtual double Probability(const std::vector<float>& row) const = 0;
   // The feature length it was trained on (0 before).

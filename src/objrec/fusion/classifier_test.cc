@@ -1,8 +1,11 @@
 #include "objrec/fusion/classifier.h"
 
 #include <gtest/gtest.h>
+#include <svm.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 
 #include "objrec/core/error.h"
@@ -36,7 +39,7 @@ TEST_P(ClassifierTest, LearnsANonLinearBoundaryWithProbabilities) {
   Disc(400, 1, rows, labels);
   Disc(200, 2, test_rows, test_labels);
   auto classifier = MakeClassifier(options);
-  classifier->Train(rows, labels, 7);
+  classifier->Train(rows, labels, TrainingContext(nullptr, 7));
   EXPECT_EQ(classifier->Dimension(), 2);
   int correct = 0;
   for (size_t i = 0; i < test_rows.size(); ++i) {
@@ -70,24 +73,84 @@ TEST_P(ClassifierTest, LearnsANonLinearBoundaryWithProbabilities) {
       },
       Error);
 
-  // The same seed gives the same model.
+  // The same seed gives the same model, also with two threads (the SVM
+  // trains its Platt folds on the pool).
+  ThreadPool pool(2);
   auto again = MakeClassifier(options);
-  again->Train(rows, labels, 7);
+  again->Train(rows, labels, TrainingContext(&pool, 7));
   for (const auto& row : test_rows)
     EXPECT_EQ(again->Probability(row), classifier->Probability(row));
+}
+
+// The SVM fits Platt's sigmoid itself (seeded folds, no std::rand): its
+// probabilities match those of libsvm's own `probability` option, which
+// differs only in how it draws the 5 folds, on classes that overlap.
+TEST(ClassifierTest, SvmProbabilitiesMatchLibsvmsOwnPlattScaling) {
+  // One feature; P(positive | x) = x for x uniform in [0, 1].
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::vector<std::vector<float>> rows;
+  std::vector<int> labels;
+  for (int i = 0; i < 600; ++i) {
+    const float x = u(rng);
+    rows.push_back({x});
+    labels.push_back(u(rng) < x ? 1 : 0);
+  }
+  ClassifierOptions options;
+  auto ours = MakeClassifier(options);
+  ours->Train(rows, labels, TrainingContext(nullptr, 3));
+
+  std::vector<svm_node> nodes;
+  for (const auto& row : rows) {
+    nodes.push_back({1, row[0]});
+    nodes.push_back({-1, 0.0});
+  }
+  std::vector<svm_node*> x;
+  std::vector<double> y;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    x.push_back(&nodes[2 * i]);
+    y.push_back(labels[i]);
+  }
+  svm_problem problem{static_cast<int>(rows.size()), y.data(), x.data()};
+  svm_parameter param{};
+  param.svm_type = C_SVC;
+  param.kernel_type = RBF;
+  param.gamma = options.svm_gamma;
+  param.C = options.svm_cost;
+  param.eps = 1e-3;
+  param.cache_size = 100;
+  param.shrinking = 1;
+  param.probability = 1;
+  std::srand(3);  // libsvm draws its folds from std::rand.
+  svm_model* reference = svm_train(&problem, &param);
+  double worst = 0;
+  for (int k = 0; k <= 10; ++k) {
+    const float v = 0.1f * k;
+    svm_node row[] = {{1, v}, {-1, 0.0}};
+    double p[2];
+    svm_predict_probability(reference, row, p);
+    const double expected = reference->label[0] == 1 ? p[0] : p[1];
+    worst = std::max(worst, std::abs(ours->Probability({v}) - expected));
+  }
+  svm_free_and_destroy_model(&reference);
+  std::printf("largest difference to libsvm's probabilities: %.4f\n", worst);
+  EXPECT_LT(worst, 0.02);
+  // And they rise with x, as the truth does.
+  EXPECT_LT(ours->Probability({0.2f}), ours->Probability({0.5f}));
+  EXPECT_LT(ours->Probability({0.5f}), ours->Probability({0.9f}));
 }
 
 TEST_P(ClassifierTest, OneLabelOnlyGivesAConstant) {
   ClassifierOptions options;
   options.type = GetParam();
   auto classifier = MakeClassifier(options);
-  classifier->Train({{1, 2}, {3, 4}}, {0, 0}, 1);
+  classifier->Train({{1, 2}, {3, 4}}, {0, 0}, TrainingContext(nullptr, 1));
   EXPECT_EQ(classifier->Probability({1, 2}), 0.0);
-  classifier->Train({{1, 2}, {3, 4}}, {1, 1}, 1);
+  classifier->Train({{1, 2}, {3, 4}}, {1, 1}, TrainingContext(nullptr, 1));
   EXPECT_EQ(classifier->Probability({5, 5}), 1.0);
-  EXPECT_THROW(classifier->Train({}, {}, 1), Error);
-  EXPECT_THROW(classifier->Train({{1, 2}, {3}}, {0, 1}, 1), Error);
-  EXPECT_THROW(classifier->Train({{1, 2}}, {2}, 1), Error);
+  EXPECT_THROW(classifier->Train({}, {}, TrainingContext(nullptr, 1)), Error);
+  EXPECT_THROW(classifier->Train({{1, 2}, {3}}, {0, 1}, TrainingContext(nullptr, 1)), Error);
+  EXPECT_THROW(classifier->Train({{1, 2}}, {2}, TrainingContext(nullptr, 1)), Error);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllTypes, ClassifierTest,
@@ -113,12 +176,12 @@ TEST(ClassifierTest, CorruptTreeAndMlpBlobsAreRefusedOrHarmless) {
     options.type = type;
     options.mlp_hidden = 4;
     auto classifier = MakeClassifier(options);
-    classifier->Train(rows, labels, 5);
+    classifier->Train(rows, labels, TrainingContext(nullptr, 5));
     BlobWriter writer("test", 1);
     classifier->Save(writer);
     const std::vector<uint8_t> blob = writer.Finish();
     auto loaded = MakeClassifier(options);
-    loaded->Train(rows, labels, 6);
+    loaded->Train(rows, labels, TrainingContext(nullptr, 6));
     const double before = loaded->Probability({0.1f, 0.2f});
     int refused = 0, accepted = 0;
     for (size_t at = 0; at < blob.size(); ++at) {
@@ -126,7 +189,7 @@ TEST(ClassifierTest, CorruptTreeAndMlpBlobsAreRefusedOrHarmless) {
         std::vector<uint8_t> bad = blob;
         bad[at] ^= change;
         auto target = MakeClassifier(options);
-        target->Train(rows, labels, 6);
+        target->Train(rows, labels, TrainingContext(nullptr, 6));
         try {
           BlobReader reader(bad, "test", 1);
           target->Load(reader);

@@ -264,7 +264,7 @@ void FusionModel::Fit(const TrainingRows& input, int num_objects,
       y.push_back(0);
     }
     classifiers[k] = MakeClassifier(options_.classifier);
-    classifiers[k]->Train(x, y, MixSeed(context.seed, kClassifierSeed, k));
+    classifiers[k]->Train(x, y, context.Derive(kClassifierSeed, k));
   });
   classifiers_ = std::move(classifiers);
 }
