@@ -21,13 +21,14 @@ inline void TimeAddingOneObject(benchmark::State& state,
   for (const View& v : views) (v.label == label ? added : first).push_back(v);
   ThreadPool pool(0);
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  const RecognitionTrainingOptions options;
   const auto parts =
-      RecognitionModel::Train(first, {}, registry, {&pool, 1}).Save();
+      RecognitionModel::Train(first, options, registry, {&pool, 1}).Save();
   for (auto _ : state) {
     state.PauseTiming();
     auto model = RecognitionModel::Load(parts, registry);
     state.ResumeTiming();
-    if (!model.Add(added, views, {&pool, 1}))
+    if (!model.Add(added, views, options.stacking.turned_views, {&pool, 1}))
       state.SkipWithError("the fusion is tied to its objects");
     benchmark::DoNotOptimize(model);
   }

@@ -53,6 +53,10 @@ expect_ok "objects held out as unknowns are another training too" "full because 
   "$objrec" --log-level warn train --gallery "$g" --unknown-objects 0.5
 expect_error "held-out objects need a shared fusion" "only a fusion shared by all objects" \
   "$objrec" train --gallery "$g" --features rank
+expect_ok "turned views are another training too" "full because the stored models were trained with other options" \
+  "$objrec" --log-level warn train --gallery "$g" --turned-views 0.8,0.6
+expect_ok "and are kept as the stored option" "up to date" "$objrec" --log-level warn train --gallery "$g"
+expect_error "a turned-view factor out of range" "turned views: expected" "$objrec" train --gallery "$g" --turned-views 1.5
 
 expect_ok "recognize a scene with the stored models" "3 candidates" \
   "$objrec" --log-level warn recognize --gallery "$g" --json "$tmp/r.json" "$scene"

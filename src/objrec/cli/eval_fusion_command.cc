@@ -30,6 +30,7 @@ struct EvalFusionArgs {
   double target_false_accept = 0.0;
   int unknown_negatives = FusionOptions().unknown_negatives;
   StackingOptions stacking;
+  std::string turned_views = TurnedViewsText(StackingOptions().turned_views);
   int cv_folds = 0;
   std::vector<std::string> cv_classifiers = {"svm", "tree", "mlp"};
   std::string save_fusion;
@@ -54,6 +55,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   FusionEvalOptions options;
   options.protocol = FewViewsProtocol(args.protocol, global.seed);
   options.stacking = args.stacking;
+  options.stacking.turned_views = ParseTurnedViews(args.turned_views);
   options.unknown_fraction = args.unknown;
   options.cv_folds = args.cv_folds;
   std::vector<ClassifierType> cv_types;
@@ -217,6 +219,16 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                    "up to this fraction (a stand-in for a turn of the object)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.9));
+  command
+      ->add_option("--turned-views", args->turned_views,
+                   "learn each training view also squashed horizontally to "
+                   "each of these fractions of its width, as if turned about "
+                   "its vertical axis (comma list, or none)")
+      ->capture_default_str();
+  command->add_flag("--no-turned-view-samples{false}",
+                    args->stacking.turned_view_samples,
+                    "the turned views' own out-of-fold scores are no fusion "
+                    "samples");
   command
       ->add_option("--unknown", args->unknown,
                    "leave this fraction of the objects out of the gallery and "

@@ -21,6 +21,7 @@ struct TrainArgs {
   std::string features;
   std::optional<int> unknown_negatives;
   std::optional<double> unknown_objects;
+  std::optional<std::string> turned_views;
   bool full = false;
 };
 
@@ -41,6 +42,8 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
     options.fusion.unknown_negatives = *args.unknown_negatives;
   if (args.unknown_objects)
     options.stacking.unknown_objects = *args.unknown_objects;
+  if (args.turned_views)
+    options.stacking.turned_views = ParseTurnedViews(*args.turned_views);
   options.Check();
   ThreadPool pool(global.threads);
   const GalleryTrainingReport report = TrainGallery(
@@ -106,6 +109,12 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
                    "and calibrate on (object features; default: the stored "
                    "models', else 0)")
       ->check(CLI::Range(0.0, 0.5));
+  command->add_option(
+      "--turned-views", args->turned_views,
+      "learn each view also squashed horizontally to these fractions of its "
+      "width, as if turned about its vertical axis (comma list, or none; "
+      "default: the stored models', else " +
+          TurnedViewsText(StackingOptions().turned_views) + ")");
   command->add_flag("--full", args->full,
                     "retrain everything even when the new views could be "
                     "learned incrementally");

@@ -72,7 +72,9 @@ TEST(FusionEvalTest, AnswersRecordWhatEveryRowNamedForEveryTestView) {
     // its answer.
     EXPECT_FALSE(a.second[0].empty());
     EXPECT_NE(a.second[0], a.named[0]);
-    if (!a.second[2].empty()) EXPECT_NE(a.second[2], a.named[2]);
+    if (!a.second[2].empty()) {
+      EXPECT_NE(a.second[2], a.named[2]);
+    }
     if (!a.known) {
       if (unknown_label.empty()) unknown_label = a.truth;
       EXPECT_EQ(a.truth, unknown_label);

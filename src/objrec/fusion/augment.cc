@@ -22,6 +22,17 @@ void ResizeCrop(Candidate& c, double fx, double fy, int interpolation) {
   c.bbox = cv::Rect(c.bbox.tl(), size);
 }
 
+// `view` squashed horizontally to `factor` of its width, or `view` when
+// that would leave no mask pixel.
+Candidate Squashed(const Candidate& view, double factor) {
+  Candidate squashed = view;
+  if (factor != 1.0 && !view.crop.empty()) {
+    ResizeCrop(squashed, factor, 1.0, cv::INTER_AREA);
+    if (cv::countNonZero(squashed.mask) == 0) squashed = view;
+  }
+  return squashed;
+}
+
 }  // namespace
 
 void AugmentOptions::Check() const {
@@ -57,11 +68,7 @@ Candidate AugmentCandidate(const Candidate& view, const AugmentOptions& options,
   const double squash =
       options.max_squash > 0 ? 1 - unit(rng) * options.max_squash : 1.0;
 
-  Candidate squashed = view;
-  if (squash != 1.0 && !view.crop.empty()) {
-    ResizeCrop(squashed, squash, 1.0, cv::INTER_AREA);
-    if (cv::countNonZero(squashed.mask) == 0) squashed = view;
-  }
+  const Candidate squashed = Squashed(view, squash);
   Candidate out = angle != 0 ? RotateCandidate(squashed, angle) : squashed;
   out.crop = out.crop.clone();
   out.mask = out.mask.clone();
@@ -90,6 +97,17 @@ Candidate AugmentCandidate(const Candidate& view, const AugmentOptions& options,
   out.centroid_world = view.centroid_world;
   out.extent = view.extent;
   out.extent_axes = view.extent_axes;
+  return out;
+}
+
+Candidate SquashCandidate(const Candidate& view, double factor) {
+  if (!(factor > 0 && factor <= 1))
+    throw Error("augment: a squash factor must be in (0, 1]");
+  Candidate out = Squashed(view, factor);
+  out.crop = out.crop.clone();
+  out.mask = out.mask.clone();
+  out.crop_depth.release();
+  out.camera = Camera();
   return out;
 }
 

@@ -47,4 +47,13 @@ struct AugmentOptions {
 Candidate AugmentCandidate(const Candidate& view, const AugmentOptions& options,
                            uint64_t seed);
 
+// `view` with its crop and mask squashed horizontally to `factor` times
+// their width (at least 1 pixel; the height is kept), and nothing else
+// changed: what a turn of a flat face by acos(factor) about the vertical
+// axis does to it. The 3-D points are kept, the registered depth and the
+// camera are dropped (as in AugmentCandidate). The crop and mask stay as
+// they are when there is no crop or the squash would leave no mask pixel.
+// Throws objrec::Error unless 0 < factor <= 1.
+Candidate SquashCandidate(const Candidate& view, double factor);
+
 }  // namespace objrec

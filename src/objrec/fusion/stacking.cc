@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <numeric>
 #include <random>
@@ -28,6 +30,11 @@ void StackingOptions::Check() const {
     throw Error("stacking: single-view augmentations must be in [1, 64]");
   if (!(unknown_objects >= 0 && unknown_objects <= 0.5))
     throw Error("stacking: unknown_objects must be in [0, 0.5]");
+  if (turned_views.size() > 4)
+    throw Error("stacking: at most 4 turned-view factors");
+  for (double factor : turned_views)
+    if (!(factor >= 0.2 && factor <= 0.99))
+      throw Error("stacking: a turned-view factor must be in [0.2, 0.99]");
 }
 
 void CheckStackingFitsFusion(const StackingOptions& stacking,
@@ -125,6 +132,24 @@ StackingSet MakeStackingSet(const std::vector<View>& train,
     set.plan.train.push_back(false);
     set.source.push_back(source);
   }
+  // A turned view goes to its view's fold. A single view, which every fold
+  // model learns, has its turned views in the fold that scores its copies,
+  // so that this fold model has learned the view but not its turned views.
+  std::vector<int> turned_fold(set.plan.fold.begin(),
+                               set.plan.fold.begin() + train.size());
+  for (const auto& [source, fold, count] : copies)
+    if (turned_fold[source] < 0) turned_fold[source] = fold;
+  std::vector<View> turned = TurnedViews(train, options.turned_views);
+  for (size_t t = 0; t < turned.size(); ++t) {
+    const size_t i = t % train.size();
+    set.views.push_back(std::move(turned[t]));
+    set.plan.fold.push_back(turned_fold[i]);
+    set.plan.train.push_back(true);
+    set.source.push_back(static_cast<int>(i));
+  }
+  set.sample.assign(set.views.size(), true);
+  for (size_t v = set.views.size() - turned.size(); v < set.views.size(); ++v)
+    set.sample[v] = options.turned_view_samples;
   // A fold that scores nothing (fewer scored views than folds) is merged
   // away by renumbering the folds that do score.
   std::vector<int> used(folds, 0);
@@ -138,6 +163,56 @@ StackingSet MakeStackingSet(const std::vector<View>& train,
     if (f >= 0) f = renumber[f];
   set.plan.num_folds = std::max(1, kept);
   return set;
+}
+
+std::vector<View> TurnedViews(const std::vector<View>& views,
+                              const std::vector<double>& factors) {
+  std::vector<View> out;
+  out.reserve(views.size() * factors.size());
+  for (size_t k = 0; k < factors.size(); ++k)
+    for (const View& view : views) {
+      View turned = view;
+      turned.candidate = SquashCandidate(view.candidate, factors[k]);
+      turned.view_name = view.view_name + "~turned" + std::to_string(k);
+      out.push_back(std::move(turned));
+    }
+  return out;
+}
+
+std::string TurnedViewsText(const std::vector<double>& factors) {
+  if (factors.empty()) return "none";
+  std::string text;
+  for (double f : factors) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%g", f);
+    text += (text.empty() ? "" : ",") + std::string(buffer);
+  }
+  return text;
+}
+
+std::vector<double> ParseTurnedViews(const std::string& text) {
+  const std::string expected =
+      "turned views: expected \"none\" or a comma list of at most 4 factors "
+      "in [0.2, 0.99] (such as 0.7), got \"" + text + "\"";
+  if (text == "none") return {};
+  StackingOptions check;
+  check.turned_views.clear();
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t end = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, end - start);
+    char* stop = nullptr;
+    const double f = std::strtod(item.c_str(), &stop);
+    if (item.empty() || !stop || *stop != '\0') throw Error(expected);
+    check.turned_views.push_back(f);
+    start = end + 1;
+  }
+  try {
+    check.Check();
+  } catch (const Error&) {
+    throw Error(expected);
+  }
+  return check.turned_views;
 }
 
 bool CanLearnFrom(const Recognizer& recognizer, const View& view) {
@@ -157,6 +232,8 @@ FusionSamples TrainOutOfFold(const std::vector<Recognizer*>& recognizers,
   if (names.size() != recognizers.size())
     throw Error("stacking: one name per recognizer needed");
   set.plan.Check(set.views.size());
+  if (!set.sample.empty() && set.sample.size() != set.views.size())
+    throw Error("stacking: one sample flag per view needed");
   FusionSamples samples;
   samples.recognizers = names;
   std::vector<std::string> labels;
@@ -165,7 +242,8 @@ FusionSamples TrainOutOfFold(const std::vector<Recognizer*>& recognizers,
   samples.labels = LabelSet(labels);
   std::vector<int> scored;
   for (int i = 0; i < static_cast<int>(set.views.size()); ++i)
-    if (set.plan.fold[i] >= 0) scored.push_back(i);
+    if (set.plan.fold[i] >= 0 && (set.sample.empty() || set.sample[i]))
+      scored.push_back(i);
   samples.scores.assign(scored.size(), std::vector<Scores>(recognizers.size()));
   for (int i : scored)
     samples.truth.push_back(samples.labels.Id(set.views[i].label));

@@ -51,6 +51,22 @@ struct StackingOptions {
   // samples FusionModel calibrates its threshold on. The final models learn
   // every object. In [0, 0.5].
   double unknown_objects = 0.0;
+  // Turned training views (ours): per training view, one more training view
+  // for each factor here, its crop squashed horizontally to that factor of
+  // its width (SquashCandidate; 0.7 is what a flat face shows turned by 45
+  // degrees, the most a test view is from the nearest of 4 training views
+  // 90 degrees apart). They are learned like the view itself, in its fold,
+  // so the fold that scores the view learns none of them. The turned views
+  // of an object's single view go to the fold that scores the view's
+  // augmented copies: that fold model learned the view but not its turned
+  // views. With turned_view_samples (default on) their own out-of-fold
+  // scores are fusion samples too. Chosen on COIL-100's objects 2-31
+  // (factors 0.5 / 0.7 / 0.87 and 0.7 with 4 grey views: fusion top-1
+  // 0.966 / 0.976 / 0.970, 0.956 without; bench/results.md, "Turned
+  // views"). Default {0.7}; each factor in [0.2, 0.99], at most 4; empty is
+  // off.
+  std::vector<double> turned_views = {0.7};
+  bool turned_view_samples = true;
 
   // Throws objrec::Error when a value is out of range.
   void Check() const;
@@ -64,12 +80,17 @@ void CheckStackingFitsFusion(const StackingOptions& stacking,
                              const FusionOptions& fusion);
 
 // The views of an out-of-fold training: the training views first, in
-// order, then the augmented copies, with the fold plan.
+// order, then the augmented copies, then the turned views, with the fold
+// plan.
 struct StackingSet {
   std::vector<View> views;
   FoldPlan plan;
   // Per view: the index of the training view it is (or is a copy of).
   std::vector<int> source;
+  // Per view: false for a view whose out-of-fold scores are no fusion
+  // sample (a turned view without StackingOptions::turned_view_samples);
+  // empty means every scored view is one.
+  std::vector<bool> sample;
 };
 
 // Builds the stacking set of `train` (augmenting in parallel on `pool`).
@@ -79,14 +100,27 @@ StackingSet MakeStackingSet(const std::vector<View>& train,
                             const StackingOptions& options, uint64_t seed,
                             ThreadPool* pool = nullptr);
 
+// The turned views of `views` (StackingOptions::turned_views): for each
+// factor in order, each view squashed horizontally to it (SquashCandidate),
+// with its label and a view name that says which factor. Throws
+// objrec::Error for a factor out of (0, 1].
+std::vector<View> TurnedViews(const std::vector<View>& views,
+                              const std::vector<double>& factors);
+
+// The text form of turned-view factors: "none" or a comma list ("0.7").
+std::string TurnedViewsText(const std::vector<double>& factors);
+// Parses TurnedViewsText's form. Throws objrec::Error for anything else or
+// for factors that StackingOptions::Check() refuses.
+std::vector<double> ParseTurnedViews(const std::string& text);
+
 // True when `view` has what `recognizer` needs to learn from it.
 bool CanLearnFrom(const Recognizer& recognizer, const View& view);
 
 // Trains every recognizer out of fold on `set` (Recognizer::TrainOutOfFold
 // with `context`, so the final models are those of Train() with it) and
 // returns the fusion's samples:
-// every scored view of `set`, with the scores of all recognizers mapped to
-// the objects of the training views (`names` are the recognizers' specs, in
+// every scored view of `set` that is a sample, with the scores of all
+// recognizers mapped to the objects of the training views (`names` are the recognizers' specs, in
 // order). Afterwards each recognizer holds its final model, trained on the
 // training views it can learn from; a recognizer that can learn from none
 // is left untrained and scores nothing (CannotScore) in the samples.

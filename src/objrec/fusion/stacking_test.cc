@@ -40,6 +40,7 @@ StackingOptions IdentityCopies() {
   options.augment.max_brightness = 0;
   options.augment.max_squash = 0;
   options.augment.occlusion_probability = 0;
+  options.turned_views = {};
   return options;
 }
 
@@ -92,7 +93,9 @@ TEST(StackingTest, ASingleViewObjectIsOnlySampledThroughItsCopies) {
 }
 
 TEST(StackingTest, OnlySingleViewsGiveOneFoldOfCopies) {
-  const StackingSet set = MakeStackingSet(PaintedViews(3, 1), {}, 1);
+  StackingOptions options;
+  options.turned_views = {};
+  const StackingSet set = MakeStackingSet(PaintedViews(3, 1), options, 1);
   EXPECT_EQ(set.plan.num_folds, 1);
   EXPECT_EQ(set.views.size(), 3u + 3u * 8u);
   for (size_t i = 3; i < set.views.size(); ++i) {
@@ -101,12 +104,88 @@ TEST(StackingTest, OnlySingleViewsGiveOneFoldOfCopies) {
     EXPECT_EQ(set.views[i].label, set.views[set.source[i]].label);
   }
   // Deterministic given the seed.
-  const StackingSet again = MakeStackingSet(PaintedViews(3, 1), {}, 1);
+  const StackingSet again = MakeStackingSet(PaintedViews(3, 1), options, 1);
   for (size_t i = 0; i < set.views.size(); ++i)
     EXPECT_EQ(cv::norm(set.views[i].candidate.crop,
                        again.views[i].candidate.crop, cv::NORM_INF),
               0);
   EXPECT_THROW(MakeStackingSet({}, {}, 1), Error);
+}
+
+// PaintedViews whose id is painted twice, at (0, 0) and (0, 1), so that a
+// view squashed to half its width keeps it (and its colour at (1, 1)).
+std::vector<View> TwiceIdentifiedViews(int objects, int views,
+                                       int first_id = 0) {
+  std::vector<View> out = PaintedViews(objects, views, first_id);
+  for (View& v : out)
+    v.candidate.crop.at<cv::Vec3b>(0, 1) =
+        v.candidate.crop.at<cv::Vec3b>(0, 0);
+  return out;
+}
+
+TEST(StackingTest, TurnedViewsAreLearnedInTheirViewsFoldOnly) {
+  StackingOptions options = IdentityCopies();
+  options.turned_views = {0.5};
+  std::vector<View> train = TwiceIdentifiedViews(4, 3);
+  const std::vector<View> single = TwiceIdentifiedViews(1, 1, 7);
+  train.push_back(single[0]);
+  ThreadPool pool(2);
+  const StackingSet set = MakeStackingSet(train, options, 9, &pool);
+  // 13 training views, 4 x 3 x 2 + 5 copies, 13 turned views.
+  ASSERT_EQ(set.views.size(), 13u + 29u + 13u);
+  int single_copies_fold = -1;
+  for (size_t i = 13; i < 13 + 29; ++i)
+    if (set.source[i] == 12) single_copies_fold = set.plan.fold[i];
+  ASSERT_GE(single_copies_fold, 0);
+  for (size_t i = 42; i < set.views.size(); ++i) {
+    const int source = set.source[i];
+    ASSERT_EQ(source, static_cast<int>(i - 42));
+    EXPECT_TRUE(set.plan.train[i]);
+    EXPECT_EQ(set.views[i].label, train[source].label);
+    // Squashed to half the width, nothing else.
+    EXPECT_EQ(set.views[i].candidate.crop.cols, 3);
+    EXPECT_EQ(set.views[i].candidate.crop.rows, 6);
+    EXPECT_EQ(test::PaintedViewId(set.views[i].candidate),
+              test::PaintedViewId(train[source].candidate));
+    // In its view's fold; a single view's in the fold of its copies.
+    EXPECT_EQ(set.plan.fold[i],
+              source == 12 ? single_copies_fold : set.plan.fold[source]);
+  }
+  // The spy takes a turned view for its source (same id): no model that
+  // scores a view learned its turned view. The only violations are the
+  // documented leak of the single view: its 5 copies and its turned view
+  // are scored by models that learned it.
+  // Turned views are no samples unless asked for.
+  for (const bool turned_samples : {false, true}) {
+    options.turned_view_samples = turned_samples;
+    const StackingSet with = MakeStackingSet(train, options, 9, &pool);
+    std::atomic<int> violations{0};
+    test::SpyRecognizer spy(&violations);
+    const FusionSamples samples =
+        TrainOutOfFold({&spy}, {"spy"}, with, {&pool, 3});
+    EXPECT_EQ(violations.load(), 5 + 1);
+    EXPECT_EQ(samples.scores.size(),
+              12u + 24u + 5u + (turned_samples ? 13u : 0u));
+  }
+
+  options.turned_views = {1.2};
+  EXPECT_THROW(options.Check(), Error);
+  options.turned_views = {0.7, 0.7, 0.7, 0.7, 0.7};
+  EXPECT_THROW(options.Check(), Error);
+}
+
+TEST(StackingTest, TurnedViewsTextRoundTrips) {
+  EXPECT_EQ(TurnedViewsText({}), "none");
+  EXPECT_EQ(TurnedViewsText({0.7}), "0.7");
+  EXPECT_EQ(TurnedViewsText({0.85, 0.5}), "0.85,0.5");
+  EXPECT_EQ(ParseTurnedViews("none"), std::vector<double>());
+  EXPECT_EQ(ParseTurnedViews("0.7"), std::vector<double>({0.7}));
+  EXPECT_EQ(ParseTurnedViews("0.85,0.5"), std::vector<double>({0.85, 0.5}));
+  EXPECT_EQ(ParseTurnedViews(TurnedViewsText(StackingOptions().turned_views)),
+            StackingOptions().turned_views);
+  for (const char* bad : {"", "0.7,", ",0.7", "x", "0.7x", "1.5", "0.1", "nan",
+                          "0.5,0.5,0.5,0.5,0.5", "None"})
+    EXPECT_THROW(ParseTurnedViews(bad), Error) << bad;
 }
 
 TEST(StackingTest, HeldOutObjectsAreScoredOnlyByAModelThatNeverSawThem) {
@@ -238,6 +317,26 @@ TEST(AugmentTest, SquashNarrowsTheUprightCropAndLeavesTheOtherChanges) {
   EXPECT_THROW(squash.Check(), Error);
   squash.max_squash = -0.1;
   EXPECT_THROW(squash.Check(), Error);
+}
+
+TEST(AugmentTest, SquashCandidateNarrowsOnlyTheWidth) {
+  Candidate c;
+  c.crop = cv::Mat(40, 30, CV_8UC3, cv::Scalar(20, 100, 200));
+  c.mask = cv::Mat(40, 30, CV_8UC1, cv::Scalar(255));
+  c.crop_depth = cv::Mat(40, 30, CV_32F, cv::Scalar(1.0f));
+  const Candidate s = SquashCandidate(c, 0.7);
+  EXPECT_EQ(s.crop.size(), cv::Size(21, 40));
+  EXPECT_EQ(s.mask.size(), s.crop.size());
+  EXPECT_EQ(s.bbox.size(), s.crop.size());
+  EXPECT_EQ(s.MaskArea(), 21 * 40);
+  EXPECT_NEAR(cv::mean(s.crop)[2], 200, 0.5);
+  // The registered depth no longer matches the crop.
+  EXPECT_TRUE(s.crop_depth.empty());
+  // The source is not touched.
+  EXPECT_EQ(c.crop.cols, 30);
+  EXPECT_EQ(SquashCandidate(c, 1.0).crop.size(), c.crop.size());
+  EXPECT_THROW(SquashCandidate(c, 0.0), Error);
+  EXPECT_THROW(SquashCandidate(c, 1.5), Error);
 }
 
 }  // namespace

@@ -69,6 +69,10 @@ std::string TrainingText(const RecognitionTrainingOptions& options) {
   if (options.stacking.unknown_objects > 0)
     text += "unknown_objects " +
             std::to_string(options.stacking.unknown_objects) + "\n";
+  // Always, since it is on by default: galleries trained before it existed
+  // (without turned views) count as trained with other options.
+  text += "turned_views " + TurnedViewsText(options.stacking.turned_views) +
+          "\n";
   for (const std::string& spec : options.recognizers)
     text += "recognizer " + spec + "\n";
   return text;
@@ -148,7 +152,8 @@ GalleryTrainingReport TrainGallery(Gallery& gallery,
         reason = std::string("the stored models cannot be loaded (") +
                  e.what() + ")";
       }
-      if (reason.empty() && !model.Add(new_views, views, context))
+      if (reason.empty() &&
+          !model.Add(new_views, views, options.stacking.turned_views, context))
         reason = "the fusion (" + model.fusion().options().Name() +
                  ") is tied to the objects it was trained on";
     }
@@ -222,6 +227,12 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
       const double f = std::strtod(value.c_str(), &end);
       if (end && *end == '\0' && f >= 0 && f <= 0.5)
         options.stacking.unknown_objects = f;
+    } else if (key == "turned_views") {
+      // A list that does not parse (edited text) keeps the default.
+      try {
+        options.stacking.turned_views = ParseTurnedViews(value);
+      } catch (const Error&) {
+      }
     } else if (key == "recognizer") {
       recognizers.push_back(value);
     }

@@ -139,11 +139,19 @@ RecognitionModel RecognitionModel::Train(
   return model;
 }
 
-bool RecognitionModel::Add(const std::vector<View>& views,
-                           const std::vector<View>& all_views,
+bool RecognitionModel::Add(const std::vector<View>& given,
+                           const std::vector<View>& all_given,
+                           const std::vector<double>& turned_views,
                            const TrainingContext& context) {
   if (!trained()) throw Error("recognition model is not trained");
   if (!fusion_.GalleryIndependent()) return false;
+  // The final models of Train() learned every view and its turned views.
+  std::vector<View> views = given, all_views = all_given;
+  for (std::vector<View>* list : {&views, &all_views}) {
+    std::vector<View> turned = TurnedViews(*list, turned_views);
+    list->insert(list->end(), std::make_move_iterator(turned.begin()),
+                 std::make_move_iterator(turned.end()));
+  }
   // New models first, so that a failure leaves this one as it was.
   std::vector<std::unique_ptr<Recognizer>> updated;
   for (size_t r = 0; r < recognizers_.size(); ++r) {

@@ -82,13 +82,16 @@ class RecognitionModel {
                                 const RecognizerRegistry& registry,
                                 const TrainingContext& context);
 
-  // Learns `views` incrementally: each recognizer Add()s them (or, when it
-  // cannot, is retrained on `all_views`, which must contain every view the
-  // model knows plus `views`); a gallery-independent fusion is kept as it
+  // Learns `views` incrementally: each recognizer Add()s them and their
+  // turned views (`turned_views`, the factors of the stacking options the
+  // model was trained with; see StackingOptions) or, when it cannot, is
+  // retrained on `all_views` (which must contain every view the model knows
+  // plus `views`) and theirs; a gallery-independent fusion is kept as it
   // is. Recognizers left out at Train() (nothing to learn from then) stay
   // out until the next Train(). Returns false, changing nothing, when the
   // fusion is tied to the old gallery (then retrain with Train()).
   bool Add(const std::vector<View>& views, const std::vector<View>& all_views,
+           const std::vector<double>& turned_views,
            const TrainingContext& context);
 
   // The objects of the gallery: the union of the recognizers' objects.
