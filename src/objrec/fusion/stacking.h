@@ -26,6 +26,10 @@ namespace objrec {
 //    is learned by every fold model and only its augmented copies are
 //    scored: those scores come from a model that learned the copy's source,
 //    so they are better than a truly new view's would be (a leak).
+//  * Turned views (turned_views) are learned in their view's fold: the
+//    model that scores a view learned none of its turned views. A single
+//    view's turned views are scored by a model that learned the view (the
+//    leak above).
 //  * Unsupervised parts of a recognizer (bow's vocabulary) are learned per
 //    fold like the rest, so they do not leak either.
 //  * An object held out as unknown (unknown_objects) has no positive
