@@ -46,7 +46,9 @@ double ConstantAnswer(const std::vector<int>& labels) {
 constexpr int kPlattFolds = 5;
 
 struct SvmModelDeleter {
-  void operator()(svm_model* model) const { svm_free_and_destroy_model(&model); }
+  void operator()(svm_model* model) const {
+    svm_free_and_destroy_model(&model);
+  }
 };
 using SvmModelPtr = std::unique_ptr<svm_model, SvmModelDeleter>;
 
@@ -87,8 +89,8 @@ Sigmoid FitSigmoid(const std::vector<double>& decision,
     for (int i = 0; i < n; ++i) {
       const double z = decision[i] * s.a + s.b;
       // p = 1 / (1 + exp(z)), q = 1 - p.
-      const double p = z >= 0 ? std::exp(-z) / (1 + std::exp(-z))
-                              : 1 / (1 + std::exp(z));
+      const double p =
+          z >= 0 ? std::exp(-z) / (1 + std::exp(-z)) : 1 / (1 + std::exp(z));
       const double q = 1 - p;
       const double w = p * q;
       h11 += decision[i] * decision[i] * w;
@@ -155,7 +157,6 @@ double DecisionOfPositive(const svm_model& model, const svm_node* row) {
   svm_predict_values(&model, row, &value);
   return model.label[0] == 1 ? value : -value;
 }
-
 
 class SvmClassifier : public BinaryClassifier {
  public:

@@ -28,11 +28,12 @@ struct ClassifierOptions {
   ClassifierType type = ClassifierType::kSvm;
   // SVM: RBF kernel exp(-gamma |x - y|^2) on FeatureScaler's rows (squared
   // distances of about 2), cost C, Platt probabilities from a 5-fold
-  // cross-validation as libsvm's own (with seeded folds, run in parallel). Paper A chose gamma 5, C 10
-  // on its own feature scaling; on ours, 5-fold cross-validation of the
-  // out-of-fold training samples of COIL-100 (4 views per object, not the
-  // test views) puts gamma 5, C 10 lowest (top-1 0.965) and gamma <= 1 with
-  // C in [0.1, 10] on a plateau (0.970 - 0.972): defaults gamma 1, C 1.
+  // cross-validation as libsvm's own (with seeded folds, run in parallel).
+  // Paper A chose gamma 5, C 10 on its own feature scaling; on ours, 5-fold
+  // cross-validation of the out-of-fold training samples of COIL-100 (4 views
+  // per object, not the test views) puts gamma 5, C 10 lowest (top-1 0.965) and
+  // gamma <= 1 with C in [0.1, 10] on a plateau (0.970 - 0.972): defaults gamma
+  // 1, C 1.
   double svm_gamma = 1.0;
   double svm_cost = 1.0;
   // Positive samples weigh this much more than negatives in the SVM's cost

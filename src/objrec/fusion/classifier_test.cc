@@ -149,8 +149,11 @@ TEST_P(ClassifierTest, OneLabelOnlyGivesAConstant) {
   classifier->Train({{1, 2}, {3, 4}}, {1, 1}, TrainingContext(nullptr, 1));
   EXPECT_EQ(classifier->Probability({5, 5}), 1.0);
   EXPECT_THROW(classifier->Train({}, {}, TrainingContext(nullptr, 1)), Error);
-  EXPECT_THROW(classifier->Train({{1, 2}, {3}}, {0, 1}, TrainingContext(nullptr, 1)), Error);
-  EXPECT_THROW(classifier->Train({{1, 2}}, {2}, TrainingContext(nullptr, 1)), Error);
+  EXPECT_THROW(
+      classifier->Train({{1, 2}, {3}}, {0, 1}, TrainingContext(nullptr, 1)),
+      Error);
+  EXPECT_THROW(classifier->Train({{1, 2}}, {2}, TrainingContext(nullptr, 1)),
+               Error);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllTypes, ClassifierTest,

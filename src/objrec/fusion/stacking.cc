@@ -193,7 +193,8 @@ std::string TurnedViewsText(const std::vector<double>& factors) {
 std::vector<double> ParseTurnedViews(const std::string& text) {
   const std::string expected =
       "turned views: expected \"none\" or a comma list of at most 4 factors "
-      "in [0.2, 0.99] (such as 0.7), got \"" + text + "\"";
+      "in [0.2, 0.99] (such as 0.7), got \"" +
+      text + "\"";
   if (text == "none") return {};
   StackingOptions check;
   check.turned_views.clear();

@@ -124,11 +124,11 @@ bool CanLearnFrom(const Recognizer& recognizer, const View& view);
 // with `context`, so the final models are those of Train() with it) and
 // returns the fusion's samples:
 // every scored view of `set` that is a sample, with the scores of all
-// recognizers mapped to the objects of the training views (`names` are the recognizers' specs, in
-// order). Afterwards each recognizer holds its final model, trained on the
-// training views it can learn from; a recognizer that can learn from none
-// is left untrained and scores nothing (CannotScore) in the samples.
-// Throws objrec::Error like the recognizers' training.
+// recognizers mapped to the objects of the training views (`names` are the
+// recognizers' specs, in order). Afterwards each recognizer holds its final
+// model, trained on the training views it can learn from; a recognizer that can
+// learn from none is left untrained and scores nothing (CannotScore) in the
+// samples. Throws objrec::Error like the recognizers' training.
 FusionSamples TrainOutOfFold(const std::vector<Recognizer*>& recognizers,
                              const std::vector<std::string>& names,
                              const StackingSet& set,

@@ -118,8 +118,7 @@ std::vector<View> TwiceIdentifiedViews(int objects, int views,
                                        int first_id = 0) {
   std::vector<View> out = PaintedViews(objects, views, first_id);
   for (View& v : out)
-    v.candidate.crop.at<cv::Vec3b>(0, 1) =
-        v.candidate.crop.at<cv::Vec3b>(0, 0);
+    v.candidate.crop.at<cv::Vec3b>(0, 1) = v.candidate.crop.at<cv::Vec3b>(0, 0);
   return out;
 }
 

@@ -71,8 +71,8 @@ std::string TrainingText(const RecognitionTrainingOptions& options) {
             std::to_string(options.stacking.unknown_objects) + "\n";
   // Always, since it is on by default: galleries trained before it existed
   // (without turned views) count as trained with other options.
-  text += "turned_views " + TurnedViewsText(options.stacking.turned_views) +
-          "\n";
+  text +=
+      "turned_views " + TurnedViewsText(options.stacking.turned_views) + "\n";
   for (const std::string& spec : options.recognizers)
     text += "recognizer " + spec + "\n";
   return text;

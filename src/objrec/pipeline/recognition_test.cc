@@ -209,7 +209,8 @@ TEST_F(RecognitionTest, AddLearnsANewObjectWithoutRetrainingTheFusion) {
         before.push_back(
             recognition.RecognizeCandidates({v.candidate})[0].label);
   }
-  ASSERT_TRUE(model.Add(added, *train_, FastOptions().stacking.turned_views, {&pool, 1}));
+  ASSERT_TRUE(model.Add(added, *train_, FastOptions().stacking.turned_views,
+                        {&pool, 1}));
   EXPECT_EQ(model.labels().size(), 4u);
   EXPECT_EQ(model.Save().at("fusion"), fusion_before);
   const Recognition recognition(model, {});
@@ -236,7 +237,8 @@ TEST_F(RecognitionTest, AddLearnsANewObjectWithoutRetrainingTheFusion) {
   RecognitionModel tied = RecognitionModel::Train(
       first, rank, DefaultRecognizerRegistry(), {&pool, 1});
   const auto parts = tied.Save();
-  EXPECT_FALSE(tied.Add(added, *train_, FastOptions().stacking.turned_views, {&pool, 1}));
+  EXPECT_FALSE(tied.Add(added, *train_, FastOptions().stacking.turned_views,
+                        {&pool, 1}));
   EXPECT_EQ(tied.Save(), parts);  // Unchanged.
 }
 
