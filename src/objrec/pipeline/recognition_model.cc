@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
@@ -146,26 +147,33 @@ bool RecognitionModel::Add(const std::vector<View>& given,
   if (!trained()) throw Error("recognition model is not trained");
   if (!fusion_.GalleryIndependent()) return false;
   // The final models of Train() learned every view and its turned views.
-  std::vector<View> views = given, all_views = all_given;
-  for (std::vector<View>* list : {&views, &all_views}) {
-    std::vector<View> turned = TurnedViews(*list, turned_views);
-    list->insert(list->end(), std::make_move_iterator(turned.begin()),
-                 std::make_move_iterator(turned.end()));
-  }
+  const auto with_turned = [&](const std::vector<View>& list) {
+    std::vector<View> out = list;
+    std::vector<View> turned = TurnedViews(list, turned_views);
+    out.insert(out.end(), std::make_move_iterator(turned.begin()),
+               std::make_move_iterator(turned.end()));
+    return out;
+  };
+  const std::vector<View> views = with_turned(given);
+  // Every view and its turned views, made only when a recognizer cannot
+  // add incrementally and must be retrained.
+  std::optional<std::vector<View>> all_views;
   // New models first, so that a failure leaves this one as it was.
   std::vector<std::unique_ptr<Recognizer>> updated;
   for (size_t r = 0; r < recognizers_.size(); ++r) {
     const Recognizer& old = *recognizers_[r];
-    std::vector<View> learnable, all_learnable;
+    std::vector<View> learnable;
     for (const View& v : views)
       if (CanLearnFrom(old, v)) learnable.push_back(v);
-    for (const View& v : all_views)
-      if (CanLearnFrom(old, v)) all_learnable.push_back(v);
     context.Report("adding to " + specs_[r], static_cast<int>(r),
                    static_cast<int>(recognizers_.size()));
     std::unique_ptr<Recognizer> next = old.NewUntrained();
     next->Load(old.Save());
     if (!learnable.empty() && !next->Add(learnable, context)) {
+      if (!all_views) all_views = with_turned(all_given);
+      std::vector<View> all_learnable;
+      for (const View& v : *all_views)
+        if (CanLearnFrom(old, v)) all_learnable.push_back(v);
       next = old.NewUntrained();
       next->Train(all_learnable, context);
     }
