@@ -31,6 +31,7 @@ struct EvalFusionArgs {
   int unknown_negatives = FusionOptions().unknown_negatives;
   StackingOptions stacking;
   std::string turned_views = TurnedViewsText(StackingOptions().turned_views);
+  bool no_turned_view_samples = false;
   int cv_folds = 0;
   std::vector<std::string> cv_classifiers = {"svm", "tree", "mlp"};
   std::string save_fusion;
@@ -56,6 +57,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   options.protocol = FewViewsProtocol(args.protocol, global.seed);
   options.stacking = args.stacking;
   options.stacking.turned_views = ParseTurnedViews(args.turned_views);
+  options.stacking.turned_view_samples = !args.no_turned_view_samples;
   options.unknown_fraction = args.unknown;
   options.cv_folds = args.cv_folds;
   std::vector<ClassifierType> cv_types;
@@ -225,8 +227,7 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                    "each of these fractions of its width, as if turned about "
                    "its vertical axis (comma list, or none)")
       ->capture_default_str();
-  command->add_flag("--no-turned-view-samples{false}",
-                    args->stacking.turned_view_samples,
+  command->add_flag("--no-turned-view-samples", args->no_turned_view_samples,
                     "the turned views' own out-of-fold scores are no fusion "
                     "samples");
   command
