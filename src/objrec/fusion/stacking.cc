@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <numeric>
 #include <random>
@@ -177,43 +175,6 @@ std::vector<View> TurnedViews(const std::vector<View>& views,
       out.push_back(std::move(turned));
     }
   return out;
-}
-
-std::string TurnedViewsText(const std::vector<double>& factors) {
-  if (factors.empty()) return "none";
-  std::string text;
-  for (double f : factors) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof(buffer), "%g", f);
-    text += (text.empty() ? "" : ",") + std::string(buffer);
-  }
-  return text;
-}
-
-std::vector<double> ParseTurnedViews(const std::string& text) {
-  const std::string expected =
-      "turned views: expected \"none\" or a comma list of at most 4 factors "
-      "in [0.2, 0.99] (such as 0.7), got \"" +
-      text + "\"";
-  if (text == "none") return {};
-  StackingOptions check;
-  check.turned_views.clear();
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t end = std::min(text.find(',', start), text.size());
-    const std::string item = text.substr(start, end - start);
-    char* stop = nullptr;
-    const double f = std::strtod(item.c_str(), &stop);
-    if (item.empty() || !stop || *stop != '\0') throw Error(expected);
-    check.turned_views.push_back(f);
-    start = end + 1;
-  }
-  try {
-    check.Check();
-  } catch (const Error&) {
-    throw Error(expected);
-  }
-  return check.turned_views;
 }
 
 bool CanLearnFrom(const Recognizer& recognizer, const View& view) {

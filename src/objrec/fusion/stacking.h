@@ -111,12 +111,6 @@ StackingSet MakeStackingSet(const std::vector<View>& train,
 std::vector<View> TurnedViews(const std::vector<View>& views,
                               const std::vector<double>& factors);
 
-// The text form of turned-view factors: "none" or a comma list ("0.7").
-std::string TurnedViewsText(const std::vector<double>& factors);
-// Parses TurnedViewsText's form. Throws objrec::Error for anything else or
-// for factors that StackingOptions::Check() refuses.
-std::vector<double> ParseTurnedViews(const std::string& text);
-
 // True when `view` has what `recognizer` needs to learn from it.
 bool CanLearnFrom(const Recognizer& recognizer, const View& view);
 

@@ -63,5 +63,19 @@ TEST(LabelsFileNamerTest, MalformedLinesNameTheFileAndLine) {
                Error);
 }
 
+TEST(TurnedViewsTextTest, RoundTrips) {
+  EXPECT_EQ(TurnedViewsText({}), "none");
+  EXPECT_EQ(TurnedViewsText({0.7}), "0.7");
+  EXPECT_EQ(TurnedViewsText({0.85, 0.5}), "0.85,0.5");
+  EXPECT_EQ(ParseTurnedViews("none"), std::vector<double>());
+  EXPECT_EQ(ParseTurnedViews("0.7"), std::vector<double>({0.7}));
+  EXPECT_EQ(ParseTurnedViews("0.85,0.5"), std::vector<double>({0.85, 0.5}));
+  EXPECT_EQ(ParseTurnedViews(TurnedViewsText(StackingOptions().turned_views)),
+            StackingOptions().turned_views);
+  for (const char* bad : {"", "0.7,", ",0.7", "x", "0.7x", "1.5", "0.1", "nan",
+                          "0.5,0.5,0.5,0.5,0.5", "None"})
+    EXPECT_THROW(ParseTurnedViews(bad), Error) << bad;
+}
+
 }  // namespace
 }  // namespace objrec

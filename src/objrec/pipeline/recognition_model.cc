@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <optional>
 
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
+#include "objrec/io/text_file.h"
 
 namespace objrec {
 namespace {
@@ -102,6 +105,41 @@ OutOfFoldTraining TrainRecognizersOutOfFold(
   }
   context.Report("training recognizers", n, n);
   return out;
+}
+
+std::string TurnedViewsText(const std::vector<double>& factors) {
+  if (factors.empty()) return "none";
+  std::string text;
+  for (double f : factors) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%g", f);
+    text += (text.empty() ? "" : ",") + std::string(buffer);
+  }
+  return text;
+}
+
+std::vector<double> ParseTurnedViews(const std::string& text) {
+  const std::string expected =
+      "turned views: expected \"none\" or a comma list of at most 4 factors "
+      "in [0.2, 0.99] (such as 0.7), got \"" +
+      text + "\"";
+  if (text == "none") return {};
+  const std::vector<std::string> fields = SplitCsvLine(text);
+  if (fields.empty()) throw Error(expected);
+  StackingOptions check;
+  check.turned_views.clear();
+  for (const std::string& field : fields) {
+    char* stop = nullptr;
+    const double f = std::strtod(field.c_str(), &stop);
+    if (field.empty() || !stop || *stop != '\0') throw Error(expected);
+    check.turned_views.push_back(f);
+  }
+  try {
+    check.Check();
+  } catch (const Error&) {
+    throw Error(expected);
+  }
+  return check.turned_views;
 }
 
 void RecognitionTrainingOptions::Check() const {

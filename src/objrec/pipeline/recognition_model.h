@@ -64,6 +64,14 @@ struct RecognitionTrainingOptions {
   void Check() const;
 };
 
+// The text form of StackingOptions::turned_views, for the command line and
+// a gallery's stored training options: "none" or a comma list ("0.7").
+std::string TurnedViewsText(const std::vector<double>& factors);
+// Parses TurnedViewsText's form (fields trimmed as SplitCsvLine does).
+// Throws objrec::Error for anything else or for factors that
+// StackingOptions::Check() refuses.
+std::vector<double> ParseTurnedViews(const std::string& text);
+
 // Trained recognizers and the fusion over them: everything recognition
 // needs. Thread safety: Train/Add/Load alone; then the const methods are
 // thread-safe.
