@@ -159,7 +159,8 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
       "--recognizer", args->recognizers,
       "recognizer spec NAME[:key=value,...]; repeat for several (default: " +
           DefaultRecognizerSpecsText() +
-          "; those that cannot learn from the views are left out)");
+          "; with grey views also grey NBNN, see docs/fusion.md; those that "
+          "cannot learn from the views are left out)");
   command
       ->add_option("--classifier", args->classifiers,
                    "fusion classifiers: svm, tree, mlp (comma list)")

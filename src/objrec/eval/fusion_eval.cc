@@ -136,7 +136,7 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
   options.Check();
   if (views.empty()) throw Error("fusion eval: no views");
   const std::vector<std::string> specs =
-      specs_in.empty() ? DefaultRecognizerSpecs() : specs_in;
+      specs_in.empty() ? DefaultRecognizerSpecsFor(views) : specs_in;
   for (const std::string& spec : specs) registry.Create(spec);
   std::vector<std::string> names;
   for (const View& v : views) names.push_back(v.label);

@@ -127,7 +127,7 @@ struct FusionEvalResults {
 std::string FusionAnswersCsv(const FusionEvalResults& results);
 
 // Runs the protocol on `views` with the recognizers of `specs` (empty:
-// DefaultRecognizerSpecs()) created from `registry`, on `pool`. Logs
+// DefaultRecognizerSpecsFor(views), the grey set for grey views) created from `registry`, on `pool`. Logs
 // progress. Throws objrec::Error for bad options, too few views, or a
 // pretrained model that does not fit the recognizers.
 FusionEvalResults RunFusionEval(const std::vector<View>& views,

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "objrec/core/error.h"
+#include "objrec/pipeline/recognition_model.h"
 
 namespace objrec {
 namespace {
@@ -75,6 +76,36 @@ TEST(TurnedViewsTextTest, RoundTrips) {
   for (const char* bad : {"", "0.7,", ",0.7", "x", "0.7x", "1.5", "0.1", "nan",
                           "0.5,0.5,0.5,0.5,0.5", "None"})
     EXPECT_THROW(ParseTurnedViews(bad), Error) << bad;
+}
+
+View ViewOfColour(const cv::Vec3b& colour) {
+  View view;
+  view.candidate.crop = cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(100));
+  view.candidate.crop.at<cv::Vec3b>(5, 3) = colour;
+  view.source = "test";
+  return view;
+}
+
+TEST(DefaultRecognizerSpecsForTest, GreyViewsAlsoGetGreyNbnn) {
+  const std::vector<View> grey = {ViewOfColour({7, 7, 7}),
+                                  ViewOfColour({200, 200, 200})};
+  EXPECT_TRUE(AllViewsGrey(grey));
+  EXPECT_TRUE(AllViewsGrey({}));
+  EXPECT_EQ(DefaultRecognizerSpecsFor(grey), GreyRecognizerSpecs());
+  // One pixel of one view with a colour makes the set a colour one.
+  for (const cv::Vec3b& colour :
+       {cv::Vec3b(7, 7, 8), cv::Vec3b(7, 8, 7), cv::Vec3b(8, 7, 7)}) {
+    std::vector<View> views = grey;
+    views.push_back(ViewOfColour(colour));
+    EXPECT_FALSE(AllViewsGrey(views));
+    EXPECT_EQ(DefaultRecognizerSpecsFor(views), DefaultRecognizerSpecs());
+  }
+  // The grey set is the default set and grey NBNN.
+  std::vector<std::string> grey_set = GreyRecognizerSpecs();
+  ASSERT_EQ(grey_set.size(), DefaultRecognizerSpecs().size() + 1);
+  EXPECT_NE(grey_set.back().find("classifier=nbnn"), std::string::npos);
+  grey_set.pop_back();
+  EXPECT_EQ(grey_set, DefaultRecognizerSpecs());
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <optional>
 
+#include <opencv2/core.hpp>
+
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
 #include "objrec/io/text_file.h"
@@ -45,6 +47,35 @@ std::string DefaultRecognizerSpecsText() {
   for (const std::string& spec : DefaultRecognizerSpecs())
     text += (text.empty() ? "" : ", ") + spec;
   return text;
+}
+
+// Grey NBNN (bench/results.md, "A default set for grey views"): in grey on
+// the tuning subset (COIL-100 objects 2-31) the fusion gains 2.2, 0.3 and
+// 1.35 points with 1, 2 and 4 fixed views; in colour it is neutral there.
+std::vector<std::string> GreyRecognizerSpecs() {
+  std::vector<std::string> specs = DefaultRecognizerSpecs();
+  specs.push_back(
+      "bow:descriptor=gray,size_reference=moments,classifier=nbnn,root_sift="
+      "true,d_step=20");
+  return specs;
+}
+
+bool AllViewsGrey(const std::vector<View>& views) {
+  for (const View& view : views) {
+    const cv::Mat& crop = view.candidate.crop;
+    if (crop.channels() != 3) continue;  // No colour to differ.
+    cv::Mat channels[3];
+    cv::split(crop, channels);
+    if (cv::countNonZero(channels[0] != channels[1]) > 0 ||
+        cv::countNonZero(channels[1] != channels[2]) > 0)
+      return false;
+  }
+  return true;
+}
+
+std::vector<std::string> DefaultRecognizerSpecsFor(
+    const std::vector<View>& views) {
+  return AllViewsGrey(views) ? GreyRecognizerSpecs() : DefaultRecognizerSpecs();
 }
 
 OutOfFoldTraining TrainRecognizersOutOfFold(

@@ -26,6 +26,23 @@ std::vector<std::string> DefaultRecognizerSpecs();
 // The same as one line for help texts: "hs_histogram, sift_match, ...".
 std::string DefaultRecognizerSpecsText();
 
+// The recognizers objrec fuses when none are named and every view is grey
+// (a monochrome camera, the grey COIL-100 protocol): DefaultRecognizerSpecs()
+// followed by grey NBNN,
+// bow:descriptor=gray,size_reference=moments,classifier=nbnn,root_sift=true,d_step=20
+// (dense grey SIFT at full resolution; each test descriptor votes through
+// its nearest training descriptors). In grey it is the strongest single
+// recognizer; in colour it adds little to the default set and scores about
+// 5 times slower than all of it together, so colour keeps the default set.
+std::vector<std::string> GreyRecognizerSpecs();
+// Whether no view's crop has two channels that differ at some pixel (a
+// crop that is not 3-channel counts as grey). True for no views.
+bool AllViewsGrey(const std::vector<View>& views);
+// The specs to use when none are named: GreyRecognizerSpecs() when
+// AllViewsGrey(views), else DefaultRecognizerSpecs().
+std::vector<std::string> DefaultRecognizerSpecsFor(
+    const std::vector<View>& views);
+
 // Recognizers trained out of fold on one set of views (fusion/stacking.h),
 // with the samples the fusion learns from.
 struct OutOfFoldTraining {
