@@ -139,7 +139,8 @@ void AddRecognizeCommand(CLI::App& app, const GlobalOptions& global) {
       ->add_option("--recognizer", args->recognizers,
                    "recognizer spec NAME[:key=value,...] (one of " + names +
                        "); repeat for several (default: " +
-                       DefaultRecognizerSpecsText() + ")")
+                       DefaultRecognizerSpecsText() +
+                       ", with grey NBNN too when every view is grey)")
       ->allow_extra_args(false);
   command->add_option("--gallery", args->gallery,
                       "recognize with the models stored in this gallery "

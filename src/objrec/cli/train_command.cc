@@ -87,7 +87,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
       "recognizer spec NAME[:key=value,...]; repeat for several (default: "
       "those of the stored models, else " +
           DefaultRecognizerSpecsText() +
-          "; those that cannot learn from the views are left out)");
+          ", with grey NBNN too when every view is grey; those that cannot "
+          "learn from the views are left out)");
   command->add_option("--classifier", args->classifier,
                       "fusion classifier: svm, tree or mlp (default: the "
                       "stored models', else svm)");

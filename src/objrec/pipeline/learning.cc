@@ -85,10 +85,11 @@ std::string TrainCommand(const Gallery& gallery) {
 }  // namespace
 
 GalleryTrainingReport TrainGallery(Gallery& gallery,
-                                   const RecognitionTrainingOptions& options,
+                                   const RecognitionTrainingOptions& given,
                                    const RecognizerRegistry& registry,
                                    const TrainingContext& context, bool full) {
-  options.Check();
+  given.Check();
+  RecognitionTrainingOptions options = given;
   GalleryTrainingReport report;
   auto start = Clock::now();
   const int64_t revision = gallery.Revision();
@@ -107,6 +108,10 @@ GalleryTrainingReport TrainGallery(Gallery& gallery,
                 "gallery has " + std::to_string(report.num_objects) +
                 " (teach more with objrec learn or objrec gallery add)");
 
+  // The specs are stored by name: a gallery of grey views trained with the
+  // default keeps its grey set until other specs are asked for.
+  if (options.recognizers.empty())
+    options.recognizers = DefaultRecognizerSpecsFor(views);
   const std::optional<StoredModels> stored = gallery.Models();
   const bool same_options =
       stored && stored->parts.count(kTrainingPart) &&

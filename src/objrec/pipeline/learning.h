@@ -42,6 +42,8 @@ struct GalleryTrainingReport {
 // (incremental); otherwise, or with `full`, everything is retrained. A
 // gallery whose models are current and of these options is left alone
 // (report.num_new_views 0).
+// Empty options.recognizers are DefaultRecognizerSpecsFor(the gallery's
+// views), stored by name like named ones.
 // Throws objrec::Error when the gallery has fewer than 2 objects, like
 // RecognitionModel::Train, or when storing fails (the stored models are
 // then unchanged).

@@ -174,7 +174,6 @@ std::vector<double> ParseTurnedViews(const std::string& text) {
 }
 
 void RecognitionTrainingOptions::Check() const {
-  if (recognizers.empty()) throw Error("training: no recognizers named");
   stacking.Check();
   fusion.Check();
   CheckStackingFitsFusion(stacking, fusion);
@@ -191,7 +190,10 @@ RecognitionModel RecognitionModel::Train(
     const RecognizerRegistry& registry, const TrainingContext& context) {
   options.Check();
   OutOfFoldTraining trained = TrainRecognizersOutOfFold(
-      views, options.recognizers, registry, options.stacking, context);
+      views,
+      options.recognizers.empty() ? DefaultRecognizerSpecsFor(views)
+                                  : options.recognizers,
+      registry, options.stacking, context);
   RecognitionModel model;
   context.Report("training the fusion", 0, 1);
   const auto start = std::chrono::steady_clock::now();

@@ -71,13 +71,13 @@ OutOfFoldTraining TrainRecognizersOutOfFold(
 
 // What a recognition model is trained with.
 struct RecognitionTrainingOptions {
-  // Recognizer specs (default DefaultRecognizerSpecs()).
-  std::vector<std::string> recognizers = DefaultRecognizerSpecs();
+  // Recognizer specs. Default empty: DefaultRecognizerSpecsFor(the training
+  // views), so grey views also get grey NBNN.
+  std::vector<std::string> recognizers;
   StackingOptions stacking;
   FusionOptions fusion;
 
-  // Throws objrec::Error when a value is out of range or no recognizer is
-  // named.
+  // Throws objrec::Error when a value is out of range.
   void Check() const;
 };
 

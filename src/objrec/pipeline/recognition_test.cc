@@ -7,6 +7,8 @@
 #include <optional>
 #include <set>
 
+#include <opencv2/imgproc.hpp>
+
 #include "objrec/core/error.h"
 #include "objrec/io/frame_io.h"
 #include "objrec/segmentation/segmenter.h"
@@ -91,6 +93,43 @@ class RecognitionTest : public ::testing::Test {
 std::vector<ObjectModel>* RecognitionTest::catalog_ = nullptr;
 std::vector<View>* RecognitionTest::train_ = nullptr;
 std::vector<View>* RecognitionTest::test_ = nullptr;
+
+TEST_F(RecognitionTest, WithoutNamedRecognizersGreyViewsAlsoGetGreyNbnn) {
+  ThreadPool pool(2);
+  // New pixels: the copies share their crops' with the fixture's views.
+  const auto grey_copy = [](const cv::Mat& crop) {
+    cv::Mat g, out;
+    cv::cvtColor(crop, g, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(g, out, cv::COLOR_GRAY2BGR);
+    return out;
+  };
+  std::vector<View> grey = *train_;
+  for (View& view : grey) view.candidate.crop = grey_copy(view.candidate.crop);
+  const RecognitionTrainingOptions defaults;
+  ASSERT_TRUE(defaults.recognizers.empty());
+  EXPECT_EQ(DefaultRecognizerSpecsFor(*train_), DefaultRecognizerSpecs());
+  // The synthetic views have depth and points: every recognizer learns.
+  const RecognitionModel model = RecognitionModel::Train(
+      grey, defaults, DefaultRecognizerRegistry(), {&pool, 1});
+  EXPECT_EQ(model.specs(), GreyRecognizerSpecs());
+  // Red and blue are about the same grey here, but boxes and cans differ:
+  // the grey model tells the shapes of new grey views apart.
+  std::vector<Candidate> candidates = TestCandidates();
+  for (Candidate& c : candidates) c.crop = grey_copy(c.crop);
+  const std::vector<CandidateResult> results =
+      Recognition(model, {}).RecognizeCandidates(candidates, &pool);
+  ASSERT_EQ(results.size(), test_->size());
+  int right_shape = 0;
+  for (size_t i = 0; i < results.size(); ++i) {
+    EXPECT_EQ(results[i].recognizers.size(), GreyRecognizerSpecs().size());
+    const std::string& truth = (*test_)[i].label;
+    const std::string named = results[i].label.value_or("");
+    right_shape += named.size() > 4 &&
+                   named.substr(named.size() - 4) ==
+                       truth.substr(truth.size() - 4);
+  }
+  EXPECT_GE(right_shape, 11) << right_shape << " of " << results.size();
+}
 
 TEST_F(RecognitionTest, NamesNewViewsOfEveryObject) {
   ThreadPool pool(2);
