@@ -3,7 +3,8 @@
 # --interactive from a pipe), objrec train (full, incremental, up to date),
 # objrec recognize --gallery with stored models, stale models, bad input that
 # leaves the gallery unchanged, a reader recognizing while a writer learns,
-# and SIGKILL of learn and train at random moments.
+# SIGKILL of learn and train at random moments, and a grey gallery's
+# default set (grey NBNN too, kept by name).
 objrec=$1 tmp=$2
 source "$(dirname "$0")/lib.sh"
 rm -rf "$tmp" && mkdir -p "$tmp"
@@ -162,4 +163,35 @@ done
 echo "ok: $i runs (learn ${run_ms} ms), $kills killed, $states consistent states"
 "$objrec" --log-level warn train --gallery "$k" >/dev/null
 expect_ok "the killed gallery still recognizes" "3 candidates" "$objrec" --log-level warn recognize --gallery "$k" "$scene"
+
+# A gallery of grey views: its first training without --recognizer adds grey
+# NBNN to the default set, stores the specs, and keeps them when a colour
+# view comes.
+mkdir -p "$tmp/grey"
+python3 - "$tmp/grey" <<'PY'
+import struct, sys, zlib
+def png(path, f, colour=False, w=96, h=96):
+    rows = b"".join(b"\x00" + bytes(v for x in range(w) for v in f(x, y)) for y in range(h))
+    def chunk(t, d):
+        return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xFFFFFFFF)
+    header = struct.pack(">IIBBBBB", w, h, 8, 2 if colour else 0, 0, 0, 0)
+    open(path, "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) +
+                           chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
+d = sys.argv[1]
+for v in range(2):
+    png(f"{d}/a{v}.png", lambda x, y: [120 + (x // 6 + y // 6 + v) % 2 * 100 if 20 < x < 76 and 20 < y < 76 else 0])
+    png(f"{d}/b{v}.png", lambda x, y: [90 + (x * x + y * y + 50 * v) // 300 % 3 * 60 if (x - 48) ** 2 + (y - 48) ** 2 < 900 else 0])
+png(f"{d}/c0.png", lambda x, y: [200, 40, 40] if 20 < x < 76 and 30 < y < 66 else [0, 0, 0], colour=True)
+PY
+gg=$tmp/grey.db
+"$objrec" gallery init --gallery "$gg" >/dev/null
+"$objrec" gallery add --gallery "$gg" --name boxy "$tmp/grey/a0.png" "$tmp/grey/a1.png" >/dev/null
+"$objrec" gallery add --gallery "$gg" --name round "$tmp/grey/b0.png" "$tmp/grey/b1.png" >/dev/null
+expect_ok "a grey gallery's first training adds grey NBNN" "silhouette, correlogram:h_bins=1,s_bins=1,v_bins=16, bow:descriptor=gray,size_reference=moments,classifier=nbnn" \
+  "$objrec" --log-level warn train --gallery "$gg"
+expect_ok "then it is up to date" "up to date" "$objrec" --log-level warn train --gallery "$gg"
+"$objrec" gallery add --gallery "$gg" --name red "$tmp/grey/c0.png" >/dev/null
+expect_ok "a colour view later: the stored set, incrementally" "incremental training of .*classifier=nbnn.* on 5 views of 3 objects" \
+  "$objrec" --log-level warn train --gallery "$gg"
+expect_ok "a full training keeps it too" "classifier=nbnn" "$objrec" --log-level warn train --gallery "$gg" --full
 finish
