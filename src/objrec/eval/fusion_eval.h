@@ -127,9 +127,9 @@ struct FusionEvalResults {
 std::string FusionAnswersCsv(const FusionEvalResults& results);
 
 // Runs the protocol on `views` with the recognizers of `specs` (empty:
-// DefaultRecognizerSpecsFor(views), the grey set for grey views) created from `registry`, on `pool`. Logs
-// progress. Throws objrec::Error for bad options, too few views, or a
-// pretrained model that does not fit the recognizers.
+// DefaultRecognizerSpecsFor(views), the grey set for grey views) created from
+// `registry`, on `pool`. Logs progress. Throws objrec::Error for bad options,
+// too few views, or a pretrained model that does not fit the recognizers.
 FusionEvalResults RunFusionEval(const std::vector<View>& views,
                                 const RecognizerRegistry& registry,
                                 const std::vector<std::string>& specs,

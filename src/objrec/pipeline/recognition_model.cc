@@ -4,9 +4,8 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <optional>
-
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"

@@ -4,10 +4,9 @@
 
 #include <filesystem>
 #include <mutex>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
-
-#include <opencv2/imgproc.hpp>
 
 #include "objrec/core/error.h"
 #include "objrec/io/frame_io.h"
@@ -124,9 +123,8 @@ TEST_F(RecognitionTest, WithoutNamedRecognizersGreyViewsAlsoGetGreyNbnn) {
     EXPECT_EQ(results[i].recognizers.size(), GreyRecognizerSpecs().size());
     const std::string& truth = (*test_)[i].label;
     const std::string named = results[i].label.value_or("");
-    right_shape += named.size() > 4 &&
-                   named.substr(named.size() - 4) ==
-                       truth.substr(truth.size() - 4);
+    right_shape += named.size() > 4 && named.substr(named.size() - 4) ==
+                                           truth.substr(truth.size() - 4);
   }
   EXPECT_GE(right_shape, 11) << right_shape << " of " << results.size();
 }
