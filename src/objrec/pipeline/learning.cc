@@ -110,8 +110,7 @@ GalleryTrainingReport TrainGallery(Gallery& gallery,
 
   // The specs are stored by name: a gallery of grey views trained with the
   // default keeps its grey set until other specs are asked for.
-  if (options.recognizers.empty())
-    options.recognizers = DefaultRecognizerSpecsFor(views);
+  options.recognizers = options.SpecsFor(views);
   const std::optional<StoredModels> stored = gallery.Models();
   const bool same_options =
       stored && stored->parts.count(kTrainingPart) &&

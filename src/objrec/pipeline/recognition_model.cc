@@ -172,6 +172,11 @@ std::vector<double> ParseTurnedViews(const std::string& text) {
   return check.turned_views;
 }
 
+std::vector<std::string> RecognitionTrainingOptions::SpecsFor(
+    const std::vector<View>& views) const {
+  return recognizers.empty() ? DefaultRecognizerSpecsFor(views) : recognizers;
+}
+
 void RecognitionTrainingOptions::Check() const {
   stacking.Check();
   fusion.Check();
@@ -189,10 +194,7 @@ RecognitionModel RecognitionModel::Train(
     const RecognizerRegistry& registry, const TrainingContext& context) {
   options.Check();
   OutOfFoldTraining trained = TrainRecognizersOutOfFold(
-      views,
-      options.recognizers.empty() ? DefaultRecognizerSpecsFor(views)
-                                  : options.recognizers,
-      registry, options.stacking, context);
+      views, options.SpecsFor(views), registry, options.stacking, context);
   RecognitionModel model;
   context.Report("training the fusion", 0, 1);
   const auto start = std::chrono::steady_clock::now();

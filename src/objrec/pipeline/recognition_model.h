@@ -77,6 +77,10 @@ struct RecognitionTrainingOptions {
   StackingOptions stacking;
   FusionOptions fusion;
 
+  // The specs to train on `views`: `recognizers`, or when empty
+  // DefaultRecognizerSpecsFor(views).
+  std::vector<std::string> SpecsFor(const std::vector<View>& views) const;
+
   // Throws objrec::Error when a value is out of range.
   void Check() const;
 };
