@@ -104,8 +104,9 @@ Candidate SquashCandidate(const Candidate& view, double factor) {
   if (!(factor > 0 && factor <= 1))
     throw Error("augment: a squash factor must be in (0, 1]");
   Candidate out = Squashed(view, factor);
-  out.crop = out.crop.clone();
-  out.mask = out.mask.clone();
+  // Unsquashed (factor 1, or nothing left): pixels of its own all the same.
+  if (out.crop.data == view.crop.data) out.crop = out.crop.clone();
+  if (out.mask.data == view.mask.data) out.mask = out.mask.clone();
   out.crop_depth.release();
   out.camera = Camera();
   return out;
