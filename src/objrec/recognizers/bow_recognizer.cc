@@ -515,6 +515,9 @@ void ReadBowOptions(OptionReader& reader, BowOptions& options,
   reader.ReadChoice("size_reference", options.grid.size_reference,
                     {{"bbox", SizeReference::kBoundingBox},
                      {"moments", SizeReference::kMoments}});
+  reader.Read("size_divisor", options.grid.size_divisor);
+  reader.Read("size_factor", options.grid.size_factor);
+  reader.Read("num_sizes", options.grid.num_sizes);
   reader.Read("words", options.vocabulary.num_words);
   reader.Read("max_descriptors", options.vocabulary.max_descriptors);
   reader.Read("kmeans_iterations", options.vocabulary.max_iterations);

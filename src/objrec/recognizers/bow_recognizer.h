@@ -91,7 +91,8 @@ struct BowOptions {
 };
 
 // Binds the keys descriptor (unless !with_descriptor), orientation, d_step,
-// size_reference (bbox | moments), words, max_descriptors,
+// size_reference (bbox | moments), size_divisor, size_factor, num_sizes
+// (the grid's keypoint sizes, DenseGridOptions), words, max_descriptors,
 // kmeans_iterations, vocabulary_views, cost, rings, augment_rotations,
 // soft_words, soft_sigma, root_sift, classifier (svm | nbnn),
 // nbnn_neighbors, nbnn_checks, sift_scale (full | octave) and

@@ -350,6 +350,35 @@ TEST(BowRecognizerTest, RegistryParsesOptions) {
   EXPECT_THROW(registry.Create("bow:nbnn_neighbors=0"), Error);
 }
 
+TEST(BowRecognizerTest, RegistryParsesGridSizes) {
+  const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  auto r = registry.Create("bow:num_sizes=2,size_divisor=32,size_factor=3");
+  const BowOptions& o = dynamic_cast<BowRecognizer*>(r.get())->options();
+  EXPECT_EQ(o.grid.num_sizes, 2);
+  EXPECT_EQ(o.grid.size_divisor, 32.0);
+  EXPECT_EQ(o.grid.size_factor, 3.0);
+  EXPECT_THROW(registry.Create("bow:num_sizes=0"), Error);
+  EXPECT_THROW(registry.Create("bow:num_sizes=17"), Error);
+  EXPECT_THROW(registry.Create("bow_fused:size_divisor=0"), Error);
+  EXPECT_THROW(registry.Create("bow:size_factor=0.5"), Error);
+
+  // Fewer sizes: the same grid locations (location-major) with the largest
+  // sizes left out.
+  const Candidate& view = Synthetic().train[0].candidate;
+  BowOptions four, two = o;
+  two.grid.size_divisor = four.grid.size_divisor;
+  two.grid.size_factor = four.grid.size_factor;
+  const std::vector<cv::KeyPoint> all = BowKeypoints(view, four);
+  const std::vector<cv::KeyPoint> fewer = BowKeypoints(view, two);
+  ASSERT_FALSE(fewer.empty());
+  ASSERT_EQ(all.size(), 2 * fewer.size());
+  for (size_t i = 0; i < fewer.size(); ++i) {
+    const cv::KeyPoint& same = all[(i / 2) * 4 + i % 2];
+    EXPECT_EQ(fewer[i].pt, same.pt);
+    EXPECT_FLOAT_EQ(fewer[i].size, same.size);
+  }
+}
+
 TEST(BowRecognizerTest, StandardizeScores) {
   const std::vector<double> z = StandardizeScores({1, 2, 3});
   EXPECT_NEAR(z[0], -std::sqrt(1.5), 1e-12);
