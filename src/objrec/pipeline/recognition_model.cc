@@ -48,14 +48,17 @@ std::string DefaultRecognizerSpecsText() {
   return text;
 }
 
-// Grey NBNN (bench/results.md, "A default set for grey views"): in grey on
-// the tuning subset (COIL-100 objects 2-31) the fusion gains 2.2, 0.3 and
-// 1.35 points with 1, 2 and 4 fixed views; in colour it is neutral there.
+// Grey NBNN (bench/results.md, "A default set for grey views" and "Grey
+// NBNN with one keypoint size"): in grey on the tuning subset (COIL-100
+// objects 2-31) it lifts the fusion with 1, 2 and 4 fixed views; in colour
+// it is neutral there. One keypoint size, D / 32 (the second of paper B's
+// four), scores about 12 times faster than all four and is more accurate
+// alone with 2 and 4 views.
 std::vector<std::string> GreyRecognizerSpecs() {
   std::vector<std::string> specs = DefaultRecognizerSpecs();
   specs.push_back(
       "bow:descriptor=gray,size_reference=moments,classifier=nbnn,root_sift="
-      "true,d_step=20");
+      "true,d_step=20,num_sizes=1,size_divisor=32");
   return specs;
 }
 

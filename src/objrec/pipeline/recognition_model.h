@@ -29,11 +29,12 @@ std::string DefaultRecognizerSpecsText();
 // The recognizers objrec fuses when none are named and every view is grey
 // (a monochrome camera, the grey COIL-100 protocol): DefaultRecognizerSpecs()
 // followed by grey NBNN,
-// bow:descriptor=gray,size_reference=moments,classifier=nbnn,root_sift=true,d_step=20
-// (dense grey SIFT at full resolution; each test descriptor votes through
-// its nearest training descriptors). In grey it is the strongest single
-// recognizer; in colour it adds little to the default set and scores about
-// 5 times slower than all of it together, so colour keeps the default set.
+// bow:descriptor=gray,size_reference=moments,classifier=nbnn,root_sift=true,
+// d_step=20,num_sizes=1,size_divisor=32 (dense grey SIFT at full
+// resolution, one keypoint size; each test descriptor votes through its
+// nearest training descriptors). In grey it is the strongest single
+// recognizer; in colour it adds nothing to the default set on the tuning
+// subset, so colour keeps the default set.
 std::vector<std::string> GreyRecognizerSpecs();
 // Whether no view's crop has two channels that differ at some pixel (a
 // crop that is not 3-channel counts as grey). True for no views.
