@@ -114,6 +114,18 @@ void DenseGridOptions::Check() const {
     throw Error("dense grid: size_factor must be in [1, 16]");
   if (num_sizes < 1 || num_sizes > 16)
     throw Error("dense grid: num_sizes must be in [1, 16]");
+  // A keypoint far larger than the object only costs time (and a size of
+  // 1e20 pixels overflows SIFT's integer window arithmetic).
+  if (LargestSizeOverReference() > kMaxSizeOverReference)
+    throw Error(
+        "dense grid: the largest keypoint size, size_factor^(num_sizes"
+        " - 1) / size_divisor of the mask's size, must be at most " +
+        std::to_string(static_cast<int>(kMaxSizeOverReference)) + " (got " +
+        std::to_string(LargestSizeOverReference()) + ")");
+}
+
+double DenseGridOptions::LargestSizeOverReference() const {
+  return std::pow(size_factor, num_sizes - 1) / size_divisor;
 }
 
 MaskGeometry ComputeMaskGeometry(const cv::Mat& mask) {

@@ -43,9 +43,15 @@ struct DenseGridOptions {
   double size_factor = 2.5;
   int num_sizes = 4;
 
+  // The largest keypoint size over D: size_factor^(num_sizes-1) /
+  // size_divisor (0.195 by default).
+  double LargestSizeOverReference() const;
+  static constexpr double kMaxSizeOverReference = 4.0;
+
   // Throws objrec::Error when a value is out of range or not finite
   // (d_step in [1, 200], size_divisor in (0, 10000], size_factor in
-  // [1, 16], num_sizes in [1, 16]).
+  // [1, 16], num_sizes in [1, 16], and the largest keypoint at most
+  // kMaxSizeOverReference times D).
   void Check() const;
 };
 

@@ -100,6 +100,20 @@ TEST(DenseKeypointsTest, OptionsAreChecked) {
   options = DenseGridOptions();
   options.num_sizes = 0;
   EXPECT_THROW(options.Check(), Error);
+  // Sizes each in range whose largest keypoint would dwarf the object.
+  options = DenseGridOptions();
+  options.size_divisor = 1e-6;
+  EXPECT_THROW(options.Check(), Error);
+  options = DenseGridOptions();
+  options.size_factor = 16;
+  options.num_sizes = 16;
+  EXPECT_THROW(options.Check(), Error);
+  options.size_divisor = 10000;  // 16^15 / 1e4 is still far too large.
+  EXPECT_THROW(options.Check(), Error);
+  options = DenseGridOptions();
+  options.num_sizes = 1;
+  options.size_divisor = 0.25;  // One keypoint of 4 D: the largest allowed.
+  EXPECT_NO_THROW(options.Check());
   EXPECT_TRUE(
       DenseGridKeypoints(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), {}).empty());
   EXPECT_THROW(ParseKeypointOrientation("diagonal"), Error);
