@@ -115,7 +115,7 @@ void DenseGridOptions::Check() const {
   if (num_sizes < 1 || num_sizes > 16)
     throw Error("dense grid: num_sizes must be in [1, 16]");
   // A keypoint far larger than the object only costs time (and a size of
-  // 1e20 pixels overflows SIFT's integer window arithmetic).
+  // 1e20 pixels would overflow the integer arithmetic of SIFT's window).
   if (LargestSizeOverReference() > kMaxSizeOverReference)
     throw Error(
         "dense grid: the largest keypoint size, size_factor^(num_sizes"
