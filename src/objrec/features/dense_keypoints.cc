@@ -124,8 +124,8 @@ void DenseGridOptions::Check() const {
         std::to_string(LargestSizeOverReference()) + ")");
 }
 
-double DenseGridOptions::LargestSizeOverReference() const {
-  return std::pow(size_factor, num_sizes - 1) / size_divisor;
+double DenseGridOptions::KeypointSize(double reference, int l) const {
+  return reference / size_divisor * std::pow(size_factor, l);
 }
 
 MaskGeometry ComputeMaskGeometry(const cv::Mat& mask) {
@@ -154,8 +154,7 @@ std::vector<cv::KeyPoint> DenseGridKeypoints(const cv::Mat& mask,
   std::vector<float> sizes(options.num_sizes);
   for (int l = 0; l < options.num_sizes; ++l)
     sizes[l] = std::max(kMinKeypointSize,
-                        static_cast<float>(reference / options.size_divisor *
-                                           std::pow(options.size_factor, l)));
+                        static_cast<float>(options.KeypointSize(reference, l)));
   const cv::Rect& box = geometry.bbox;
   const int i_min =
       static_cast<int>(std::floor((box.x - geometry.centre.x) / step));

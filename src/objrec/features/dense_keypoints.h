@@ -43,9 +43,13 @@ struct DenseGridOptions {
   double size_factor = 2.5;
   int num_sizes = 4;
 
-  // The largest keypoint size over D: size_factor^(num_sizes-1) /
-  // size_divisor (0.195 by default).
-  double LargestSizeOverReference() const;
+  // Keypoint size l for a mask of size D = `reference`:
+  // reference / size_divisor * size_factor^l (before kMinKeypointSize).
+  double KeypointSize(double reference, int l) const;
+  // The largest over D, KeypointSize(1, num_sizes - 1) (0.195 by default).
+  double LargestSizeOverReference() const {
+    return KeypointSize(1.0, num_sizes - 1);
+  }
   static constexpr double kMaxSizeOverReference = 4.0;
 
   // Throws objrec::Error when a value is out of range or not finite

@@ -365,9 +365,8 @@ TEST(BowRecognizerTest, RegistryParsesGridSizes) {
   // Fewer sizes: the same grid locations (location-major) with the largest
   // sizes left out.
   const Candidate& view = Synthetic().train[0].candidate;
-  BowOptions four, two = o;
-  two.grid.size_divisor = four.grid.size_divisor;
-  two.grid.size_factor = four.grid.size_factor;
+  BowOptions four, two;
+  two.grid.num_sizes = 2;
   const std::vector<cv::KeyPoint> all = BowKeypoints(view, four);
   const std::vector<cv::KeyPoint> fewer = BowKeypoints(view, two);
   ASSERT_FALSE(fewer.empty());
