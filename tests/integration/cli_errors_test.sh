@@ -126,6 +126,10 @@ for protocol in views fusion; do
   expect_error "eval $protocol --mask_threshold abc" "--mask_threshold" \
     "$objrec" eval "$protocol" --mask_threshold abc --recognizer hs_histogram --dataset "$h/ds_nul"
 done
+expect_error "eval fusion: a classifier parameter without its type" "classifier spec 'cost=3' has no type" \
+  "$objrec" eval fusion --fixed-views 0 --classifier cost=3,svm --dataset "$h/ds_nul"
+expect_error "eval fusion: a classifier parameter out of range" "svm cost must be in" \
+  "$objrec" eval fusion --fixed-views 0 --classifier svm:cost=0 --dataset "$h/ds_nul"
 
 echo "== global options and config files"
 expect_error "--threads -1" "--threads: must be in \[0, [0-9]+\] \(0 = one per core\), got -1$" \

@@ -58,6 +58,11 @@ expect_ok "turned views are another training too" "full because the stored model
   "$objrec" --log-level warn train --gallery "$g" --turned-views 0.8,0.6
 expect_ok "and are kept as the stored option" "up to date" "$objrec" --log-level warn train --gallery "$g"
 expect_error "a turned-view factor out of range" "turned views: expected" "$objrec" train --gallery "$g" --turned-views 1.5
+expect_ok "a classifier's own parameters are another training too" "full because the stored models were trained with other options" \
+  "$objrec" --log-level warn train --gallery "$g" --classifier svm:cost=0.5
+expect_ok "and are kept as the stored option" "up to date" "$objrec" --log-level warn train --gallery "$g"
+expect_error "a classifier key of another type" "classifier svm: unknown option 'max_depth'" \
+  "$objrec" train --gallery "$g" --classifier svm:max_depth=3
 
 expect_ok "recognize a scene with the stored models" "3 candidates" \
   "$objrec" --log-level warn recognize --gallery "$g" --json "$tmp/r.json" "$scene"

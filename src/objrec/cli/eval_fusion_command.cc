@@ -65,10 +65,10 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
     cv_types.push_back(ParseClassifierType(classifier));
   options.cv_grid = PaperAGrid(cv_types);
   options.fusions.clear();
-  for (const std::string& classifier : args.classifiers)
+  for (const std::string& classifier : JoinClassifierSpecs(args.classifiers))
     for (const std::string& features : args.features) {
       FusionOptions fusion;
-      fusion.classifier.type = ParseClassifierType(classifier);
+      fusion.classifier = ParseClassifierOptions(classifier);
       fusion.features = ParseFusionFeatures(features);
       fusion.per_object = args.per_object;
       fusion.threshold = args.threshold;
@@ -163,7 +163,9 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
           "cannot learn from the views are left out)");
   command
       ->add_option("--classifier", args->classifiers,
-                   "fusion classifiers: svm, tree, mlp (comma list)")
+                   "fusion classifier specs TYPE[:key=value,...], TYPE svm, "
+                   "tree or mlp (comma list: svm,tree or "
+                   "svm:gamma=2,cost=0.3,mlp; docs/fusion.md)")
       ->delimiter(',')
       ->capture_default_str();
   command

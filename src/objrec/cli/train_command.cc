@@ -28,14 +28,14 @@ struct TrainArgs {
 void Run(const TrainArgs& args, const GlobalOptions& global) {
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
   for (const std::string& spec : args.recognizers) registry.Create(spec);
-  if (!args.classifier.empty()) ParseClassifierType(args.classifier);
+  if (!args.classifier.empty()) ParseClassifierOptions(args.classifier);
   if (!args.features.empty()) ParseFusionFeatures(args.features);
   Gallery gallery = Gallery::Open(args.gallery, Gallery::Mode::kReadWrite);
   // What is not given is as the stored models were trained (else default).
   RecognitionTrainingOptions options = StoredTrainingOptions(gallery);
   if (!args.recognizers.empty()) options.recognizers = args.recognizers;
   if (!args.classifier.empty())
-    options.fusion.classifier.type = ParseClassifierType(args.classifier);
+    options.fusion.classifier = ParseClassifierOptions(args.classifier);
   if (!args.features.empty())
     options.fusion.features = ParseFusionFeatures(args.features);
   if (args.unknown_negatives)
@@ -90,8 +90,9 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
           ", with grey NBNN too when every view is grey; those that cannot "
           "learn from the views are left out)");
   command->add_option("--classifier", args->classifier,
-                      "fusion classifier: svm, tree or mlp (default: the "
-                      "stored models', else svm)");
+                      "fusion classifier spec TYPE[:key=value,...], TYPE "
+                      "svm, tree or mlp (svm:cost=0.3; docs/fusion.md) "
+                      "(default: the stored models', else svm)");
   command->add_option("--features", args->features,
                       "fusion features: object (works for any gallery, "
                       "allows incremental learning) or rank (paper A) "

@@ -3,6 +3,7 @@
 #include <svm.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -13,6 +14,7 @@
 
 #include "objrec/core/error.h"
 #include "objrec/fusion/ml_models.h"
+#include "objrec/recognizers/registry.h"
 
 namespace objrec {
 namespace {
@@ -461,6 +463,49 @@ ClassifierType ParseClassifierType(const std::string& name) {
   throw Error("unknown classifier '" + name + "' (valid: svm, tree, mlp)");
 }
 
+ClassifierOptions ParseClassifierOptions(const std::string& spec) {
+  const RecognizerSpec parsed = ParseRecognizerSpec(spec, "classifier");
+  ClassifierOptions options;
+  options.type = ParseClassifierType(parsed.name);
+  OptionReader reader("classifier " + parsed.name, parsed.options);
+  switch (options.type) {
+    case ClassifierType::kSvm:
+      reader.Read("gamma", options.svm_gamma);
+      reader.Read("cost", options.svm_cost);
+      reader.Read("positive_weight", options.svm_positive_weight);
+      break;
+    case ClassifierType::kTree:
+      reader.Read("min_samples", options.tree_min_samples);
+      reader.Read("max_depth", options.tree_max_depth);
+      break;
+    case ClassifierType::kMlp:
+      reader.Read("hidden", options.mlp_hidden);
+      reader.Read("iterations", options.mlp_iterations);
+      break;
+  }
+  reader.Finish();
+  options.Check();
+  return options;
+}
+
+std::vector<std::string> JoinClassifierSpecs(
+    const std::vector<std::string>& items) {
+  std::vector<std::string> specs;
+  for (const std::string& item : items) {
+    const bool continues = item.find('=') != std::string::npos &&
+                           item.find(':') == std::string::npos;
+    if (!continues) {
+      specs.push_back(item);
+    } else if (specs.empty()) {
+      throw Error("classifier spec '" + item +
+                  "' has no type (write svm:" + item + ")");
+    } else {
+      specs.back() += "," + item;
+    }
+  }
+  return specs;
+}
+
 void ClassifierOptions::Check() const {
   auto finite_positive = [](double v) { return std::isfinite(v) && v > 0; };
   if (!finite_positive(svm_gamma) || svm_gamma > 1e4)
@@ -477,6 +522,49 @@ void ClassifierOptions::Check() const {
     throw Error("fusion: mlp hidden neurons must be in [1, 4096]");
   if (mlp_iterations < 1 || mlp_iterations > 100000)
     throw Error("fusion: mlp iterations must be in [1, 100000]");
+}
+
+namespace {
+
+// The shortest text that std::from_chars reads back to `value`.
+std::string ShortestText(double value) {
+  char text[64];
+  const auto result = std::to_chars(text, text + sizeof text, value);
+  return std::string(text, result.ptr);
+}
+
+}  // namespace
+
+std::string ClassifierOptions::Spec() const {
+  const ClassifierOptions defaults;
+  std::string spec = ClassifierTypeName(type);
+  char separator = ':';
+  auto add = [&](const char* key, const std::string& value) {
+    spec += separator + std::string(key) + "=" + value;
+    separator = ',';
+  };
+  switch (type) {
+    case ClassifierType::kSvm:
+      if (svm_gamma != defaults.svm_gamma)
+        add("gamma", ShortestText(svm_gamma));
+      if (svm_cost != defaults.svm_cost) add("cost", ShortestText(svm_cost));
+      if (svm_positive_weight != defaults.svm_positive_weight)
+        add("positive_weight", ShortestText(svm_positive_weight));
+      break;
+    case ClassifierType::kTree:
+      if (tree_min_samples != defaults.tree_min_samples)
+        add("min_samples", std::to_string(tree_min_samples));
+      if (tree_max_depth != defaults.tree_max_depth)
+        add("max_depth", std::to_string(tree_max_depth));
+      break;
+    case ClassifierType::kMlp:
+      if (mlp_hidden != defaults.mlp_hidden)
+        add("hidden", std::to_string(mlp_hidden));
+      if (mlp_iterations != defaults.mlp_iterations)
+        add("iterations", std::to_string(mlp_iterations));
+      break;
+  }
+  return spec;
 }
 
 std::string ClassifierOptions::ToString() const {

@@ -22,6 +22,21 @@ std::string ClassifierTypeName(ClassifierType type);
 // Throws objrec::Error listing the valid names.
 ClassifierType ParseClassifierType(const std::string& name);
 
+struct ClassifierOptions;
+// A classifier spec TYPE[:key=value,...] (docs/fusion.md): "svm",
+// "svm:cost=0.3", "tree:min_samples=20,max_depth=8", "mlp:hidden=40". Keys
+// are the type's own parameters (svm: gamma, cost, positive_weight; tree:
+// min_samples, max_depth; mlp: hidden, iterations); the others keep their
+// defaults. Throws objrec::Error for an unknown type or key, a malformed
+// spec and values out of range (ClassifierOptions::Check()).
+ClassifierOptions ParseClassifierOptions(const std::string& spec);
+// Puts back together the specs of a comma list that was split at every
+// comma ("svm:gamma=2,cost=3,tree" arrives as "svm:gamma=2", "cost=3",
+// "tree"): an item with '=' and no ':' continues the spec before it.
+// Throws objrec::Error when the first item is such a continuation.
+std::vector<std::string> JoinClassifierSpecs(
+    const std::vector<std::string>& items);
+
 // Options of one binary classifier. Defaults are paper A's chosen settings
 // (Table I), except where our measurements (bench/results.md) say otherwise.
 struct ClassifierOptions {
@@ -56,6 +71,11 @@ struct ClassifierOptions {
   void Check() const;
   // "svm:gamma=5,cost=10" and so on: the type and its own parameters.
   std::string ToString() const;
+  // The shortest spec that ParseClassifierOptions() reads back to these
+  // options: the type, then only those of its own parameters that differ
+  // from the defaults ("svm", "svm:cost=0.3"). Parameters of the other
+  // types are not part of it.
+  std::string Spec() const;
 };
 
 // A two-class classifier that gives the probability of the positive class.

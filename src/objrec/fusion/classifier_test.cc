@@ -237,5 +237,53 @@ TEST(ClassifierOptionsTest, RangesAreChecked) {
             "svm:gamma=1,cost=1,positive_weight=1");
 }
 
+TEST(ClassifierOptionsTest, SpecsAreParsedAndPrintedBack) {
+  const ClassifierOptions defaults;
+  const ClassifierOptions svm = ParseClassifierOptions("svm:cost=0.25,gamma=3");
+  EXPECT_EQ(svm.type, ClassifierType::kSvm);
+  EXPECT_EQ(svm.svm_gamma, 3.0);
+  EXPECT_EQ(svm.svm_cost, 0.25);
+  EXPECT_EQ(svm.svm_positive_weight, defaults.svm_positive_weight);
+  EXPECT_EQ(svm.Spec(), "svm:gamma=3,cost=0.25");
+  EXPECT_EQ(ParseClassifierOptions("svm").Spec(), "svm");
+  EXPECT_EQ(defaults.Spec(), "svm");
+
+  const ClassifierOptions tree = ParseClassifierOptions("tree:max_depth=8");
+  EXPECT_EQ(tree.type, ClassifierType::kTree);
+  EXPECT_EQ(tree.tree_max_depth, 8);
+  EXPECT_EQ(tree.tree_min_samples, defaults.tree_min_samples);
+  EXPECT_EQ(tree.Spec(), "tree:max_depth=8");
+  const ClassifierOptions mlp =
+      ParseClassifierOptions("mlp:iterations=100,hidden=40");
+  EXPECT_EQ(mlp.mlp_hidden, 40);
+  EXPECT_EQ(mlp.mlp_iterations, 100);
+  EXPECT_EQ(mlp.Spec(), "mlp:hidden=40,iterations=100");
+
+  // Spec() reads back exactly, also for values without a short decimal.
+  ClassifierOptions third;
+  third.svm_cost = 1.0 / 3.0;
+  third.svm_gamma = 0.1;
+  const ClassifierOptions back = ParseClassifierOptions(third.Spec());
+  EXPECT_EQ(back.svm_cost, third.svm_cost);
+  EXPECT_EQ(back.svm_gamma, third.svm_gamma);
+  EXPECT_EQ(back.Spec(), third.Spec());
+
+  for (const char* bad :
+       {"forest", "svm:max_depth=3", "svm:cost=-1", "svm:cost=abc", "svm:cost",
+        "svm:cost=1,cost=2", "tree:max_depth=0", ":cost=1", "mlp:hidden=1e9"})
+    EXPECT_THROW(ParseClassifierOptions(bad), Error) << bad;
+}
+
+TEST(ClassifierOptionsTest, CommaListsAreJoinedBackIntoSpecs) {
+  EXPECT_EQ(JoinClassifierSpecs({"svm", "tree", "mlp"}),
+            (std::vector<std::string>{"svm", "tree", "mlp"}));
+  EXPECT_EQ(JoinClassifierSpecs({"svm:gamma=2", "cost=3", "tree",
+                                 "mlp:hidden=4", "iterations=5"}),
+            (std::vector<std::string>{"svm:gamma=2,cost=3", "tree",
+                                      "mlp:hidden=4,iterations=5"}));
+  EXPECT_THROW(JoinClassifierSpecs({"cost=3", "svm"}), Error);
+  EXPECT_TRUE(JoinClassifierSpecs({}).empty());
+}
+
 }  // namespace
 }  // namespace objrec

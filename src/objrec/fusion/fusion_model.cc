@@ -129,8 +129,7 @@ void FusionOptions::Check() const {
 }
 
 std::string FusionOptions::Name() const {
-  return "fusion:" + ClassifierTypeName(classifier.type) + "/" +
-         FusionFeaturesName(features) +
+  return "fusion:" + classifier.Spec() + "/" + FusionFeaturesName(features) +
          (features == FusionFeatures::kObject && per_object ? "-per-object"
                                                             : "");
 }

@@ -345,6 +345,12 @@ TEST(FusionModelTest, BadInputIsRefused) {
   samples.scores[1].pop_back();
   EXPECT_THROW(FusionModel().Train(samples, {}), Error);
   EXPECT_EQ(FusionOptions().Name(), "fusion:svm/object");
+  // A classifier's own non-default parameters are part of the name, so that
+  // two configurations in one table (or gallery) do not share it.
+  options = FusionOptions();
+  options.classifier = ParseClassifierOptions("tree:max_depth=8");
+  options.per_object = true;
+  EXPECT_EQ(options.Name(), "fusion:tree:max_depth=8/object-per-object");
 }
 
 }  // namespace

@@ -58,10 +58,9 @@ std::set<std::pair<int64_t, std::string>> ParseTrainedViews(
 // two configurations differ) and the recognizer specs.
 std::string TrainingText(const RecognitionTrainingOptions& options) {
   const FusionOptions& f = options.fusion;
-  std::string text = "classifier " + ClassifierTypeName(f.classifier.type) +
-                     "\nfeatures " + FusionFeaturesName(f.features) +
-                     "\nper_object " + (f.per_object ? "1" : "0") +
-                     "\nfusion " + f.Name() + "\n";
+  std::string text = "classifier " + f.classifier.Spec() + "\nfeatures " +
+                     FusionFeaturesName(f.features) + "\nper_object " +
+                     (f.per_object ? "1" : "0") + "\nfusion " + f.Name() + "\n";
   // Only when on, so that galleries trained before the option existed
   // still count as trained with the same options.
   if (f.unknown_negatives > 0)
@@ -214,7 +213,7 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
   std::string key, value;
   while (in >> key >> value) {
     if (key == "classifier") {
-      options.fusion.classifier.type = ParseClassifierType(value);
+      options.fusion.classifier = ParseClassifierOptions(value);
     } else if (key == "features") {
       options.fusion.features = ParseFusionFeatures(value);
     } else if (key == "per_object") {

@@ -47,9 +47,10 @@ TEST(LabelsFileNamerTest, NamesTheListedCandidatesByInputOrStem) {
 }
 
 TEST(LabelsFileNamerTest, MalformedLinesNameTheFileAndLine) {
-  for (const std::string& bad : {"scene,x,mug", "scene,-1,mug", "scene,0",
-                                 "scene,1.5,mug", "scene,0,mug,extra"}) {
-    const std::string path = WriteLabels("bad.csv", "scene,0,ok\n" + bad);
+  for (const char* bad : {"scene,x,mug", "scene,-1,mug", "scene,0",
+                          "scene,1.5,mug", "scene,0,mug,extra"}) {
+    const std::string path =
+        WriteLabels("bad.csv", std::string("scene,0,ok\n") + bad);
     try {
       LabelsFileNamer(path);
       ADD_FAILURE() << bad;

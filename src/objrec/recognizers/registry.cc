@@ -17,12 +17,12 @@ std::string RecognizerSpec::ToString() const {
   return text;
 }
 
-RecognizerSpec ParseRecognizerSpec(const std::string& text) {
+RecognizerSpec ParseRecognizerSpec(const std::string& text,
+                                   const std::string& kind) {
   RecognizerSpec spec;
   const size_t colon = text.find(':');
   spec.name = text.substr(0, colon);
-  if (spec.name.empty())
-    throw Error("recognizer spec '" + text + "' has no name");
+  if (spec.name.empty()) throw Error(kind + " spec '" + text + "' has no name");
   if (colon == std::string::npos) return spec;
   std::string rest = text.substr(colon + 1);
   size_t start = 0;
@@ -32,11 +32,11 @@ RecognizerSpec ParseRecognizerSpec(const std::string& text) {
         rest.substr(start, comma == std::string::npos ? comma : comma - start);
     const size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw Error("recognizer spec '" + text + "': expected key=value, got '" +
+      throw Error(kind + " spec '" + text + "': expected key=value, got '" +
                   item + "'");
     const std::string key = item.substr(0, eq);
     if (!spec.options.emplace(key, item.substr(eq + 1)).second)
-      throw Error("recognizer spec '" + text + "': key '" + key +
+      throw Error(kind + " spec '" + text + "': key '" + key +
                   "' is given twice");
     if (comma == std::string::npos) break;
     start = comma + 1;

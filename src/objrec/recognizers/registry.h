@@ -23,8 +23,10 @@ struct RecognizerSpec {
 };
 
 // Parses NAME[:key=value,...]. Throws objrec::Error on malformed text and
-// on a key given twice (h_bins=5,h_bins=6).
-RecognizerSpec ParseRecognizerSpec(const std::string& text);
+// on a key given twice (h_bins=5,h_bins=6); the errors call the text a
+// "<kind> spec" (the fusion's classifier specs have the same form).
+RecognizerSpec ParseRecognizerSpec(const std::string& text,
+                                   const std::string& kind = "recognizer");
 
 // Reads typed values out of a RecognizerOptionMap for one recognizer's
 // options struct; Finish() rejects keys nobody asked for, listing the valid
