@@ -13,6 +13,7 @@
 #include <random>
 
 #include "objrec/core/error.h"
+#include "objrec/core/logging.h"
 #include "objrec/fusion/ml_models.h"
 #include "objrec/recognizers/registry.h"
 
@@ -239,6 +240,9 @@ class SvmClassifier : public BinaryClassifier {
       support_.push_back(std::move(dense));
       coef_.push_back(model.sv_coef[0][s]);
     }
+    OBJREC_LOG_DEBUG("fusion svm: {} rows ({} positive), {} support vectors", n,
+                     std::count(labels.begin(), labels.end(), 1),
+                     support_.size());
   }
 
   double Probability(const std::vector<float>& row) const override {

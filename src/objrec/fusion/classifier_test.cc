@@ -234,7 +234,7 @@ TEST(ClassifierOptionsTest, RangesAreChecked) {
   EXPECT_EQ(ParseClassifierType("tree"), ClassifierType::kTree);
   EXPECT_THROW(ParseClassifierType("forest"), Error);
   EXPECT_EQ(ClassifierOptions().ToString(),
-            "svm:gamma=1,cost=1,positive_weight=1");
+            "svm:gamma=1,cost=0.1,positive_weight=1");
 }
 
 TEST(ClassifierOptionsTest, SpecsAreParsedAndPrintedBack) {
