@@ -467,25 +467,51 @@ ClassifierType ParseClassifierType(const std::string& name) {
   throw Error("unknown classifier '" + name + "' (valid: svm, tree, mlp)");
 }
 
+namespace {
+
+// The spec keys of each classifier type and the fields they set (a field
+// is a double or an int): the one list ParseClassifierOptions() reads and
+// Spec() writes.
+struct SpecKey {
+  ClassifierType type;
+  const char* key;
+  double ClassifierOptions::*real;
+  int ClassifierOptions::*whole;
+};
+constexpr SpecKey kSpecKeys[] = {
+    {ClassifierType::kSvm, "gamma", &ClassifierOptions::svm_gamma, nullptr},
+    {ClassifierType::kSvm, "cost", &ClassifierOptions::svm_cost, nullptr},
+    {ClassifierType::kSvm, "positive_weight",
+     &ClassifierOptions::svm_positive_weight, nullptr},
+    {ClassifierType::kTree, "min_samples", nullptr,
+     &ClassifierOptions::tree_min_samples},
+    {ClassifierType::kTree, "max_depth", nullptr,
+     &ClassifierOptions::tree_max_depth},
+    {ClassifierType::kMlp, "hidden", nullptr, &ClassifierOptions::mlp_hidden},
+    {ClassifierType::kMlp, "iterations", nullptr,
+     &ClassifierOptions::mlp_iterations},
+};
+
+// The shortest text that std::from_chars reads back to `value`.
+std::string ShortestText(double value) {
+  char text[64];
+  const auto result = std::to_chars(text, text + sizeof text, value);
+  return std::string(text, result.ptr);
+}
+
+}  // namespace
+
 ClassifierOptions ParseClassifierOptions(const std::string& spec) {
   const RecognizerSpec parsed = ParseRecognizerSpec(spec, "classifier");
   ClassifierOptions options;
   options.type = ParseClassifierType(parsed.name);
   OptionReader reader("classifier " + parsed.name, parsed.options);
-  switch (options.type) {
-    case ClassifierType::kSvm:
-      reader.Read("gamma", options.svm_gamma);
-      reader.Read("cost", options.svm_cost);
-      reader.Read("positive_weight", options.svm_positive_weight);
-      break;
-    case ClassifierType::kTree:
-      reader.Read("min_samples", options.tree_min_samples);
-      reader.Read("max_depth", options.tree_max_depth);
-      break;
-    case ClassifierType::kMlp:
-      reader.Read("hidden", options.mlp_hidden);
-      reader.Read("iterations", options.mlp_iterations);
-      break;
+  for (const SpecKey& key : kSpecKeys) {
+    if (key.type != options.type) continue;
+    if (key.real)
+      reader.Read(key.key, options.*key.real);
+    else
+      reader.Read(key.key, options.*key.whole);
   }
   reader.Finish();
   options.Check();
@@ -528,45 +554,20 @@ void ClassifierOptions::Check() const {
     throw Error("fusion: mlp iterations must be in [1, 100000]");
 }
 
-namespace {
-
-// The shortest text that std::from_chars reads back to `value`.
-std::string ShortestText(double value) {
-  char text[64];
-  const auto result = std::to_chars(text, text + sizeof text, value);
-  return std::string(text, result.ptr);
-}
-
-}  // namespace
-
 std::string ClassifierOptions::Spec() const {
   const ClassifierOptions defaults;
   std::string spec = ClassifierTypeName(type);
   char separator = ':';
-  auto add = [&](const char* key, const std::string& value) {
-    spec += separator + std::string(key) + "=" + value;
+  for (const SpecKey& key : kSpecKeys) {
+    if (key.type != type) continue;
+    std::string value;
+    if (key.real && this->*key.real != defaults.*key.real)
+      value = ShortestText(this->*key.real);
+    else if (key.whole && this->*key.whole != defaults.*key.whole)
+      value = std::to_string(this->*key.whole);
+    if (value.empty()) continue;
+    spec += separator + std::string(key.key) + "=" + value;
     separator = ',';
-  };
-  switch (type) {
-    case ClassifierType::kSvm:
-      if (svm_gamma != defaults.svm_gamma)
-        add("gamma", ShortestText(svm_gamma));
-      if (svm_cost != defaults.svm_cost) add("cost", ShortestText(svm_cost));
-      if (svm_positive_weight != defaults.svm_positive_weight)
-        add("positive_weight", ShortestText(svm_positive_weight));
-      break;
-    case ClassifierType::kTree:
-      if (tree_min_samples != defaults.tree_min_samples)
-        add("min_samples", std::to_string(tree_min_samples));
-      if (tree_max_depth != defaults.tree_max_depth)
-        add("max_depth", std::to_string(tree_max_depth));
-      break;
-    case ClassifierType::kMlp:
-      if (mlp_hidden != defaults.mlp_hidden)
-        add("hidden", std::to_string(mlp_hidden));
-      if (mlp_iterations != defaults.mlp_iterations)
-        add("iterations", std::to_string(mlp_iterations));
-      break;
   }
   return spec;
 }
