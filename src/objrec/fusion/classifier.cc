@@ -554,17 +554,21 @@ void ClassifierOptions::Check() const {
     throw Error("fusion: mlp iterations must be in [1, 100000]");
 }
 
-std::string ClassifierOptions::Spec() const {
+namespace {
+
+// The type, then its parameters in kSpecKeys' order: all of them, or only
+// those that differ from the defaults.
+std::string SpecText(const ClassifierOptions& options, bool all) {
   const ClassifierOptions defaults;
-  std::string spec = ClassifierTypeName(type);
+  std::string spec = ClassifierTypeName(options.type);
   char separator = ':';
   for (const SpecKey& key : kSpecKeys) {
-    if (key.type != type) continue;
+    if (key.type != options.type) continue;
     std::string value;
-    if (key.real && this->*key.real != defaults.*key.real)
-      value = ShortestText(this->*key.real);
-    else if (key.whole && this->*key.whole != defaults.*key.whole)
-      value = std::to_string(this->*key.whole);
+    if (key.real && (all || options.*key.real != defaults.*key.real))
+      value = ShortestText(options.*key.real);
+    else if (key.whole && (all || options.*key.whole != defaults.*key.whole))
+      value = std::to_string(options.*key.whole);
     if (value.empty()) continue;
     spec += separator + std::string(key.key) + "=" + value;
     separator = ',';
@@ -572,24 +576,12 @@ std::string ClassifierOptions::Spec() const {
   return spec;
 }
 
+}  // namespace
+
+std::string ClassifierOptions::Spec() const { return SpecText(*this, false); }
+
 std::string ClassifierOptions::ToString() const {
-  char text[128];
-  switch (type) {
-    case ClassifierType::kSvm:
-      std::snprintf(text, sizeof text,
-                    "svm:gamma=%g,cost=%g,positive_weight=%g", svm_gamma,
-                    svm_cost, svm_positive_weight);
-      break;
-    case ClassifierType::kTree:
-      std::snprintf(text, sizeof text, "tree:min_samples=%d,max_depth=%d",
-                    tree_min_samples, tree_max_depth);
-      break;
-    case ClassifierType::kMlp:
-      std::snprintf(text, sizeof text, "mlp:hidden=%d,iterations=%d",
-                    mlp_hidden, mlp_iterations);
-      break;
-  }
-  return text;
+  return SpecText(*this, true);
 }
 
 std::unique_ptr<BinaryClassifier> MakeClassifier(

@@ -73,7 +73,9 @@ struct ClassifierOptions {
 
   // Throws objrec::Error when a value is out of range or not finite.
   void Check() const;
-  // "svm:gamma=5,cost=10" and so on: the type and its own parameters.
+  // The spec with all of the type's own parameters,
+  // "svm:gamma=1,cost=0.1,positive_weight=1" (ParseClassifierOptions()
+  // reads it back).
   std::string ToString() const;
   // The shortest spec that ParseClassifierOptions() reads back to these
   // options: the type, then only those of its own parameters that differ

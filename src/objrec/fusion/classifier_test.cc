@@ -267,6 +267,9 @@ TEST(ClassifierOptionsTest, SpecsAreParsedAndPrintedBack) {
   EXPECT_EQ(back.svm_cost, third.svm_cost);
   EXPECT_EQ(back.svm_gamma, third.svm_gamma);
   EXPECT_EQ(back.Spec(), third.Spec());
+  EXPECT_EQ(ParseClassifierOptions(third.ToString()).ToString(),
+            third.ToString());
+  EXPECT_EQ(tree.ToString(), "tree:min_samples=5,max_depth=8");
 
   for (const char* bad :
        {"forest", "svm:max_depth=3", "svm:cost=-1", "svm:cost=abc", "svm:cost",
