@@ -65,10 +65,11 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
     cv_types.push_back(ParseClassifierType(classifier));
   options.cv_grid = PaperAGrid(cv_types);
   options.fusions.clear();
-  for (const std::string& classifier : JoinClassifierSpecs(args.classifiers))
+  for (const std::string& spec : JoinClassifierSpecs(args.classifiers)) {
+    const ClassifierOptions classifier = ParseClassifierOptions(spec);
     for (const std::string& features : args.features) {
       FusionOptions fusion;
-      fusion.classifier = ParseClassifierOptions(classifier);
+      fusion.classifier = classifier;
       fusion.features = ParseFusionFeatures(features);
       fusion.per_object = args.per_object;
       fusion.threshold = args.threshold;
@@ -76,6 +77,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
       fusion.unknown_negatives = args.unknown_negatives;
       options.fusions.push_back(fusion);
     }
+  }
   if (!args.fusion_model.empty())
     options.pretrained = ReadBinaryFile(args.fusion_model);
   options.Check();

@@ -28,16 +28,18 @@ struct TrainArgs {
 void Run(const TrainArgs& args, const GlobalOptions& global) {
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
   for (const std::string& spec : args.recognizers) registry.Create(spec);
-  if (!args.classifier.empty()) ParseClassifierOptions(args.classifier);
-  if (!args.features.empty()) ParseFusionFeatures(args.features);
+  // Parsed before the gallery is opened, so that a bad value touches nothing.
+  std::optional<ClassifierOptions> classifier;
+  if (!args.classifier.empty())
+    classifier = ParseClassifierOptions(args.classifier);
+  std::optional<FusionFeatures> features;
+  if (!args.features.empty()) features = ParseFusionFeatures(args.features);
   Gallery gallery = Gallery::Open(args.gallery, Gallery::Mode::kReadWrite);
   // What is not given is as the stored models were trained (else default).
   RecognitionTrainingOptions options = StoredTrainingOptions(gallery);
   if (!args.recognizers.empty()) options.recognizers = args.recognizers;
-  if (!args.classifier.empty())
-    options.fusion.classifier = ParseClassifierOptions(args.classifier);
-  if (!args.features.empty())
-    options.fusion.features = ParseFusionFeatures(args.features);
+  if (classifier) options.fusion.classifier = *classifier;
+  if (features) options.fusion.features = *features;
   if (args.unknown_negatives)
     options.fusion.unknown_negatives = *args.unknown_negatives;
   if (args.unknown_objects)
