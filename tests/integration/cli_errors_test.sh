@@ -130,6 +130,8 @@ expect_error "eval fusion: a classifier parameter without its type" "classifier 
   "$objrec" eval fusion --fixed-views 0 --classifier cost=3,svm --dataset "$h/ds_nul"
 expect_error "eval fusion: a classifier parameter out of range" "svm cost must be in" \
   "$objrec" eval fusion --fixed-views 0 --classifier svm:cost=0 --dataset "$h/ds_nul"
+expect_error "eval fusion: a cross-object fusion of rank features" "a cross-object fusion needs a first fusion shared by all objects" \
+  "$objrec" eval fusion --fixed-views 0 --features rank --cross-object-views 0,180 --dataset "$h/ds_nul"
 
 echo "== global options and config files"
 expect_error "--threads -1" "--threads: must be in \[0, [0-9]+\] \(0 = one per core\), got -1$" \

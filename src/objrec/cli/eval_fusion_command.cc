@@ -36,6 +36,7 @@ struct EvalFusionArgs {
   std::vector<std::string> cv_classifiers = {"svm", "tree", "mlp"};
   std::string save_fusion;
   std::string fusion_model;
+  std::vector<std::string> cross_object_views;
   std::string out_dir;
 };
 
@@ -80,6 +81,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   }
   if (!args.fusion_model.empty())
     options.pretrained = ReadBinaryFile(args.fusion_model);
+  options.cross_object_views = args.cross_object_views;
   options.Check();
   if (!args.out_dir.empty()) CreateOutputFolder(args.out_dir);
 
@@ -265,6 +267,11 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                       "write the first fusion trained on the last split here");
   command->add_option("--fusion-model", args->fusion_model,
                       "also test this trained fusion model, unchanged");
+  command
+      ->add_option("--cross-object-views", args->cross_object_views,
+                   "also test the first fusion learned, per half of the "
+                   "objects, from these views of the other half")
+      ->delimiter(',');
   command->add_option(
       "--out", args->out_dir,
       "write fusion.csv, fusion_runs.csv, answers.csv, plots, open_set.csv, "

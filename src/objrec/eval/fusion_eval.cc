@@ -1,6 +1,7 @@
 #include "objrec/eval/fusion_eval.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -26,6 +27,7 @@ double Seconds(Clock::time_point since) {
 
 constexpr uint64_t kUnknownSeed = 0x0bad;
 constexpr uint64_t kFusionSeed = 0xf05e;
+constexpr uint64_t kCrossObjectSeed = 0xc05e;
 
 // The objects left out of the gallery in split `index`.
 std::set<ObjectId> UnknownObjects(const LabelSet& labels, double fraction,
@@ -73,6 +75,72 @@ TestScores ScoreTests(const std::vector<const Candidate*>& tests,
   return out;
 }
 
+// The cross-object fusions (FusionEvalOptions::cross_object_views): models[h]
+// learned from the named views of the objects outside half h (objects of
+// label id h mod 2 form half h).
+struct CrossObjectFusions {
+  std::string name;  // The row's name.
+  std::vector<std::string> recognizers;
+  std::array<FusionModel, 2> models;
+  std::vector<FusionEvalResults::CrossObjectHalf> halves;
+};
+
+CrossObjectFusions TrainCrossObjectFusions(
+    const std::vector<View>& views, const LabelSet& labels,
+    const std::vector<std::string>& specs, const RecognizerRegistry& registry,
+    const FusionEvalOptions& options, ThreadPool& pool) {
+  if (labels.size() < 4)
+    throw Error("fusion eval: a cross-object fusion needs at least 4 objects");
+  const std::set<std::string> names(options.cross_object_views.begin(),
+                                    options.cross_object_views.end());
+  CrossObjectFusions out;
+  std::string list;
+  for (const std::string& name : options.cross_object_views)
+    list += (list.empty() ? "" : ",") + name;
+  out.name = options.fusions[0].Name() + " (other objects, views " + list + ")";
+  for (int h = 0; h < 2; ++h) {
+    std::vector<View> train;
+    std::vector<int> found(labels.size(), 0);
+    for (const View& v : views) {
+      const ObjectId id = labels.Id(v.label);
+      if (id % 2 != h && names.count(v.view_name)) {
+        train.push_back(v);
+        ++found[id];
+      }
+    }
+    FusionEvalResults::CrossObjectHalf& half = out.halves.emplace_back();
+    for (ObjectId id = 0; id < labels.size(); ++id) {
+      if (id % 2 == h) {
+        half.tested.push_back(labels.Label(id));
+        continue;
+      }
+      if (found[id] != static_cast<int>(names.size()))
+        throw Error("object " + labels.Label(id) + " has " +
+                    std::to_string(found[id]) + " of the " +
+                    std::to_string(names.size()) + " cross-object views");
+      half.learned.push_back(labels.Label(id));
+    }
+    const auto start = Clock::now();
+    const TrainingContext context{
+        &pool, MixSeed(options.protocol.seed, kCrossObjectSeed, h)};
+    const OutOfFoldTraining trained = TrainRecognizersOutOfFold(
+        train, specs, registry, options.stacking, context);
+    if (h == 1 && trained.specs != out.recognizers)
+      throw Error(
+          "fusion eval: the two halves of a cross-object fusion train "
+          "different recognizers");
+    out.recognizers = trained.specs;
+    out.models[h] = FusionModel(options.fusions[0]);
+    out.models[h].Train(trained.samples, context.Derive(kFusionSeed));
+    OBJREC_LOG_INFO(
+        "{}: the fusion of half {} learned from {} views of the other {} "
+        "objects in {:.1f} s (threshold {:.4f})",
+        out.name, h, train.size(), half.learned.size(), Seconds(start),
+        out.models[h].threshold());
+  }
+  return out;
+}
+
 // (threshold, accept rate of knowns) points and the AUROC of best
 // confidences.
 std::vector<std::pair<double, double>> RocCurve(
@@ -112,6 +180,16 @@ void FusionEvalOptions::Check() const {
   if (cv_folds < 0 || cv_folds == 1 || cv_folds > 50)
     throw Error("fusion eval: cross-validation folds must be 0 or in [2, 50]");
   for (const ClassifierOptions& c : cv_grid) c.Check();
+  if (!cross_object_views.empty()) {
+    if (fusions.empty() || !fusions[0].Shared())
+      throw Error(
+          "fusion eval: a cross-object fusion needs a first fusion shared by "
+          "all objects (object features)");
+    const std::set<std::string> unique(cross_object_views.begin(),
+                                       cross_object_views.end());
+    if (unique.size() != cross_object_views.size() || unique.count(""))
+      throw Error("fusion eval: the cross-object views must be distinct names");
+  }
 }
 
 double Auroc(const std::vector<double>& known_scores,
@@ -151,8 +229,13 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
     pretrained.emplace();
     pretrained->Load(*options.pretrained);
   }
+  std::optional<CrossObjectFusions> cross_object;
+  if (!options.cross_object_views.empty())
+    cross_object =
+        TrainCrossObjectFusions(views, labels, specs, registry, options, pool);
 
   FusionEvalResults results;
+  if (cross_object) results.cross_object_halves = cross_object->halves;
   for (size_t s = 0; s < splits.size(); ++s) {
     const ViewsSplit& split = splits[s];
     const uint64_t seed = options.protocol.seed;
@@ -182,6 +265,10 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
       throw Error(
           "the pretrained fusion model expects other recognizers than the "
           "ones of this evaluation");
+    if (cross_object && cross_object->recognizers != used)
+      throw Error(
+          "fusion eval: the cross-object fusion learned other recognizers "
+          "than the gallery's (some cannot learn from its views)");
     const LabelSet& gallery = samples.labels;
     // How well each recognizer names the training samples it scored out of
     // fold, beside its test top-1 below: the fusion learns from these.
@@ -320,25 +407,38 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
           "average",
           [&](int t) { return AverageOfStandardizedScores(scored.scores[t]); },
           all_train_s, all_ms);
-      std::vector<const FusionModel*> applied;
+      // Per fusion row, the model of each half of the objects (the same
+      // but for the cross-object row), and each test view's half.
+      std::vector<std::array<const FusionModel*, 2>> applied;
       std::vector<std::string> applied_names;
       std::vector<double> applied_train_s;
       for (size_t f = 0; f < fusions.size(); ++f) {
-        applied.push_back(&fusions[f]);
+        applied.push_back({&fusions[f], &fusions[f]});
         applied_names.push_back(options.fusions[f].Name());
         applied_train_s.push_back(all_train_s + fusion_train_s[f]);
       }
       if (pretrained) {
-        applied.push_back(&*pretrained);
+        applied.push_back({&*pretrained, &*pretrained});
         applied_names.push_back(pretrained->options().Name() + " (pretrained)");
         applied_train_s.push_back(all_train_s);
       }
+      if (cross_object) {
+        applied.push_back({&cross_object->models[0], &cross_object->models[1]});
+        applied_names.push_back(cross_object->name);
+        applied_train_s.push_back(all_train_s);
+      }
+      std::vector<int> half(n);
+      for (int t = 0; t < n; ++t)
+        half[t] = labels.Id(results.answers[first_answer + t].truth) % 2;
       for (size_t f = 0; f < applied.size(); ++f) {
+        auto model = [&](int t) -> const FusionModel& {
+          return *applied[f][half[t]];
+        };
         std::vector<std::vector<double>> confidences(n);
         std::vector<double> ms(n);
         pool.ParallelFor(n, [&](int t) {
           const auto begin = Clock::now();
-          confidences[t] = applied[f]->Confidences(scored.scores[t]);
+          confidences[t] = model(t).Confidences(scored.scores[t]);
           ms[t] = 1000.0 * Seconds(begin);
         });
         double fusion_ms = 0;
@@ -347,7 +447,7 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         std::vector<std::pair<double, double>> best_two(n, {0.0, 0.0});
         for (int t = 0; t < n; ++t) {
           const FusionDecision d =
-              FusionModel::DecideFrom(confidences[t], applied[f]->threshold());
+              FusionModel::DecideFrom(confidences[t], model(t).threshold());
           named[t] = d.object;
           best_two[t].first = d.confidence;
           if (d.ranking.size() > 1) {
@@ -364,13 +464,19 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
         open.run = split.run;
         open.known = known;
         open.unknown = n - known;
-        for (double threshold : {0.02, applied[f]->threshold()}) {
+        // Row 1: each view's model's own threshold (the cross-object row
+        // reports the mean of its two).
+        for (int k = 0; k < 2; ++k) {
           OpenSetResult::AtThreshold at;
-          at.threshold = threshold;
+          at.threshold = k == 0 ? 0.02
+                                : 0.5 * (applied[f][0]->threshold() +
+                                         applied[f][1]->threshold());
           int right = 0, answered = 0, rejected = 0;
           for (int t = 0; t < n; ++t) {
             const ObjectId o =
-                FusionModel::DecideFrom(confidences[t], threshold).object;
+                FusionModel::DecideFrom(confidences[t],
+                                        k == 0 ? 0.02 : model(t).threshold())
+                    .object;
             if (t < known) {
               answered += o >= 0;
               right += o >= 0 && labels.Id(gallery.Label(o)) == truth[t];

@@ -37,6 +37,20 @@ struct FusionEvalOptions {
   // instead of training one (gallery independence), reported as one more
   // fusion row named "<name> (pretrained)".
   std::optional<std::vector<uint8_t>> pretrained;
+  // When not empty (ours): one more fusion row, "<name> (other objects,
+  // views V)" for the first fusion configuration, which must be shared by
+  // all objects (object features). The objects are dealt alternately, in
+  // label order, into two halves. Once for all splits, each half gets a
+  // fusion trained, out of fold like the others, only on the views with
+  // these names of the other half's objects. In every split a test view
+  // is named by the fusion of its object's half over the split's own
+  // recognizers (the gallery, unchanged): no fusion names a view of an
+  // object it learned from. A gallery with few views per object can so use
+  // a fusion learned from objects with more views; its training samples are
+  // then views the recognizers never learned, not augmented copies of
+  // learned ones (bench/results.md, "A fusion learned on other objects").
+  // Needs at least 4 objects, each with every named view.
+  std::vector<std::string> cross_object_views;
   // > 0: paper A's Table I for the first split: k-fold cross-validation of
   // every fusion configuration with each classifier of cv_grid (default:
   // PaperAGrid of svm, tree and mlp) on the out-of-fold samples.
@@ -112,6 +126,13 @@ struct FusionEvalResults {
   std::vector<std::vector<uint8_t>> fusion_models;
   // The recognizers that took part (specs that could learn from the views).
   std::vector<std::string> recognizers;
+  // With FusionEvalOptions::cross_object_views, per half of the objects:
+  // the objects whose test views its fusion names and the objects whose
+  // views it learned from (disjoint), in label order.
+  struct CrossObjectHalf {
+    std::vector<std::string> tested, learned;
+  };
+  std::vector<CrossObjectHalf> cross_object_halves;
   // Per test view of every split and condition (known views first, then
   // the unknown ones of an open-set split), what each answer named; the
   // columns are the row names (recognizers, "average", fusions).
@@ -129,7 +150,8 @@ std::string FusionAnswersCsv(const FusionEvalResults& results);
 // Runs the protocol on `views` with the recognizers of `specs` (empty:
 // DefaultRecognizerSpecsFor(views), the grey set for grey views) created from
 // `registry`, on `pool`. Logs progress. Throws objrec::Error for bad options,
-// too few views, or a pretrained model that does not fit the recognizers.
+// too few views, or a pretrained or cross-object model that does not fit
+// the recognizers.
 FusionEvalResults RunFusionEval(const std::vector<View>& views,
                                 const RecognizerRegistry& registry,
                                 const std::vector<std::string>& specs,

@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "objrec/core/error.h"
+
 namespace objrec {
 namespace {
 
@@ -114,6 +116,79 @@ TEST(FusionEvalTest, AnswersRecordWhatEveryRowNamedForEveryTestView) {
       csv.find("2,0,upright,\"" + first.source + "\",\"" + first.truth +
                "\",1,\"" + first.named[0] + "\",\"" + first.second[0] + "\""),
       std::string::npos);
+}
+
+TEST(FusionEvalTest, ACrossObjectFusionLearnsFromTheOtherHalfOfTheObjects) {
+  const std::vector<View> views = HueViews(7);
+  FusionEvalOptions options;
+  options.protocol.fixed_views = {"0"};
+  options.cross_object_views = {"0", "120", "240"};
+  ThreadPool pool(2);
+  const FusionEvalResults results = RunFusionEval(
+      views, DefaultRecognizerRegistry(), {"hs_histogram"}, options, pool);
+
+  const std::string fusion = FusionOptions().Name();
+  const std::string cross = fusion + " (other objects, views 0,120,240)";
+  ASSERT_EQ(
+      results.answer_names,
+      (std::vector<std::string>{"hs_histogram", "average", fusion, cross}));
+  // Objects dealt alternately in label order: obj0, obj2, obj4, obj6 form
+  // half 0 and learn nothing of their own.
+  ASSERT_EQ(results.cross_object_halves.size(), 2u);
+  using Names = std::vector<std::string>;
+  EXPECT_EQ(results.cross_object_halves[0].tested,
+            (Names{"obj0", "obj2", "obj4", "obj6"}));
+  EXPECT_EQ(results.cross_object_halves[0].learned,
+            (Names{"obj1", "obj3", "obj5"}));
+  EXPECT_EQ(results.cross_object_halves[1].tested,
+            (Names{"obj1", "obj3", "obj5"}));
+  EXPECT_EQ(results.cross_object_halves[1].learned,
+            (Names{"obj0", "obj2", "obj4", "obj6"}));
+  // Every test view of the gallery of all seven objects is named, and the
+  // hues are far apart: the fusion learned on the other half names them
+  // all, with confidences in [0, 1].
+  ASSERT_EQ(results.answers.size(), 7u * 5u);
+  int right = 0;
+  for (const ViewAnswers& a : results.answers) {
+    ASSERT_EQ(a.named.size(), 4u);
+    right += a.named[3] == a.truth;
+    EXPECT_GE(a.confidence[3], a.second_confidence[3]);
+    EXPECT_LE(a.confidence[3], 1.0);
+    EXPECT_GE(a.second_confidence[3], 0.0);
+  }
+  EXPECT_EQ(right, 35);
+  ASSERT_EQ(results.rows.size(), 4u);
+  EXPECT_EQ(results.rows[3].recognizer, cross);
+  EXPECT_DOUBLE_EQ(results.rows[3].metrics.top1, 1.0);
+}
+
+TEST(FusionEvalTest, ACrossObjectFusionIsRefusedWhereItCannotBeTrained) {
+  ThreadPool pool(1);
+  FusionEvalOptions options;
+  options.protocol.fixed_views = {"0"};
+  options.cross_object_views = {"0", "120"};
+  // Rank features grow with the gallery: no model for other objects.
+  options.fusions[0].features = FusionFeatures::kRank;
+  EXPECT_THROW(options.Check(), Error);
+  options.fusions[0] = FusionOptions();
+  options.cross_object_views = {"0", "0"};
+  EXPECT_THROW(options.Check(), Error);
+  options.cross_object_views = {"0", "120"};
+  EXPECT_NO_THROW(options.Check());
+  // Fewer than 4 objects, and a view name some object lacks.
+  EXPECT_THROW(RunFusionEval(HueViews(3), DefaultRecognizerRegistry(),
+                             {"hs_histogram"}, options, pool),
+               Error);
+  options.cross_object_views = {"0", "90"};
+  try {
+    RunFusionEval(HueViews(4), DefaultRecognizerRegistry(), {"hs_histogram"},
+                  options, pool);
+    ADD_FAILURE() << "no error for a missing cross-object view";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("has 1 of the 2 cross-object views"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(FusionEvalTest, AurocCountsOrderedPairsAndHalvesTies) {
