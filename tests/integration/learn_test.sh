@@ -64,6 +64,43 @@ expect_ok "and are kept as the stored option" "up to date" "$objrec" --log-level
 expect_error "a classifier key of another type" "classifier svm: unknown option 'max_depth'" \
   "$objrec" train --gallery "$g" --classifier svm:max_depth=3
 
+echo "== a fusion lent by a gallery of two views per object to one of one view"
+expect_ok "save the gallery's fusion" "wrote the fusion model" \
+  "$objrec" --log-level warn train --gallery "$g" --save-fusion "$tmp/lent.fusion"
+one=$tmp/one.db
+"$objrec" gallery init --gallery "$one" >/dev/null
+for l in "${labels[@]}"; do
+  "$objrec" --log-level warn learn --gallery "$one" --no-train --name "$l" "$tmp/s/view_frames/${l}__0" >/dev/null
+done
+expect_ok "train with the lent fusion" "full training of hs_histogram, silhouette, shape and the given fusion on 3 views" \
+  "$objrec" --log-level warn train --gallery "$one" "${fast[@]}" --turned-views 0.8,0.6 --fusion-model "$tmp/lent.fusion"
+expect_ok "a later training keeps it" "up to date" \
+  "$objrec" --log-level warn train --gallery "$one" --save-fusion "$tmp/kept.fusion"
+check "the stored fusion is the lent one" cmp -s "$tmp/lent.fusion" "$tmp/kept.fusion"
+expect_ok "recognize with the lent fusion" "candidates" \
+  "$objrec" --log-level warn recognize --gallery "$one" "$scene"
+expect_error "a fusion of other recognizers" "the given fusion model fuses hs_histogram, silhouette, shape; these views train hs_histogram$" \
+  "$objrec" --log-level warn train --gallery "$one" --recognizer hs_histogram --fusion-model "$tmp/lent.fusion"
+head -c 100 "$tmp/lent.fusion" >"$tmp/cut.fusion"
+expect_error "a truncated fusion file" "fusion model: truncated blob" \
+  "$objrec" train --gallery "$one" --fusion-model "$tmp/cut.fusion"
+expect_error "--fusion-model with --own-fusion" "excludes" \
+  "$objrec" train --gallery "$one" --fusion-model "$tmp/lent.fusion" --own-fusion
+"$objrec" --log-level warn train --gallery "$one" --save-fusion "$tmp/after.fusion" >/dev/null
+check "refused trainings left the lent fusion stored" cmp -s "$tmp/lent.fusion" "$tmp/after.fusion"
+expect_ok "--own-fusion learns the gallery's own again" "full training of hs_histogram, silhouette, shape and the fusion on" \
+  "$objrec" --log-level warn train --gallery "$one" --own-fusion
+expect_ok "a rank-feature fusion" "wrote the fusion model" \
+  "$objrec" --log-level warn train --gallery "$one" --features rank --save-fusion "$tmp/rank.fusion"
+expect_error "a fusion tied to its objects" "is tied to the objects it was trained on" \
+  "$objrec" --log-level warn train --gallery "$one" --fusion-model "$tmp/rank.fusion"
+expect_error "--fusion-model with an option of how to learn one" "excludes" \
+  "$objrec" train --gallery "$one" --fusion-model "$tmp/lent.fusion" --classifier svm
+expect_ok "the lent fusion again" "and the given fusion" \
+  "$objrec" --log-level warn train --gallery "$one" --fusion-model "$tmp/lent.fusion"
+expect_ok "an option of how to learn a fusion learns one" "full training of hs_histogram, silhouette, shape and the fusion on" \
+  "$objrec" --log-level warn train --gallery "$one" --classifier svm:cost=0.5
+
 expect_ok "recognize a scene with the stored models" "3 candidates" \
   "$objrec" --log-level warn recognize --gallery "$g" --json "$tmp/r.json" "$scene"
 python3 - "$tmp/r.json" "${labels[@]}" <<'PY' && echo "ok: every object named once" || { echo "FAIL: scene answers"; failures=$((failures + 1)); }

@@ -8,6 +8,8 @@
 #include "objrec/cli/commands.h"
 #include "objrec/cli/progress.h"
 #include "objrec/core/thread_pool.h"
+#include "objrec/io/output.h"
+#include "objrec/io/text_file.h"
 #include "objrec/pipeline/learning.h"
 #include "objrec/pipeline/recognition_model.h"
 
@@ -22,6 +24,9 @@ struct TrainArgs {
   std::optional<int> unknown_negatives;
   std::optional<double> unknown_objects;
   std::optional<std::string> turned_views;
+  std::string fusion_model;
+  std::string save_fusion;
+  bool own_fusion = false;
   bool full = false;
 };
 
@@ -34,6 +39,9 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
     classifier = ParseClassifierOptions(args.classifier);
   std::optional<FusionFeatures> features;
   if (!args.features.empty()) features = ParseFusionFeatures(args.features);
+  std::optional<std::vector<uint8_t>> fusion_model;
+  if (!args.fusion_model.empty())
+    fusion_model = ReadBinaryFile(args.fusion_model);
   Gallery gallery = Gallery::Open(args.gallery, Gallery::Mode::kReadWrite);
   // What is not given is as the stored models were trained (else default).
   RecognitionTrainingOptions options = StoredTrainingOptions(gallery);
@@ -46,11 +54,24 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
     options.stacking.unknown_objects = *args.unknown_objects;
   if (args.turned_views)
     options.stacking.turned_views = ParseTurnedViews(*args.turned_views);
+  if (fusion_model) options.fusion_model = std::move(fusion_model);
+  // Asking how to learn a fusion is asking to learn one.
+  if (args.own_fusion || classifier || features || args.unknown_negatives ||
+      args.unknown_objects)
+    options.fusion_model.reset();
   options.Check();
   ThreadPool pool(global.threads);
   const GalleryTrainingReport report = TrainGallery(
       gallery, options, registry,
       TrainingContext(&pool, global.seed, TerminalProgress()), args.full);
+  if (!args.save_fusion.empty()) {
+    const std::vector<uint8_t> fusion = StoredFusion(gallery);
+    WriteOutputFile(
+        args.save_fusion,
+        std::string_view(reinterpret_cast<const char*>(fusion.data()),
+                         fusion.size()));
+    std::printf("wrote the fusion model %s\n", args.save_fusion.c_str());
+  }
   if (report.num_new_views == 0 && report.incremental) {
     std::printf("%s: the models are up to date (revision %lld)\n",
                 gallery.path().c_str(),
@@ -61,10 +82,12 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
   for (const std::string& spec : report.specs)
     recognizers += (recognizers.empty() ? "" : ", ") + spec;
   std::printf(
-      "%s: %s training of %s and the fusion on %d views of %d objects "
+      "%s: %s training of %s and %s on %d views of %d objects "
       "(revision %lld)\n",
       gallery.path().c_str(), report.incremental ? "incremental" : "full",
-      recognizers.c_str(), report.num_views, report.num_objects,
+      recognizers.c_str(),
+      options.fusion_model ? "the given fusion" : "the fusion",
+      report.num_views, report.num_objects,
       static_cast<long long>(report.revision));
   if (report.incremental)
     std::printf("  learned %d new views\n", report.num_new_views);
@@ -91,34 +114,62 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
           DefaultRecognizerSpecsText() +
           ", with grey NBNN too when every view is grey; those that cannot "
           "learn from the views are left out)");
-  command->add_option("--classifier", args->classifier,
-                      "fusion classifier spec TYPE[:key=value,...], TYPE "
-                      "svm, tree or mlp (svm:cost=0.3; docs/fusion.md) "
-                      "(default: the stored models', else svm)");
-  command->add_option("--features", args->features,
-                      "fusion features: object (works for any gallery, "
-                      "allows incremental learning) or rank (paper A) "
-                      "(default: the stored models', else object)");
-  command
-      ->add_option("--unknown-negatives", args->unknown_negatives,
-                   "object features: negatives per training sample taken as "
-                   "an object the gallery lacks, so that the fusion learns to "
-                   "reject unknown objects (costs top-1 with few views; "
-                   "default: the stored models', else 0)")
-      ->check(CLI::Range(0, 1000));
-  command
-      ->add_option("--unknown-objects", args->unknown_objects,
-                   "hold this fraction of the objects out of one fold's "
-                   "recognizers as real unknowns, for the fusion to learn from "
-                   "and calibrate on (object features; default: the stored "
-                   "models', else 0)")
-      ->check(CLI::Range(0.0, 0.5));
+  auto* classifier =
+      command->add_option("--classifier", args->classifier,
+                          "fusion classifier spec TYPE[:key=value,...], TYPE "
+                          "svm, tree or mlp (svm:cost=0.3; docs/fusion.md) "
+                          "(default: the stored models', else svm)");
+  auto* features =
+      command->add_option("--features", args->features,
+                          "fusion features: object (works for any gallery, "
+                          "allows incremental learning) or rank (paper A) "
+                          "(default: the stored models', else object)");
+  auto* unknown_negatives =
+      command
+          ->add_option(
+              "--unknown-negatives", args->unknown_negatives,
+              "object features: negatives per training sample taken as "
+              "an object the gallery lacks, so that the fusion learns to "
+              "reject unknown objects (costs top-1 with few views; "
+              "default: the stored models', else 0)")
+          ->check(CLI::Range(0, 1000));
+  auto* unknown_objects =
+      command
+          ->add_option(
+              "--unknown-objects", args->unknown_objects,
+              "hold this fraction of the objects out of one fold's "
+              "recognizers as real unknowns, for the fusion to learn from "
+              "and calibrate on (object features; default: the stored "
+              "models', else 0)")
+          ->check(CLI::Range(0.0, 0.5));
   command->add_option(
       "--turned-views", args->turned_views,
       "learn each view also squashed horizontally to these fractions of its "
       "width, as if turned about its vertical axis (comma list, or none; "
       "default: the stored models', else " +
           TurnedViewsText(StackingOptions().turned_views) + ")");
+  // Options of how a fusion is learned: each also means "learn one".
+  auto* fusion_model =
+      command
+          ->add_option(
+              "--fusion-model", args->fusion_model,
+              "use this trained fusion (from train --save-fusion or eval "
+              "fusion --save-fusion; object features, the same recognizers) "
+              "instead of learning one: the recognizers alone are trained; "
+              "kept by later trainings until --own-fusion or an option of "
+              "how to learn a fusion (default: the stored models', else "
+              "learn one)")
+          ->excludes(classifier)
+          ->excludes(features)
+          ->excludes(unknown_negatives)
+          ->excludes(unknown_objects);
+  command->add_option("--save-fusion", args->save_fusion,
+                      "also write the gallery's fusion to this file, for "
+                      "another gallery's --fusion-model");
+  command
+      ->add_flag("--own-fusion", args->own_fusion,
+                 "learn the gallery's own fusion again after --fusion-model")
+      ->excludes(fusion_model);
   command->add_flag("--full", args->full,
                     "retrain everything even when the new views could be "
                     "learned incrementally");

@@ -26,6 +26,8 @@ double SecondsSince(Clock::time_point start) {
 // was asked to train.
 const char kTrainedViewsPart[] = "trained-views";
 const char kTrainingPart[] = "training";
+// RecognitionModel::Save()'s part of the fusion.
+const char kFusionPart[] = "fusion";
 
 std::vector<uint8_t> ToBytes(const std::string& text) {
   return std::vector<uint8_t>(text.begin(), text.end());
@@ -72,6 +74,9 @@ std::string TrainingText(const RecognitionTrainingOptions& options) {
   // (without turned views) count as trained with other options.
   text +=
       "turned_views " + TurnedViewsText(options.stacking.turned_views) + "\n";
+  // A given fusion is the stored one (StoredTrainingOptions reads it back);
+  // TrainGallery compares the blobs.
+  if (options.fusion_model) text += "fusion_model given\n";
   for (const std::string& spec : options.recognizers)
     text += "recognizer " + spec + "\n";
   return text;
@@ -111,9 +116,19 @@ GalleryTrainingReport TrainGallery(Gallery& gallery,
   // default keeps its grey set until other specs are asked for.
   options.recognizers = options.SpecsFor(views);
   const std::optional<StoredModels> stored = gallery.Models();
+  // A given fusion as the model would store it (Save() of the loaded blob,
+  // which also refuses a corrupt one before anything is trained).
+  if (options.fusion_model) {
+    FusionModel given_fusion;
+    given_fusion.Load(*options.fusion_model);
+    options.fusion_model = given_fusion.Save();
+  }
   const bool same_options =
       stored && stored->parts.count(kTrainingPart) &&
-      ToText(stored->parts.at(kTrainingPart)) == TrainingText(options);
+      ToText(stored->parts.at(kTrainingPart)) == TrainingText(options) &&
+      (!options.fusion_model ||
+       (stored->parts.count(kFusionPart) &&
+        stored->parts.at(kFusionPart) == *options.fusion_model));
   if (stored && stored->revision == revision && same_options && !full) {
     // Current already: nothing to learn. The specs are in the stored parts'
     // names (in name order); no model needs loading.
@@ -204,6 +219,18 @@ RecognitionModel LoadGalleryModel(const Gallery& gallery,
   }
 }
 
+std::vector<uint8_t> StoredFusion(const Gallery& gallery) {
+  const std::optional<StoredModels> stored = gallery.Models();
+  // The same checks as LoadGalleryModel, without loading the recognizers.
+  if (!stored || !stored->parts.count(kFusionPart))
+    throw Error(gallery.path() +
+                ": no trained models; run: " + TrainCommand(gallery));
+  if (stored->revision != gallery.Revision())
+    throw Error(gallery.path() +
+                ": the models are stale; run: " + TrainCommand(gallery));
+  return stored->parts.at(kFusionPart);
+}
+
 RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
   RecognitionTrainingOptions options;
   const std::optional<StoredModels> stored = gallery.Models();
@@ -238,6 +265,8 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
       }
     } else if (key == "recognizer") {
       recognizers.push_back(value);
+    } else if (key == "fusion_model" && stored->parts.count(kFusionPart)) {
+      options.fusion_model = stored->parts.at(kFusionPart);
     }
   }
   if (!recognizers.empty()) options.recognizers = recognizers;

@@ -43,7 +43,9 @@ struct GalleryTrainingReport {
 // gallery whose models are current and of these options is left alone
 // (report.num_new_views 0).
 // Empty options.recognizers are DefaultRecognizerSpecsFor(the gallery's
-// views), stored by name like named ones.
+// views), stored by name like named ones. With options.fusion_model the
+// given fusion is stored as the gallery's; the same options then mean the
+// same fusion blob too.
 // Throws objrec::Error when the gallery has fewer than 2 objects, like
 // RecognitionModel::Train, or when storing fails (the stored models are
 // then unchanged).
@@ -54,9 +56,17 @@ GalleryTrainingReport TrainGallery(Gallery& gallery,
                                    bool full = false);
 
 // The training options the stored models were trained with (recognizers,
-// classifier, features; the rest as default), or the defaults when none are
-// stored: what `learn` retrains with.
+// classifier, features, a given fusion model: the stored fusion; the rest
+// as default), or the defaults when none are stored: what `learn` retrains
+// with.
 RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery);
+
+// The stored fusion of `gallery` (a FusionModel::Save blob, the form
+// RecognitionTrainingOptions::fusion_model takes): a gallery whose objects
+// have several views can so lend its fusion to one whose objects have one.
+// Throws objrec::Error like LoadGalleryModel when there are no current
+// models.
+std::vector<uint8_t> StoredFusion(const Gallery& gallery);
 
 // The stored models of `gallery`. Throws objrec::Error saying what to run
 // when there are none, or when they are stale (trained on another revision

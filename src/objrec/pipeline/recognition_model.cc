@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <optional>
 
@@ -80,25 +81,32 @@ std::vector<std::string> DefaultRecognizerSpecsFor(
   return AllViewsGrey(views) ? GreyRecognizerSpecs() : DefaultRecognizerSpecs();
 }
 
-OutOfFoldTraining TrainRecognizersOutOfFold(
-    const std::vector<View>& given, const std::vector<std::string>& specs,
-    const RecognizerRegistry& registry, const StackingOptions& stacking,
-    const TrainingContext& context) {
+namespace {
+
+// Training depends on the order of the views (k-means samples, FLANN's
+// trees, the folds). Each object's views go together, the objects in label
+// order, each object's views in the order given: the model then does not
+// depend on the order in which objects were added to a gallery. `given`
+// itself when already in that order (eval's datasets come sorted), else a
+// sorted copy in `sorted`.
+const std::vector<View>& InTrainingOrder(const std::vector<View>& given,
+                                         std::vector<View>& sorted) {
   if (given.empty()) throw Error("training: no views");
-  // Training depends on the order of the views (k-means samples, FLANN's
-  // trees, the folds). Each object's views go together, the objects in label
-  // order, each object's views in the order given: the model then does not
-  // depend on the order in which objects were added to a gallery.
-  // Copied only when the order changes (eval's datasets come sorted).
   const auto by_label = [](const View& a, const View& b) {
     return a.label < b.label;
   };
-  std::vector<View> sorted;
-  if (!std::is_sorted(given.begin(), given.end(), by_label)) {
-    sorted = given;
-    std::stable_sort(sorted.begin(), sorted.end(), by_label);
-  }
-  const std::vector<View>& views = sorted.empty() ? given : sorted;
+  if (std::is_sorted(given.begin(), given.end(), by_label)) return given;
+  sorted = given;
+  std::stable_sort(sorted.begin(), sorted.end(), by_label);
+  return sorted;
+}
+
+// The untrained recognizers of `specs` that can learn from some view, with
+// their specs; the others are left out (logged when `log`).
+OutOfFoldTraining CreateLearners(const std::vector<View>& views,
+                                 const std::vector<std::string>& specs,
+                                 const RecognizerRegistry& registry,
+                                 bool log = true) {
   if (specs.empty()) throw Error("training: no recognizers");
   OutOfFoldTraining out;
   for (const std::string& spec : specs) {
@@ -106,7 +114,7 @@ OutOfFoldTraining TrainRecognizersOutOfFold(
     const bool can = std::any_of(views.begin(), views.end(),
                                  [&](auto& v) { return CanLearnFrom(*r, v); });
     if (!can) {
-      OBJREC_LOG_INFO("{}: no view has what it needs; left out", spec);
+      if (log) OBJREC_LOG_INFO("{}: no view has what it needs; left out", spec);
       continue;
     }
     out.specs.push_back(spec);
@@ -114,6 +122,18 @@ OutOfFoldTraining TrainRecognizersOutOfFold(
   }
   if (out.recognizers.empty())
     throw Error("training: no recognizer can learn from these views");
+  return out;
+}
+
+}  // namespace
+
+OutOfFoldTraining TrainRecognizersOutOfFold(
+    const std::vector<View>& given, const std::vector<std::string>& specs,
+    const RecognizerRegistry& registry, const StackingOptions& stacking,
+    const TrainingContext& context) {
+  std::vector<View> sorted;
+  const std::vector<View>& views = InTrainingOrder(given, sorted);
+  OutOfFoldTraining out = CreateLearners(views, specs, registry);
   const StackingSet set = MakeStackingSet(
       views, stacking, MixSeed(context.seed, kStackingSeed), context.pool);
   const int n = static_cast<int>(out.recognizers.size());
@@ -135,6 +155,38 @@ OutOfFoldTraining TrainRecognizersOutOfFold(
     }
     for (size_t i = 0; i < out.samples.scores.size(); ++i)
       out.samples.scores[i].push_back(std::move(one.scores[i][0]));
+  }
+  context.Report("training recognizers", n, n);
+  return out;
+}
+
+OutOfFoldTraining TrainRecognizers(const std::vector<View>& given,
+                                   const std::vector<std::string>& specs,
+                                   const RecognizerRegistry& registry,
+                                   const std::vector<double>& turned_views,
+                                   const TrainingContext& context) {
+  std::vector<View> sorted;
+  const std::vector<View>& views = InTrainingOrder(given, sorted);
+  OutOfFoldTraining out = CreateLearners(views, specs, registry);
+  // The training views of a stacking set, in its order: the views, then
+  // their turned views (MakeStackingSet; the copies are only scored).
+  std::vector<View> all = views;
+  std::vector<View> turned = TurnedViews(views, turned_views);
+  all.insert(all.end(), std::make_move_iterator(turned.begin()),
+             std::make_move_iterator(turned.end()));
+  const int n = static_cast<int>(out.recognizers.size());
+  for (int r = 0; r < n; ++r) {
+    context.Report("training " + out.specs[r], r, n);
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<View> learnable;
+    for (const View& v : all)
+      if (CanLearnFrom(*out.recognizers[r], v)) learnable.push_back(v);
+    out.recognizers[r]->Train(learnable, context);
+    out.train_s.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count());
+    OBJREC_LOG_INFO("{}: trained on {} views in {:.1f} s", out.specs[r],
+                    learnable.size(), out.train_s.back());
   }
   context.Report("training recognizers", n, n);
   return out;
@@ -196,9 +248,38 @@ RecognitionModel RecognitionModel::Train(
     const std::vector<View>& views, const RecognitionTrainingOptions& options,
     const RecognizerRegistry& registry, const TrainingContext& context) {
   options.Check();
+  RecognitionModel model;
+  if (options.fusion_model) {
+    model.fusion_.Load(*options.fusion_model);
+    if (!model.fusion_.GalleryIndependent())
+      throw Error("the given fusion model (" + model.fusion_.options().Name() +
+                  ") is tied to the objects it was trained on; only a fusion "
+                  "shared by all objects (object features) can be given");
+    // Checked before the (long) training.
+    const std::vector<std::string> specs =
+        CreateLearners(views, options.SpecsFor(views), registry,
+                       /*log=*/false)
+            .specs;
+    if (specs != model.fusion_.recognizers()) {
+      const auto list = [](const std::vector<std::string>& specs) {
+        std::string text;
+        for (const std::string& spec : specs)
+          text += (text.empty() ? "" : ", ") + spec;
+        return text;
+      };
+      throw Error("the given fusion model fuses " +
+                  list(model.fusion_.recognizers()) + "; these views train " +
+                  list(specs));
+    }
+    OutOfFoldTraining trained = TrainRecognizers(
+        views, specs, registry, options.stacking.turned_views, context);
+    model.specs_ = std::move(trained.specs);
+    model.recognizers_ = std::move(trained.recognizers);
+    model.UpdateLabels();
+    return model;
+  }
   OutOfFoldTraining trained = TrainRecognizersOutOfFold(
       views, options.SpecsFor(views), registry, options.stacking, context);
-  RecognitionModel model;
   context.Report("training the fusion", 0, 1);
   const auto start = std::chrono::steady_clock::now();
   model.fusion_ = FusionModel(options.fusion);

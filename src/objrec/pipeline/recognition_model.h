@@ -2,6 +2,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,19 @@ OutOfFoldTraining TrainRecognizersOutOfFold(
     const RecognizerRegistry& registry, const StackingOptions& stacking,
     const TrainingContext& context);
 
+// The final models of TrainRecognizersOutOfFold without its out-of-fold
+// scoring: the same recognizers (those that can learn from `views`), each
+// trained on the views and their turned views (`turned_views` factors) it
+// can learn from, so each equals the final model TrainRecognizersOutOfFold
+// gives with the same context. `samples` is empty; train_s is each
+// recognizer's training time. Throws objrec::Error like
+// TrainRecognizersOutOfFold.
+OutOfFoldTraining TrainRecognizers(const std::vector<View>& views,
+                                   const std::vector<std::string>& specs,
+                                   const RecognizerRegistry& registry,
+                                   const std::vector<double>& turned_views,
+                                   const TrainingContext& context);
+
 // What a recognition model is trained with.
 struct RecognitionTrainingOptions {
   // Recognizer specs. Default empty: DefaultRecognizerSpecsFor(the training
@@ -77,6 +91,18 @@ struct RecognitionTrainingOptions {
   std::vector<std::string> recognizers;
   StackingOptions stacking;
   FusionOptions fusion;
+  // A trained fusion to use instead of learning one (default none): a
+  // FusionModel::Save blob, for example from `objrec eval fusion
+  // --save-fusion` on objects with more views (ours; a single-view
+  // gallery's own fusion learns from copies of views its recognizers
+  // learned, docs/fusion.md). The recognizers then learn the views and
+  // their turned views only (TrainRecognizers: no out-of-fold scoring), and
+  // the fusion is this one, unchanged; `fusion` and the stacking options
+  // but turned_views are unused. It must be shared by all objects
+  // (FusionModel::GalleryIndependent) and fuse exactly the recognizers
+  // that can learn from the views, in order; Train() throws objrec::Error
+  // otherwise or when the blob is corrupt.
+  std::optional<std::vector<uint8_t>> fusion_model;
 
   // The specs to train on `views`: `recognizers`, or when empty
   // DefaultRecognizerSpecsFor(views).
@@ -105,7 +131,8 @@ class RecognitionModel {
   RecognitionModel& operator=(RecognitionModel&&) noexcept;
 
   // Trains on `views`: every recognizer out of fold, then the fusion on
-  // their out-of-fold scores. Throws objrec::Error like
+  // their out-of-fold scores; with options.fusion_model, the recognizers
+  // alone, and that fusion. Throws objrec::Error like
   // TrainRecognizersOutOfFold and FusionModel::Train.
   static RecognitionModel Train(const std::vector<View>& views,
                                 const RecognitionTrainingOptions& options,

@@ -279,6 +279,64 @@ TEST_F(RecognitionTest, AddLearnsANewObjectWithoutRetrainingTheFusion) {
   EXPECT_EQ(tied.Save(), parts);  // Unchanged.
 }
 
+// A fusion learned elsewhere (RecognitionTrainingOptions::fusion_model):
+// the recognizers are trained without out-of-fold scoring, yet equal the
+// final models of a normal training with the same seed, and the fusion is
+// the given one, byte for byte.
+TEST_F(RecognitionTest, AGivenFusionIsUsedAsItIs) {
+  ThreadPool pool(2);
+  const RecognizerRegistry registry = DefaultRecognizerRegistry();
+  const RecognitionModel own =
+      RecognitionModel::Train(*train_, FastOptions(), registry, {&pool, 6});
+  RecognitionTrainingOptions options = FastOptions();
+  options.fusion_model = own.fusion().Save();
+  const RecognitionModel given =
+      RecognitionModel::Train(*train_, options, registry, {&pool, 6});
+  EXPECT_EQ(given.Save(), own.Save());
+  EXPECT_EQ(given.specs(), own.specs());
+  EXPECT_EQ(given.labels(), own.labels());
+
+  // A fusion of other objects: only the recognizers learn this gallery.
+  std::vector<View> others;
+  for (const View& v : *train_)
+    if (v.label != "red_box") others.push_back(v);
+  const RecognitionModel lent =
+      RecognitionModel::Train(others, options, registry, {&pool, 6});
+  EXPECT_EQ(lent.labels().size(), 3u);
+  EXPECT_EQ(lent.Save().at("fusion"), own.Save().at("fusion"));
+
+  // Refused: a fusion tied to its objects, one of other recognizers, and a
+  // corrupt blob.
+  RecognitionTrainingOptions rank = FastOptions();
+  rank.fusion.features = FusionFeatures::kRank;
+  options.fusion_model =
+      RecognitionModel::Train(*train_, rank, registry, {&pool, 6})
+          .fusion()
+          .Save();
+  EXPECT_THROW(RecognitionModel::Train(*train_, options, registry, {&pool, 6}),
+               Error);
+  RecognitionTrainingOptions two = FastOptions();
+  two.recognizers = {"hs_histogram", "silhouette"};
+  options.fusion_model =
+      RecognitionModel::Train(*train_, two, registry, {&pool, 6})
+          .fusion()
+          .Save();
+  try {
+    RecognitionModel::Train(*train_, options, registry, {&pool, 6});
+    ADD_FAILURE() << "a fusion of other recognizers was taken";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "fuses hs_histogram, silhouette; these views train "
+                  "hs_histogram, silhouette, shape"),
+              std::string::npos)
+        << e.what();
+  }
+  options.fusion_model = own.fusion().Save();
+  options.fusion_model->resize(options.fusion_model->size() / 2);
+  EXPECT_THROW(RecognitionModel::Train(*train_, options, registry, {&pool, 6}),
+               Error);
+}
+
 TEST_F(RecognitionTest, LoadRefusesPartsThatDoNotFit) {
   const RecognizerRegistry registry = DefaultRecognizerRegistry();
   RecognitionTrainingOptions rank = FastOptions();
