@@ -133,6 +133,35 @@ BENCHMARK_CAPTURE(BM_TrainFusion, paper_a_rank_features,
     ->Iterations(1)
     ->UseRealTime();
 
+// The same 396 views with a lent fusion (RecognitionTrainingOptions::
+// fusion_model, `objrec train --fusion-model`): the recognizers' final
+// models only, no out-of-fold scoring and no classifier. The fusion is
+// learned beforehand, untimed, on the first 20 objects' views.
+void BM_TrainWithLentFusion(benchmark::State& state) {
+  const Coil* data = CoilOrSkip(state);
+  if (!data) return;
+  const Coil& coil = *data;
+  const objrec::RecognizerRegistry registry =
+      objrec::DefaultRecognizerRegistry();
+  objrec::ThreadPool pool(0);
+  std::vector<objrec::View> lender(coil.train.begin(),
+                                   coil.train.begin() + 80);
+  objrec::RecognitionTrainingOptions options;
+  options.fusion_model =
+      objrec::RecognitionModel::Train(lender, options, registry, {&pool, 1})
+          .fusion()
+          .Save();
+  for (auto _ : state) {
+    auto model = objrec::RecognitionModel::Train(coil.train, options, registry,
+                                                 {&pool, 1});
+    benchmark::DoNotOptimize(model);
+  }
+}
+BENCHMARK(BM_TrainWithLentFusion)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
 // Adding one object (its 4 views) to a model of the other 98 with object
 // features, incrementally (RecognitionModel::Add: every recognizer learns
 // the views, the shared fusion is kept). Issue 9: target <= 2 s.
