@@ -144,8 +144,7 @@ void BM_TrainWithLentFusion(benchmark::State& state) {
   const objrec::RecognizerRegistry registry =
       objrec::DefaultRecognizerRegistry();
   objrec::ThreadPool pool(0);
-  std::vector<objrec::View> lender(coil.train.begin(),
-                                   coil.train.begin() + 80);
+  std::vector<objrec::View> lender(coil.train.begin(), coil.train.begin() + 80);
   objrec::RecognitionTrainingOptions options;
   options.fusion_model =
       objrec::RecognitionModel::Train(lender, options, registry, {&pool, 1})

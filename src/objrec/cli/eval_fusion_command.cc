@@ -104,10 +104,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
     if (results.fusion_models.empty())
       throw Error("--save-fusion: no fusion was trained");
     const std::vector<uint8_t>& model = results.fusion_models.front();
-    WriteOutputFile(
-        args.save_fusion,
-        std::string_view(reinterpret_cast<const char*>(model.data()),
-                         model.size()));
+    WriteOutputFile(args.save_fusion, model);
     std::printf("wrote the fusion model %s\n", args.save_fusion.c_str());
   }
   if (args.out_dir.empty()) return;

@@ -66,10 +66,7 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
       TrainingContext(&pool, global.seed, TerminalProgress()), args.full);
   if (!args.save_fusion.empty()) {
     const std::vector<uint8_t> fusion = StoredFusion(gallery);
-    WriteOutputFile(
-        args.save_fusion,
-        std::string_view(reinterpret_cast<const char*>(fusion.data()),
-                         fusion.size()));
+    WriteOutputFile(args.save_fusion, fusion);
     std::printf("wrote the fusion model %s\n", args.save_fusion.c_str());
   }
   if (report.num_new_views == 0 && report.incremental) {

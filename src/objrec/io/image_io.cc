@@ -282,9 +282,7 @@ void WriteImage(const std::string& path, const cv::Mat& image) {
     throw Error(path +
                 ": cannot write the image (an extension or pixel type OpenCV "
                 "cannot write)");
-  WriteOutputFile(path,
-                  std::string_view(reinterpret_cast<const char*>(bytes.data()),
-                                   bytes.size()));
+  WriteOutputFile(path, bytes);
 }
 
 void CropOptions::Check() const {

@@ -45,6 +45,13 @@ void CreateOutputFolder(const std::string& dir) {
     FailFolder(dir, std::string("not writable: ") + std::strerror(errno));
 }
 
+void WriteOutputFile(const std::string& path,
+                     const std::vector<uint8_t>& bytes) {
+  WriteOutputFile(path,
+                  std::string_view(reinterpret_cast<const char*>(bytes.data()),
+                                   bytes.size()));
+}
+
 void WriteOutputFile(const std::string& path, std::string_view bytes) {
   FILE* file = std::fopen(path.c_str(), "wb");
   if (file == nullptr)

@@ -1,7 +1,9 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace objrec {
 
@@ -17,5 +19,8 @@ void CreateOutputFolder(const std::string& dir);
 // device) when any step fails, so that a result is never lost silently.
 // A partly written file is removed.
 void WriteOutputFile(const std::string& path, std::string_view bytes);
+// The same for a blob (a saved model, an encoded image).
+void WriteOutputFile(const std::string& path,
+                     const std::vector<uint8_t>& bytes);
 
 }  // namespace objrec
