@@ -125,6 +125,27 @@ OutOfFoldTraining CreateLearners(const std::vector<View>& views,
   return out;
 }
 
+// `views` followed by their turned views (TurnedViews): what the final
+// models of a training learn (the stacking set's training views, in its
+// order; the augmented copies are only scored).
+std::vector<View> WithTurnedViews(const std::vector<View>& views,
+                                  const std::vector<double>& turned_views) {
+  std::vector<View> out = views;
+  std::vector<View> turned = TurnedViews(views, turned_views);
+  out.insert(out.end(), std::make_move_iterator(turned.begin()),
+             std::make_move_iterator(turned.end()));
+  return out;
+}
+
+// The views of `views` that `recognizer` can learn from.
+std::vector<View> LearnableViews(const Recognizer& recognizer,
+                                 const std::vector<View>& views) {
+  std::vector<View> out;
+  for (const View& v : views)
+    if (CanLearnFrom(recognizer, v)) out.push_back(v);
+  return out;
+}
+
 }  // namespace
 
 OutOfFoldTraining TrainRecognizersOutOfFold(
@@ -168,19 +189,13 @@ OutOfFoldTraining TrainRecognizers(const std::vector<View>& given,
   std::vector<View> sorted;
   const std::vector<View>& views = InTrainingOrder(given, sorted);
   OutOfFoldTraining out = CreateLearners(views, specs, registry);
-  // The training views of a stacking set, in its order: the views, then
-  // their turned views (MakeStackingSet; the copies are only scored).
-  std::vector<View> all = views;
-  std::vector<View> turned = TurnedViews(views, turned_views);
-  all.insert(all.end(), std::make_move_iterator(turned.begin()),
-             std::make_move_iterator(turned.end()));
+  const std::vector<View> all = WithTurnedViews(views, turned_views);
   const int n = static_cast<int>(out.recognizers.size());
   for (int r = 0; r < n; ++r) {
     context.Report("training " + out.specs[r], r, n);
     const auto start = std::chrono::steady_clock::now();
-    std::vector<View> learnable;
-    for (const View& v : all)
-      if (CanLearnFrom(*out.recognizers[r], v)) learnable.push_back(v);
+    const std::vector<View> learnable =
+        LearnableViews(*out.recognizers[r], all);
     out.recognizers[r]->Train(learnable, context);
     out.train_s.push_back(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
@@ -303,14 +318,7 @@ bool RecognitionModel::Add(const std::vector<View>& given,
   if (!trained()) throw Error("recognition model is not trained");
   if (!fusion_.GalleryIndependent()) return false;
   // The final models of Train() learned every view and its turned views.
-  const auto with_turned = [&](const std::vector<View>& list) {
-    std::vector<View> out = list;
-    std::vector<View> turned = TurnedViews(list, turned_views);
-    out.insert(out.end(), std::make_move_iterator(turned.begin()),
-               std::make_move_iterator(turned.end()));
-    return out;
-  };
-  const std::vector<View> views = with_turned(given);
+  const std::vector<View> views = WithTurnedViews(given, turned_views);
   // Every view and its turned views, made only when a recognizer cannot
   // add incrementally and must be retrained.
   std::optional<std::vector<View>> all_views;
@@ -318,20 +326,15 @@ bool RecognitionModel::Add(const std::vector<View>& given,
   std::vector<std::unique_ptr<Recognizer>> updated;
   for (size_t r = 0; r < recognizers_.size(); ++r) {
     const Recognizer& old = *recognizers_[r];
-    std::vector<View> learnable;
-    for (const View& v : views)
-      if (CanLearnFrom(old, v)) learnable.push_back(v);
+    const std::vector<View> learnable = LearnableViews(old, views);
     context.Report("adding to " + specs_[r], static_cast<int>(r),
                    static_cast<int>(recognizers_.size()));
     std::unique_ptr<Recognizer> next = old.NewUntrained();
     next->Load(old.Save());
     if (!learnable.empty() && !next->Add(learnable, context)) {
-      if (!all_views) all_views = with_turned(all_given);
-      std::vector<View> all_learnable;
-      for (const View& v : *all_views)
-        if (CanLearnFrom(old, v)) all_learnable.push_back(v);
+      if (!all_views) all_views = WithTurnedViews(all_given, turned_views);
       next = old.NewUntrained();
-      next->Train(all_learnable, context);
+      next->Train(LearnableViews(old, *all_views), context);
     }
     updated.push_back(std::move(next));
   }
