@@ -80,7 +80,6 @@ TestScores ScoreTests(const std::vector<const Candidate*>& tests,
 // label id h mod 2 form half h).
 struct CrossObjectFusions {
   std::string name;  // The row's name.
-  std::vector<std::string> recognizers;
   std::array<FusionModel, 2> models;
   std::vector<FusionEvalResults::CrossObjectHalf> halves;
 };
@@ -125,11 +124,10 @@ CrossObjectFusions TrainCrossObjectFusions(
         &pool, MixSeed(options.protocol.seed, kCrossObjectSeed, h)};
     const OutOfFoldTraining trained = TrainRecognizersOutOfFold(
         train, specs, registry, options.stacking, context);
-    if (h == 1 && trained.specs != out.recognizers)
+    if (h == 1 && trained.specs != out.models[0].recognizers())
       throw Error(
           "fusion eval: the two halves of a cross-object fusion train "
           "different recognizers");
-    out.recognizers = trained.specs;
     out.models[h] = FusionModel(options.fusions[0]);
     out.models[h].Train(trained.samples, context.Derive(kFusionSeed));
     OBJREC_LOG_INFO(
@@ -265,7 +263,7 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
       throw Error(
           "the pretrained fusion model expects other recognizers than the "
           "ones of this evaluation");
-    if (cross_object && cross_object->recognizers != used)
+    if (cross_object && cross_object->models[0].recognizers() != used)
       throw Error(
           "fusion eval: the cross-object fusion learned other recognizers "
           "than the gallery's (some cannot learn from its views)");

@@ -86,6 +86,22 @@ std::string TrainCommand(const Gallery& gallery) {
   return "objrec train --gallery " + gallery.path();
 }
 
+// The stored models of `gallery`; throws objrec::Error saying what to run
+// when there are none or they are stale.
+StoredModels CurrentModels(const Gallery& gallery) {
+  std::optional<StoredModels> stored = gallery.Models();
+  if (!stored)
+    throw Error(gallery.path() +
+                ": no trained models; run: " + TrainCommand(gallery));
+  const int64_t revision = gallery.Revision();
+  if (stored->revision != revision)
+    throw Error(gallery.path() +
+                ": the models are stale (trained on revision " +
+                std::to_string(stored->revision) + ", the gallery is at " +
+                std::to_string(revision) + "); run: " + TrainCommand(gallery));
+  return std::move(*stored);
+}
+
 }  // namespace
 
 GalleryTrainingReport TrainGallery(Gallery& gallery,
@@ -201,18 +217,9 @@ GalleryTrainingReport TrainGallery(Gallery& gallery,
 
 RecognitionModel LoadGalleryModel(const Gallery& gallery,
                                   const RecognizerRegistry& registry) {
-  const std::optional<StoredModels> stored = gallery.Models();
-  if (!stored)
-    throw Error(gallery.path() +
-                ": no trained models; run: " + TrainCommand(gallery));
-  const int64_t revision = gallery.Revision();
-  if (stored->revision != revision)
-    throw Error(gallery.path() +
-                ": the models are stale (trained on revision " +
-                std::to_string(stored->revision) + ", the gallery is at " +
-                std::to_string(revision) + "); run: " + TrainCommand(gallery));
+  const StoredModels stored = CurrentModels(gallery);
   try {
-    return RecognitionModel::Load(stored->parts, registry);
+    return RecognitionModel::Load(stored.parts, registry);
   } catch (const Error& e) {
     throw Error(gallery.path() + ": " + e.what() +
                 "; run: " + TrainCommand(gallery) + " --full");
@@ -220,15 +227,12 @@ RecognitionModel LoadGalleryModel(const Gallery& gallery,
 }
 
 std::vector<uint8_t> StoredFusion(const Gallery& gallery) {
-  const std::optional<StoredModels> stored = gallery.Models();
-  // The same checks as LoadGalleryModel, without loading the recognizers.
-  if (!stored || !stored->parts.count(kFusionPart))
-    throw Error(gallery.path() +
-                ": no trained models; run: " + TrainCommand(gallery));
-  if (stored->revision != gallery.Revision())
-    throw Error(gallery.path() +
-                ": the models are stale; run: " + TrainCommand(gallery));
-  return stored->parts.at(kFusionPart);
+  StoredModels stored = CurrentModels(gallery);
+  const auto fusion = stored.parts.find(kFusionPart);
+  if (fusion == stored.parts.end())
+    throw Error(gallery.path() + ": the stored models have no fusion; run: " +
+                TrainCommand(gallery) + " --full");
+  return std::move(fusion->second);
 }
 
 RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {

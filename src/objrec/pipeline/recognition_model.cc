@@ -20,6 +20,14 @@ constexpr uint64_t kFusionSeed = 0xf05e;
 const char kRecognizerPrefix[] = "recognizer:";
 const char kFusionPart[] = "fusion";
 
+// "a, b, c".
+std::string JoinSpecs(const std::vector<std::string>& specs) {
+  std::string text;
+  for (const std::string& spec : specs)
+    text += (text.empty() ? "" : ", ") + spec;
+  return text;
+}
+
 }  // namespace
 
 // The default set (bench/results.md, "The 2026-12-22 default set"):
@@ -43,10 +51,7 @@ std::vector<std::string> DefaultRecognizerSpecs() {
 }
 
 std::string DefaultRecognizerSpecsText() {
-  std::string text;
-  for (const std::string& spec : DefaultRecognizerSpecs())
-    text += (text.empty() ? "" : ", ") + spec;
-  return text;
+  return JoinSpecs(DefaultRecognizerSpecs());
 }
 
 // Grey NBNN (bench/results.md, "A default set for grey views" and "Grey
@@ -102,11 +107,10 @@ const std::vector<View>& InTrainingOrder(const std::vector<View>& given,
 }
 
 // The untrained recognizers of `specs` that can learn from some view, with
-// their specs; the others are left out (logged when `log`).
+// their specs; the others are left out (logged).
 OutOfFoldTraining CreateLearners(const std::vector<View>& views,
                                  const std::vector<std::string>& specs,
-                                 const RecognizerRegistry& registry,
-                                 bool log = true) {
+                                 const RecognizerRegistry& registry) {
   if (specs.empty()) throw Error("training: no recognizers");
   OutOfFoldTraining out;
   for (const std::string& spec : specs) {
@@ -114,7 +118,7 @@ OutOfFoldTraining CreateLearners(const std::vector<View>& views,
     const bool can = std::any_of(views.begin(), views.end(),
                                  [&](auto& v) { return CanLearnFrom(*r, v); });
     if (!can) {
-      if (log) OBJREC_LOG_INFO("{}: no view has what it needs; left out", spec);
+      OBJREC_LOG_INFO("{}: no view has what it needs; left out", spec);
       continue;
     }
     out.specs.push_back(spec);
@@ -144,6 +148,30 @@ std::vector<View> LearnableViews(const Recognizer& recognizer,
   for (const View& v : views)
     if (CanLearnFrom(recognizer, v)) out.push_back(v);
   return out;
+}
+
+// Trains each of `learners` on the views of `views` (in training order)
+// and their turned views that it can learn from: the final models of a
+// training, without out-of-fold scoring. Fills learners.train_s.
+void TrainFinalModels(const std::vector<View>& views,
+                      const std::vector<double>& turned_views,
+                      const TrainingContext& context,
+                      OutOfFoldTraining& learners) {
+  const std::vector<View> all = WithTurnedViews(views, turned_views);
+  const int n = static_cast<int>(learners.recognizers.size());
+  for (int r = 0; r < n; ++r) {
+    context.Report("training " + learners.specs[r], r, n);
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<View> learnable =
+        LearnableViews(*learners.recognizers[r], all);
+    learners.recognizers[r]->Train(learnable, context);
+    learners.train_s.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count());
+    OBJREC_LOG_INFO("{}: trained on {} views in {:.1f} s", learners.specs[r],
+                    learnable.size(), learners.train_s.back());
+  }
+  context.Report("training recognizers", n, n);
 }
 
 }  // namespace
@@ -189,21 +217,7 @@ OutOfFoldTraining TrainRecognizers(const std::vector<View>& given,
   std::vector<View> sorted;
   const std::vector<View>& views = InTrainingOrder(given, sorted);
   OutOfFoldTraining out = CreateLearners(views, specs, registry);
-  const std::vector<View> all = WithTurnedViews(views, turned_views);
-  const int n = static_cast<int>(out.recognizers.size());
-  for (int r = 0; r < n; ++r) {
-    context.Report("training " + out.specs[r], r, n);
-    const auto start = std::chrono::steady_clock::now();
-    const std::vector<View> learnable =
-        LearnableViews(*out.recognizers[r], all);
-    out.recognizers[r]->Train(learnable, context);
-    out.train_s.push_back(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-            .count());
-    OBJREC_LOG_INFO("{}: trained on {} views in {:.1f} s", out.specs[r],
-                    learnable.size(), out.train_s.back());
-  }
-  context.Report("training recognizers", n, n);
+  TrainFinalModels(views, turned_views, context, out);
   return out;
 }
 
@@ -270,24 +284,16 @@ RecognitionModel RecognitionModel::Train(
       throw Error("the given fusion model (" + model.fusion_.options().Name() +
                   ") is tied to the objects it was trained on; only a fusion "
                   "shared by all objects (object features) can be given");
+    std::vector<View> sorted;
+    const std::vector<View>& ordered = InTrainingOrder(views, sorted);
+    OutOfFoldTraining trained =
+        CreateLearners(ordered, options.SpecsFor(views), registry);
     // Checked before the (long) training.
-    const std::vector<std::string> specs =
-        CreateLearners(views, options.SpecsFor(views), registry,
-                       /*log=*/false)
-            .specs;
-    if (specs != model.fusion_.recognizers()) {
-      const auto list = [](const std::vector<std::string>& specs) {
-        std::string text;
-        for (const std::string& spec : specs)
-          text += (text.empty() ? "" : ", ") + spec;
-        return text;
-      };
+    if (trained.specs != model.fusion_.recognizers())
       throw Error("the given fusion model fuses " +
-                  list(model.fusion_.recognizers()) + "; these views train " +
-                  list(specs));
-    }
-    OutOfFoldTraining trained = TrainRecognizers(
-        views, specs, registry, options.stacking.turned_views, context);
+                  JoinSpecs(model.fusion_.recognizers()) +
+                  "; these views train " + JoinSpecs(trained.specs));
+    TrainFinalModels(ordered, options.stacking.turned_views, context, trained);
     model.specs_ = std::move(trained.specs);
     model.recognizers_ = std::move(trained.recognizers);
     model.UpdateLabels();
