@@ -125,6 +125,8 @@ for protocol in views fusion; do
     "$objrec" eval "$protocol" --runs 0 --recognizer hs_histogram --dataset "$h/ds_nul"
   expect_error "eval $protocol --mask_threshold abc" "--mask_threshold" \
     "$objrec" eval "$protocol" --mask_threshold abc --recognizer hs_histogram --dataset "$h/ds_nul"
+  expect_error "eval $protocol --mixed-views without --fixed-views" "--mixed-views requires --fixed-views" \
+    "$objrec" eval "$protocol" --mixed-views 0 --recognizer hs_histogram --dataset "$h/ds_nul"
 done
 expect_error "eval fusion: a classifier parameter without its type" "classifier spec 'cost=3' has no type" \
   "$objrec" eval fusion --fixed-views 0 --classifier cost=3,svm --dataset "$h/ds_nul"

@@ -20,6 +20,12 @@ void AddFewViewsOptions(CLI::App* command, FewViewsArgs& args,
                        "(one run)")
           ->delimiter(',');
   train_views->excludes(fixed_views);
+  command
+      ->add_option("--mixed-views", args.mixed_views,
+                   "with --fixed-views: every second object (in label order) "
+                   "trains on these view names instead")
+      ->delimiter(',')
+      ->needs(fixed_views);
   command->add_option("--runs", args.runs, "random draws per number of views")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
@@ -43,6 +49,7 @@ ViewsProtocolOptions FewViewsProtocol(const FewViewsArgs& args,
   ViewsProtocolOptions options;
   options.train_views = args.train_views;
   options.fixed_views = args.fixed_views;
+  options.mixed_views = args.mixed_views;
   options.runs = args.runs;
   options.seed = args.seed.value_or(global_seed);
   options.rotate = args.rotate;

@@ -20,6 +20,7 @@ struct FewViewsArgs {
   std::string dataset;
   std::vector<int> train_views = ViewsProtocolOptions().train_views;
   std::vector<std::string> fixed_views;
+  std::vector<std::string> mixed_views;
   int runs = ViewsProtocolOptions().runs;
   std::optional<uint64_t> seed;  // Unset: the global --seed.
   bool rotate = false;
@@ -30,7 +31,8 @@ struct FewViewsArgs {
 };
 
 // Binds --dataset (required; described by `dataset_help`), --train-views,
-// --fixed-views (excluding each other), --runs, --seed, --objects, --grey,
+// --fixed-views (excluding each other), --mixed-views, --runs, --seed,
+// --objects, --grey,
 // --rotate, --allow-paths-outside and the crop options (AddCropOptions).
 void AddFewViewsOptions(CLI::App* command, FewViewsArgs& args,
                         const std::string& dataset_help);

@@ -363,9 +363,10 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
             for (int t = 0; t < known; ++t)
               if (named[t] >= 0)
                 predicted[t] = labels.Id(gallery.Label(named[t]));
-            results.rows.push_back(
-                MakeViewsEvalRow(name, condition, split, truth, predicted,
-                                 labels.size(), row_train_s, score_ms));
+            for (ViewsEvalResult& row :
+                 MakeViewsEvalRows(name, condition, split, truth, predicted,
+                                   labels.size(), row_train_s, score_ms))
+              results.rows.push_back(std::move(row));
             if (first_columns) results.answer_names.push_back(name);
             auto label = [&](ObjectId o) {
               return o >= 0 ? gallery.Label(o) : std::string();

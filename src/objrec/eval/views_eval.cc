@@ -36,12 +36,17 @@ std::vector<ViewsSplit> MakeViewsSplits(const std::vector<View>& views,
     by_object[labels.Id(views[i].label)].push_back(i);
   std::vector<ViewsSplit> splits;
   if (!options.fixed_views.empty()) {
-    const std::set<std::string> names(options.fixed_views.begin(),
+    const std::set<std::string> fixed(options.fixed_views.begin(),
                                       options.fixed_views.end());
+    const std::set<std::string> mixed(options.mixed_views.begin(),
+                                      options.mixed_views.end());
     ViewsSplit split;
-    split.train_views = static_cast<int>(names.size());
+    split.train_views = static_cast<int>(fixed.size());
+    split.mixed_train_views = static_cast<int>(mixed.size());
     for (int k = 0; k < labels.size(); ++k) {
-      int found = 0;
+      const bool is_mixed = split.Mixed(k);
+      const std::set<std::string>& names = is_mixed ? mixed : fixed;
+      size_t found = 0;
       for (int i : by_object[k]) {
         if (names.count(views[i].view_name)) {
           split.train.push_back(i);
@@ -50,10 +55,11 @@ std::vector<ViewsSplit> MakeViewsSplits(const std::vector<View>& views,
           split.test.push_back(i);
         }
       }
-      if (found != split.train_views)
+      if (found != names.size())
         throw Error("object " + labels.Label(k) + " has " +
                     std::to_string(found) + " of the " +
-                    std::to_string(split.train_views) + " fixed views");
+                    std::to_string(names.size()) +
+                    (is_mixed ? " mixed views" : " fixed views"));
     }
     splits.push_back(split);
     return splits;
@@ -147,6 +153,8 @@ void ViewsProtocolOptions::Check() const {
       if (n < 1) throw Error("views protocol: training views must be >= 1");
     if (runs < 1) throw Error("views protocol: runs must be >= 1");
   }
+  if (!mixed_views.empty() && fixed_views.empty())
+    throw Error("views protocol: mixed views need fixed views");
 }
 
 std::vector<Candidate> RotatedTestCopies(const std::vector<View>& views,
@@ -213,36 +221,55 @@ std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
         });
         double sum = 0;
         for (double x : ms) sum += x;
-        results.push_back(MakeViewsEvalRow(spec, condition, split, truth,
-                                           predicted, labels.size(), train_s,
-                                           n ? sum / n : 0.0));
+        for (ViewsEvalResult& row :
+             MakeViewsEvalRows(spec, condition, split, truth, predicted,
+                               labels.size(), train_s, n ? sum / n : 0.0))
+          results.push_back(std::move(row));
       }
     }
   }
   return results;
 }
 
-ViewsEvalResult MakeViewsEvalRow(const std::string& name, int condition,
-                                 const ViewsSplit& split,
-                                 const std::vector<int>& truth,
-                                 const std::vector<int>& predicted,
-                                 int num_objects, double train_s,
-                                 double score_ms) {
-  ViewsEvalResult r;
-  r.recognizer = name;
-  r.condition = condition == 0 ? "upright" : "rotated";
-  r.train_views = split.train_views;
-  r.run = split.run;
-  r.metrics = ComputeClassificationMetrics(truth, predicted, num_objects);
-  r.train_s = train_s;
-  r.score_ms = score_ms;
-  OBJREC_LOG_INFO(
-      "{} {} views {} run {}: top-1 {:.4f} F1 {:.4f} recall {:.4f} "
-      "coverage {:.4f} (train {:.1f} s, {:.1f} ms/image, {} test images)",
-      name, r.condition, r.train_views, r.run, r.metrics.top1,
-      r.metrics.mean_f1, r.metrics.mean_recall, r.metrics.coverage, train_s,
-      score_ms, truth.size());
-  return r;
+std::vector<ViewsEvalResult> MakeViewsEvalRows(
+    const std::string& name, int condition, const ViewsSplit& split,
+    const std::vector<int>& truth, const std::vector<int>& predicted,
+    int num_objects, double train_s, double score_ms) {
+  OBJREC_CHECK(truth.size() == predicted.size(),
+               "one prediction per test image");
+  const std::string base = condition == 0 ? "upright" : "rotated";
+  std::vector<ViewsEvalResult> rows;
+  auto add = [&](const std::string& kind, int train_views,
+                 const std::vector<int>& t, const std::vector<int>& p) {
+    ViewsEvalResult r;
+    r.recognizer = name;
+    r.condition = kind.empty() ? base : base + ":" + kind;
+    r.train_views = train_views;
+    r.run = split.run;
+    r.metrics = ComputeClassificationMetrics(t, p, num_objects);
+    r.train_s = train_s;
+    r.score_ms = score_ms;
+    OBJREC_LOG_INFO(
+        "{} {} views {} run {}: top-1 {:.4f} F1 {:.4f} recall {:.4f} "
+        "coverage {:.4f} (train {:.1f} s, {:.1f} ms/image, {} test images)",
+        name, r.condition, r.train_views, r.run, r.metrics.top1,
+        r.metrics.mean_f1, r.metrics.mean_recall, r.metrics.coverage, train_s,
+        score_ms, t.size());
+    rows.push_back(std::move(r));
+  };
+  add("", split.train_views, truth, predicted);
+  if (split.mixed_train_views == 0) return rows;
+  for (const bool mixed : {false, true}) {
+    std::vector<int> t, p;
+    for (size_t i = 0; i < truth.size(); ++i)
+      if (split.Mixed(truth[i]) == mixed) {
+        t.push_back(truth[i]);
+        p.push_back(predicted[i]);
+      }
+    add(mixed ? "mixed" : "fixed",
+        mixed ? split.mixed_train_views : split.train_views, t, p);
+  }
+  return rows;
 }
 
 std::vector<ViewsEvalSummary> SummarizeViewsEval(
@@ -324,23 +351,27 @@ std::string ViewsEvalRunsCsv(const std::vector<ViewsEvalResult>& results) {
 }
 
 std::string ViewsEvalTable(const std::vector<ViewsEvalSummary>& summary) {
-  size_t width = 10;
-  for (const ViewsEvalSummary& s : summary)
+  size_t width = 10, condition_width = 8;
+  for (const ViewsEvalSummary& s : summary) {
     width = std::max(width, s.recognizer.size());
+    condition_width = std::max(condition_width, s.condition.size());
+  }
   char line[512];
   std::snprintf(line, sizeof line,
-                "%-*s %-8s %5s %4s %15s %15s %15s %8s %8s %8s\n",
-                static_cast<int>(width), "recognizer", "cond", "views", "runs",
+                "%-*s %-*s %5s %4s %15s %15s %15s %8s %8s %8s\n",
+                static_cast<int>(width), "recognizer",
+                static_cast<int>(condition_width), "cond", "views", "runs",
                 "top1", "F1", "recall", "coverage", "train_s", "ms/img");
   std::string table = line;
   for (const ViewsEvalSummary& s : summary) {
     std::snprintf(line, sizeof line,
-                  "%-*s %-8s %5d %4d %7.4f+-%.4f %7.4f+-%.4f %7.4f+-%.4f "
+                  "%-*s %-*s %5d %4d %7.4f+-%.4f %7.4f+-%.4f %7.4f+-%.4f "
                   "%8.4f %8.1f %8.1f\n",
                   static_cast<int>(width), s.recognizer.c_str(),
-                  s.condition.c_str(), s.train_views, s.runs, s.top1_mean,
-                  s.top1_std, s.f1_mean, s.f1_std, s.recall_mean, s.recall_std,
-                  s.coverage_mean, s.train_s, s.score_ms);
+                  static_cast<int>(condition_width), s.condition.c_str(),
+                  s.train_views, s.runs, s.top1_mean, s.top1_std, s.f1_mean,
+                  s.f1_std, s.recall_mean, s.recall_std, s.coverage_mean,
+                  s.train_s, s.score_ms);
     table += line;
   }
   return table;

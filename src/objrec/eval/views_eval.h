@@ -44,6 +44,12 @@ struct ViewsProtocolOptions {
   // When not empty: one run training on exactly the views with these names
   // (e.g. "0", "90") of every object, testing on all others.
   std::vector<std::string> fixed_views;
+  // With fixed_views (ours): every second object in label order (the 2nd,
+  // 4th, ...) trains on the views with these names instead, so that one
+  // gallery mixes objects with different numbers of views, as a robot's
+  // does. Every object must have its views; the split's train_views is the
+  // number of fixed views.
+  std::vector<std::string> mixed_views;
   // Random draws per number of views (default 5; paper B used 20).
   int runs = 5;
   // Seed of the draws and of the rotation angles (default 1). Every
@@ -60,9 +66,18 @@ struct ViewsProtocolOptions {
 
 // One split of a protocol: indices into the views.
 struct ViewsSplit {
-  int train_views = 0;  // Per object.
+  int train_views = 0;  // Per object (of the fixed views, with mixed views).
   int run = 0;
+  // With mixed views: the number of them, which every object of odd id
+  // trains on; else 0.
+  int mixed_train_views = 0;
   std::vector<int> train, test;
+
+  // True for an object (id of the protocol's label set) that trains on the
+  // mixed views.
+  bool Mixed(int object) const {
+    return mixed_train_views > 0 && object % 2 == 1;
+  }
 };
 
 // The splits of `options` (fixed views: one; else `runs` random draws per
@@ -82,24 +97,28 @@ std::vector<Candidate> RotatedTestCopies(const std::vector<View>& views,
 // One trained recognizer on one test condition.
 struct ViewsEvalResult {
   std::string recognizer;  // The spec as given.
-  std::string condition;   // "upright" or "rotated".
-  int train_views = 0;     // Per object.
+  // "upright" or "rotated"; with mixed views also "upright:fixed" and
+  // "upright:mixed" (and so on) for the test views of each kind of object.
+  std::string condition;
+  int train_views = 0;  // Per object (of the row's kind of object).
   int run = 0;
   ClassificationMetrics metrics;
   double train_s = 0;   // Wall time of Train().
   double score_ms = 0;  // Mean wall time of one Score() call.
 };
 
-// The row of one answer (`name`: a spec, "average", a fusion) on one split
-// in one condition (0 upright, 1 rotated): the metrics of `predicted`
+// The rows of one answer (`name`: a spec, "average", a fusion) on one
+// split in one condition (0 upright, 1 rotated): the metrics of `predicted`
 // (object ids in [0, num_objects), -1 for no answer) against `truth`, with
-// the training and mean scoring times; logged at info level.
-ViewsEvalResult MakeViewsEvalRow(const std::string& name, int condition,
-                                 const ViewsSplit& split,
-                                 const std::vector<int>& truth,
-                                 const std::vector<int>& predicted,
-                                 int num_objects, double train_s,
-                                 double score_ms);
+// the training and mean scoring times; logged at info level. One row of all
+// test views; with mixed views (split.mixed_train_views > 0) then one of the
+// views of the objects on the fixed views and one of those on the mixed
+// views (conditions "<condition>:fixed" and "<condition>:mixed", each with
+// its objects' number of training views).
+std::vector<ViewsEvalResult> MakeViewsEvalRows(
+    const std::string& name, int condition, const ViewsSplit& split,
+    const std::vector<int>& truth, const std::vector<int>& predicted,
+    int num_objects, double train_s, double score_ms);
 
 // Mean and standard deviation over the runs of one (recognizer, condition,
 // train_views).

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 #include "objrec/core/error.h"
@@ -115,6 +116,83 @@ TEST(ViewsEvalTest, ProtocolDrawsTrainsAndTestsTheRest) {
   EXPECT_THROW(
       RunViewsEval(ColourViews(), registry, {"mean_colour"}, options, pool),
       Error);
+}
+
+TEST(ViewsEvalTest, MixedViewsTrainEverySecondObjectOnItsOwnViews) {
+  const std::vector<View> views = ColourViews();
+  std::vector<std::string> names;
+  for (const View& v : views) names.push_back(v.label);
+  const LabelSet labels(names);
+  ViewsProtocolOptions options;
+  options.fixed_views = {"0", "120", "240"};
+  options.mixed_views = {"60"};
+  const std::vector<ViewsSplit> splits =
+      MakeViewsSplits(views, labels, options);
+  ASSERT_EQ(splits.size(), 1u);
+  const ViewsSplit& split = splits[0];
+  EXPECT_EQ(split.train_views, 3);
+  EXPECT_EQ(split.mixed_train_views, 1);
+  std::map<std::string, std::vector<std::string>> trained;
+  for (int i : split.train)
+    trained[views[i].label].push_back(views[i].view_name);
+  EXPECT_EQ(trained["obj0"], (std::vector<std::string>{"0", "120", "240"}));
+  EXPECT_EQ(trained["obj1"], (std::vector<std::string>{"60"}));
+  EXPECT_EQ(trained["obj2"], (std::vector<std::string>{"0", "120", "240"}));
+  EXPECT_EQ(split.test.size(), 3u + 5u + 3u);
+  EXPECT_FALSE(split.Mixed(labels.Id("obj0")));
+  EXPECT_TRUE(split.Mixed(labels.Id("obj1")));
+
+  // One row of all test views, then one per kind of object: objects 0 and
+  // 2 are right 3 of 4 times, object 1 once in 2.
+  const std::vector<int> truth = {0, 0, 1, 1, 2, 2};
+  const std::vector<int> predicted = {0, 1, 1, -1, 2, 2};
+  const std::vector<ViewsEvalResult> rows =
+      MakeViewsEvalRows("r", 0, split, truth, predicted, 3, 1.0, 2.0);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].condition, "upright");
+  EXPECT_EQ(rows[0].train_views, 3);
+  EXPECT_DOUBLE_EQ(rows[0].metrics.top1, 4.0 / 6.0);
+  EXPECT_EQ(rows[1].condition, "upright:fixed");
+  EXPECT_EQ(rows[1].train_views, 3);
+  EXPECT_EQ(rows[1].metrics.num_test, 4);
+  EXPECT_DOUBLE_EQ(rows[1].metrics.top1, 3.0 / 4.0);
+  EXPECT_EQ(rows[2].condition, "upright:mixed");
+  EXPECT_EQ(rows[2].train_views, 1);
+  EXPECT_EQ(rows[2].metrics.num_test, 2);
+  EXPECT_DOUBLE_EQ(rows[2].metrics.top1, 0.5);
+  EXPECT_DOUBLE_EQ(rows[2].metrics.coverage, 0.5);
+  // Without mixed views, one row.
+  EXPECT_EQ(
+      MakeViewsEvalRows("r", 1, ViewsSplit(), truth, predicted, 3, 0, 0).size(),
+      1u);
+
+  // Through RunViewsEval: three rows per condition.
+  RecognizerRegistry registry;
+  registry.Register("mean_colour", "", [](const RecognizerOptionMap&) {
+    return std::make_unique<MeanColourRecognizer>();
+  });
+  ThreadPool pool(2);
+  options.rotate = true;
+  const auto results =
+      RunViewsEval(views, registry, {"mean_colour"}, options, pool);
+  ASSERT_EQ(results.size(), 6u);
+  EXPECT_EQ(results[5].condition, "rotated:mixed");
+  EXPECT_EQ(results[5].metrics.num_test, 5);
+  const std::string table = ViewsEvalTable(SummarizeViewsEval(results));
+  EXPECT_NE(table.find("rotated:mixed     1    1"), std::string::npos) << table;
+
+  // Refused: a missing mixed view, mixed views without fixed ones.
+  options.mixed_views = {"45"};
+  try {
+    MakeViewsSplits(views, labels, options);
+    ADD_FAILURE() << "a missing mixed view was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("has 0 of the 1 mixed views"),
+              std::string::npos)
+        << e.what();
+  }
+  options.fixed_views.clear();
+  EXPECT_THROW(options.Check(), Error);
 }
 
 }  // namespace
