@@ -31,9 +31,9 @@ struct FewViewsArgs {
 };
 
 // Binds --dataset (required; described by `dataset_help`), --train-views,
-// --fixed-views (excluding each other), --mixed-views, --runs, --seed,
-// --objects, --grey,
-// --rotate, --allow-paths-outside and the crop options (AddCropOptions).
+// --fixed-views (excluding each other), --mixed-views (needing
+// --fixed-views), --runs, --seed, --objects, --grey, --rotate,
+// --allow-paths-outside and the crop options (AddCropOptions).
 void AddFewViewsOptions(CLI::App* command, FewViewsArgs& args,
                         const std::string& dataset_help);
 
