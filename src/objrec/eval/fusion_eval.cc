@@ -76,8 +76,8 @@ TestScores ScoreTests(const std::vector<const Candidate*>& tests,
 }
 
 // The cross-object fusions (FusionEvalOptions::cross_object_views): models[h]
-// learned from the named views of the objects outside half h (objects of
-// label id h mod 2 form half h).
+// learned from the named views of the objects outside half h
+// (AlternateHalf).
 struct CrossObjectFusions {
   std::string name;  // The row's name.
   std::array<FusionModel, 2> models;
@@ -102,14 +102,14 @@ CrossObjectFusions TrainCrossObjectFusions(
     std::vector<int> found(labels.size(), 0);
     for (const View& v : views) {
       const ObjectId id = labels.Id(v.label);
-      if (id % 2 != h && names.count(v.view_name)) {
+      if (AlternateHalf(id) != h && names.count(v.view_name)) {
         train.push_back(v);
         ++found[id];
       }
     }
     FusionEvalResults::CrossObjectHalf& half = out.halves.emplace_back();
     for (ObjectId id = 0; id < labels.size(); ++id) {
-      if (id % 2 == h) {
+      if (AlternateHalf(id) == h) {
         half.tested.push_back(labels.Label(id));
         continue;
       }
@@ -428,7 +428,8 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
       }
       std::vector<int> half(n);
       for (int t = 0; t < n; ++t)
-        half[t] = labels.Id(results.answers[first_answer + t].truth) % 2;
+        half[t] =
+            AlternateHalf(labels.Id(results.answers[first_answer + t].truth));
       for (size_t f = 0; f < applied.size(); ++f) {
         auto model = [&](int t) -> const FusionModel& {
           return *applied[f][half[t]];

@@ -64,6 +64,13 @@ struct ViewsProtocolOptions {
   void Check() const;
 };
 
+// The half (0 or 1) of the objects that the object of label id `object`
+// falls in when a protocol deals the objects alternately in label order:
+// mixed views train half 1 on other views (ViewsProtocolOptions::
+// mixed_views), and each half gets a cross-object fusion of the other
+// (FusionEvalOptions::cross_object_views).
+inline int AlternateHalf(int object) { return object % 2; }
+
 // One split of a protocol: indices into the views.
 struct ViewsSplit {
   int train_views = 0;  // Per object (of the fixed views, with mixed views).
@@ -76,7 +83,7 @@ struct ViewsSplit {
   // True for an object (id of the protocol's label set) that trains on the
   // mixed views.
   bool Mixed(int object) const {
-    return mixed_train_views > 0 && object % 2 == 1;
+    return mixed_train_views > 0 && AlternateHalf(object) == 1;
   }
 };
 
