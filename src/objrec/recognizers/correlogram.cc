@@ -11,7 +11,9 @@
 namespace objrec {
 namespace {
 
-constexpr uint32_t kFormatVersion = 1;
+// Version 2 added blend_neighbours; version 1 blobs load with 0 (no
+// blends), as they were trained.
+constexpr uint32_t kFormatVersion = 2;
 constexpr int kMaxColours = 4096;
 
 void RequireIn(const char* name, int value, int low, int high) {
@@ -37,6 +39,7 @@ void CorrelogramOptions::Check() const {
                 std::to_string(Colours(*this)));
   RequireIn("distances", distances, 1, 16);
   RequireIn("size_px", size_px, 16, 1024);
+  RequireIn("blend_neighbours", blend_neighbours, 0, 16);
 }
 
 std::vector<float> ColorAutoCorrelogram(const cv::Mat& bgr, const cv::Mat& mask,
@@ -128,6 +131,7 @@ std::unique_ptr<Recognizer> CorrelogramRecognizer::Create(
   reader.Read("v_bins", options.v_bins);
   reader.Read("distances", options.distances);
   reader.Read("size_px", options.size_px);
+  reader.Read("blend_neighbours", options.blend_neighbours);
   reader.Finish();
   return std::make_unique<CorrelogramRecognizer>(options);
 }
@@ -162,18 +166,20 @@ std::vector<uint8_t> CorrelogramRecognizer::Save() const {
   writer.Write<int32_t>(options_.v_bins);
   writer.Write<int32_t>(options_.distances);
   writer.Write<int32_t>(options_.size_px);
+  writer.Write<int32_t>(options_.blend_neighbours);
   WriteViews(writer);
   return writer.Finish();
 }
 
 void CorrelogramRecognizer::Load(const std::vector<uint8_t>& blob) {
-  BlobReader reader(blob, Name(), kFormatVersion);
+  BlobReader reader(blob, Name(), 1, kFormatVersion);
   CorrelogramOptions options;
   options.h_bins = reader.Read<int32_t>();
   options.s_bins = reader.Read<int32_t>();
   options.v_bins = reader.Read<int32_t>();
   options.distances = reader.Read<int32_t>();
   options.size_px = reader.Read<int32_t>();
+  options.blend_neighbours = reader.version() >= 2 ? reader.Read<int32_t>() : 0;
   options.Check();
   const size_t length =
       static_cast<size_t>(Colours(options)) * options.distances;
@@ -187,6 +193,7 @@ void CorrelogramRecognizer::Load(const std::vector<uint8_t>& blob) {
   reader.Finish();
   views_ = std::move(views);
   options_ = options;
+  RefreshBlends();
 }
 
 }  // namespace objrec

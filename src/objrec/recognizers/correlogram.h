@@ -26,6 +26,16 @@ struct CorrelogramOptions {
   // in [16, 1024]): the same object near and far gets the same correlogram.
   int distances = 4;
   int size_px = 128;
+  // Each training view is also blended with its `blend_neighbours` nearest
+  // other views of the same object (by this recognizer's distance; its
+  // turned views count as views): the mean of the two descriptors is kept
+  // as one more descriptor of the object. A view between two learned ones
+  // shows parts of both, and its correlogram is close to their mean.
+  // Default 7 (every pair of 4 views with their turned views), in [0, 16];
+  // 0 blends nothing. Measured on the tuning subset
+  // (bench/results.md, "Blends of neighbouring views"). Blends are not
+  // saved: Load() makes them again from the views.
+  int blend_neighbours = 7;
 
   // Throws objrec::Error naming the first field out of range.
   void Check() const;
@@ -47,8 +57,8 @@ std::vector<float> ColorAutoCorrelogram(const cv::Mat& bgr, const cv::Mat& mask,
 // Colour-layout recognizer: one ColorAutoCorrelogram per training view; the
 // score of an object is the smallest d1 distance (Huang et al.: the sum of
 // |a - b| / (1 + a + b)) between the candidate's correlogram and any of its
-// views' (Polarity::kDistance). A candidate without mask pixels gets
-// Scores::CannotScore. Needs colour only.
+// views' or their blends' (Polarity::kDistance). A candidate without mask
+// pixels gets Scores::CannotScore. Needs colour only.
 class CorrelogramRecognizer : public NearestViewRecognizer<std::vector<float>> {
  public:
   // Throws objrec::Error when the options are invalid.
@@ -78,6 +88,7 @@ class CorrelogramRecognizer : public NearestViewRecognizer<std::vector<float>> {
   double Distance(const std::vector<float>& query,
                   const std::vector<float>& view) const override;
   std::string NoDescriptorReason() const override;
+  int BlendNeighbours() const override { return options_.blend_neighbours; }
 
  private:
   CorrelogramOptions options_;

@@ -169,7 +169,8 @@ TEST(CorrelogramRecognizerTest, RegistryOptionsAndErrors) {
        {"correlogram:h_bins=0", "correlogram:v_bins=65",
         "correlogram:distances=0", "correlogram:distances=17",
         "correlogram:size_px=15", "correlogram:size_px=1025",
-        "correlogram:h_bins=64,s_bins=64,v_bins=2", "correlogram:bins=3"}) {
+        "correlogram:h_bins=64,s_bins=64,v_bins=2", "correlogram:bins=3",
+        "correlogram:blend_neighbours=-1", "correlogram:blend_neighbours=17"}) {
     try {
       registry.Create(bad);
       ADD_FAILURE() << bad << " was accepted";
@@ -193,6 +194,20 @@ TEST(CorrelogramRecognizerTest, SaveLoadAndThreadsGiveIdenticalScores) {
   EXPECT_EQ(loaded.options().h_bins, 6);
   EXPECT_EQ(loaded.options().distances, 3);
   test::ExpectThreadSafeScores(recognizer, queries);
+
+  // A version-1 blob (before blend_neighbours) loads without blends.
+  {
+    BlobWriter writer("correlogram", 1);
+    for (int v : {6, 4, 4, 3, 128}) writer.Write<int32_t>(v);
+    writer.WriteStrings({"a"});
+    writer.WriteVector(std::vector<ObjectId>{0, 0});
+    writer.WriteVector(std::vector<float>(6 * 4 * 4 * 3, 0.25f));
+    writer.WriteVector(std::vector<float>(6 * 4 * 4 * 3, 0.75f));
+    CorrelogramRecognizer old_model;
+    old_model.Load(writer.Finish());
+    EXPECT_EQ(old_model.options().blend_neighbours, 0);
+    EXPECT_EQ(old_model.options().size_px, 128);
+  }
 
   // A value outside [0, 1] or a descriptor of the wrong length is refused,
   // and the loaded model is kept.

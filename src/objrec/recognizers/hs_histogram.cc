@@ -8,8 +8,10 @@
 
 namespace objrec {
 namespace {
-// Version 2 added v_bins; version 1 blobs load with v_bins 1.
-constexpr uint32_t kFormatVersion = 2;
+// Version 2 added v_bins; version 1 blobs load with v_bins 1. Version 3
+// added blend_neighbours; older blobs load with 0 (no blends), as they were
+// trained.
+constexpr uint32_t kFormatVersion = 3;
 constexpr int kMaxBins = 1 << 20;
 }  // namespace
 
@@ -23,6 +25,9 @@ void HsHistogramOptions::Check() const {
   if (v_bins < 1 || v_bins > 256)
     throw Error("hs_histogram: v_bins must be in [1, 256], got " +
                 std::to_string(v_bins));
+  if (blend_neighbours < 0 || blend_neighbours > 16)
+    throw Error("hs_histogram: blend_neighbours must be in [0, 16], got " +
+                std::to_string(blend_neighbours));
   if (static_cast<int64_t>(h_bins) * s_bins * v_bins > kMaxBins)
     throw Error("hs_histogram: h_bins x s_bins x v_bins must be at most " +
                 std::to_string(kMaxBins));
@@ -62,6 +67,7 @@ std::unique_ptr<Recognizer> HsHistogramRecognizer::Create(
   reader.Read("h_bins", options.h_bins);
   reader.Read("s_bins", options.s_bins);
   reader.Read("v_bins", options.v_bins);
+  reader.Read("blend_neighbours", options.blend_neighbours);
   reader.Finish();
   return std::make_unique<HsHistogramRecognizer>(options);
 }
@@ -83,6 +89,7 @@ std::vector<uint8_t> HsHistogramRecognizer::Save() const {
   writer.Write<int32_t>(options_.h_bins);
   writer.Write<int32_t>(options_.s_bins);
   writer.Write<int32_t>(options_.v_bins);
+  writer.Write<int32_t>(options_.blend_neighbours);
   WriteViews(writer);
   return writer.Finish();
 }
@@ -93,6 +100,7 @@ void HsHistogramRecognizer::Load(const std::vector<uint8_t>& blob) {
   options.h_bins = reader.Read<int32_t>();
   options.s_bins = reader.Read<int32_t>();
   if (reader.version() >= 2) options.v_bins = reader.Read<int32_t>();
+  options.blend_neighbours = reader.version() >= 3 ? reader.Read<int32_t>() : 0;
   options.Check();
   NearestViews<cv::Mat> views = ReadViews(reader, [&](const cv::Mat& h) {
     return h.type() == CV_32FC1 && h.rows == options.h_bins &&
@@ -101,6 +109,7 @@ void HsHistogramRecognizer::Load(const std::vector<uint8_t>& blob) {
   reader.Finish();
   views_ = std::move(views);
   options_ = options;
+  RefreshBlends();
 }
 
 }  // namespace objrec

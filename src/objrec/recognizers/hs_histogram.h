@@ -29,9 +29,20 @@ struct HsHistogramOptions {
   // More bins tell apart objects of one hue and saturation but another
   // brightness (white from grey), at the price of sensitivity to shading.
   int v_bins = 1;
+  // Each training view is also blended with its `blend_neighbours` nearest
+  // other views of the same object (by this recognizer's distance; its
+  // turned views count as views): the mean of the two descriptors is kept
+  // as one more descriptor of the object. A view between two learned ones
+  // shows parts of both, and its histogram is close to their mean.
+  // Default 7 (every pair of 4 views with their turned views), in [0, 16];
+  // 0 blends nothing. Measured on the tuning subset
+  // (bench/results.md, "Blends of neighbouring views"). Blends are not
+  // saved: Load() makes them again from the views.
+  int blend_neighbours = 7;
 
-  // Throws objrec::Error when a bin count is outside [1, 256] or the
-  // histogram would have more than 2^20 bins.
+  // Throws objrec::Error when a bin count is outside [1, 256], the
+  // histogram would have more than 2^20 bins or blend_neighbours is outside
+  // [0, 16].
   void Check() const;
 };
 
@@ -47,9 +58,9 @@ cv::Mat HueSaturationHistogram(const cv::Mat& bgr, const cv::Mat& mask,
 // Colour recognizer of paper A §III-C: one hue-saturation histogram per
 // training view; the score of an object is the smallest Bhattacharyya
 // distance (OpenCV compareHist, HISTCMP_BHATTACHARYYA, in [0, 1]) between
-// the candidate's histogram and any of the object's view histograms
-// (Polarity::kDistance, lower is better). A candidate without mask pixels
-// gets Scores::CannotScore. Needs colour only.
+// the candidate's histogram and any of the object's view histograms or
+// their blends (Polarity::kDistance, lower is better). A candidate without mask
+// pixels gets Scores::CannotScore. Needs colour only.
 class HsHistogramRecognizer : public NearestViewRecognizer<cv::Mat> {
  public:
   // Throws objrec::Error when the options are invalid.
@@ -81,6 +92,7 @@ class HsHistogramRecognizer : public NearestViewRecognizer<cv::Mat> {
   std::string NoDescriptorReason() const override {
     return "has no object pixels";
   }
+  int BlendNeighbours() const override { return options_.blend_neighbours; }
 
  private:
   HsHistogramOptions options_;

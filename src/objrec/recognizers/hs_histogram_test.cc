@@ -87,6 +87,45 @@ TEST(HsHistogramRecognizerTest, TakesTheNearestViewOfAnObject) {
   EXPECT_LT(scores.values[labels.Id("red")], 0.05);
 }
 
+// A view between two learned ones shows parts of both: its histogram is
+// their blend.
+TEST(HsHistogramRecognizerTest, BlendsMatchAViewThatShowsTwoLearnedOnes) {
+  Candidate front = SolidCandidate({40, 40, 200});  // red
+  Candidate side = SolidCandidate({40, 200, 40});   // green
+  Candidate turned = front;                         // half of each
+  turned.crop = front.crop.clone();
+  side.crop(cv::Rect(20, 0, 20, 40))
+      .copyTo(turned.crop(cv::Rect(20, 0, 20, 40)));
+  std::vector<View> views = {
+      MakeView(front, "box"), MakeView(side, "box"),
+      MakeView(SolidCandidate({200, 60, 40}), "blue"),
+      MakeView(SolidCandidate({40, 200, 200}), "yellow")};
+  HsHistogramOptions options;
+  options.blend_neighbours = 0;
+  HsHistogramRecognizer plain(options);
+  plain.Train(views);
+  HsHistogramRecognizer blended;  // The default blends.
+  ASSERT_GT(blended.options().blend_neighbours, 0);
+  blended.Train(views);
+  const ObjectId box = blended.Labels().Id("box");
+  const double without = plain.Score(turned).values[box];
+  const double with = blended.Score(turned).values[box];
+  EXPECT_GT(without, 0.3);
+  EXPECT_LT(with, 0.05);
+  // Views of the blended pair score as before; the other objects too.
+  for (const View& v : views)
+    EXPECT_EQ(blended.Score(v.candidate).Named(), blended.Labels().Id(v.label));
+  EXPECT_EQ(blended.Score(turned).values[blended.Labels().Id("blue")],
+            plain.Score(turned).values[plain.Labels().Id("blue")]);
+  // The blends are made again on Load(), not saved.
+  HsHistogramRecognizer loaded(options);
+  loaded.Load(blended.Save());
+  EXPECT_EQ(loaded.options().blend_neighbours,
+            blended.options().blend_neighbours);
+  EXPECT_EQ(loaded.Score(turned).values, blended.Score(turned).values);
+  EXPECT_LT(blended.Save().size(), plain.Save().size() + 64);
+}
+
 TEST(HsHistogramRecognizerTest, CannotScoreAnEmptyMaskAndNeedsTraining) {
   HsHistogramRecognizer untrained;
   Candidate c = SolidCandidate({40, 40, 200});
@@ -113,13 +152,16 @@ TEST(HsHistogramRecognizerTest, RegistryOptionsAndErrors) {
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(
-                  "unknown option 'bins' (valid: h_bins, s_bins, v_bins)"),
+                  "unknown option 'bins' (valid: h_bins, s_bins, v_bins, "
+                  "blend_neighbours)"),
               std::string::npos)
         << e.what();
   }
   EXPECT_THROW(registry.Create("hs_histogram:h_bins=0"), Error);
   EXPECT_THROW(registry.Create("hs_histogram:v_bins=0"), Error);
   EXPECT_THROW(registry.Create("hs_histogram:v_bins=257"), Error);
+  EXPECT_THROW(registry.Create("hs_histogram:blend_neighbours=-1"), Error);
+  EXPECT_THROW(registry.Create("hs_histogram:blend_neighbours=17"), Error);
   // 256 x 256 x 32 bins would be 8 MB per view: refused.
   EXPECT_THROW(registry.Create("hs_histogram:h_bins=256,s_bins=256,v_bins=32"),
                Error);
@@ -181,6 +223,7 @@ TEST(HsHistogramRecognizerTest, LoadsTheFormatWithoutValueBins) {
   loaded.Load(writer.Finish());
   EXPECT_EQ(loaded.options().v_bins, 1);
   EXPECT_EQ(loaded.options().h_bins, 10);
+  EXPECT_EQ(loaded.options().blend_neighbours, 0);  // As it was trained.
   const Candidate query = SolidCandidate({40, 200, 200}, 0.8);
   EXPECT_EQ(loaded.Score(query).values, recognizer.Score(query).values);
 }

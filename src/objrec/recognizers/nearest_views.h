@@ -2,14 +2,17 @@
 
 // What the nearest-view recognizers (hs_histogram, correlogram, silhouette,
 // shape) keep and how they score: descriptors of the training views, each
-// with the object its view shows; a candidate's score for an object is the
-// smallest distance between the candidate's descriptors and any of the
-// object's. NearestViewRecognizer is the recognizer built on it for one
+// with the object its view shows, and optionally blends of an object's
+// descriptors; a candidate's score for an object is the smallest distance
+// between the candidate's descriptors and any of the object's descriptors
+// or blends. NearestViewRecognizer is the recognizer built on it for one
 // descriptor per view (hs_histogram, correlogram, silhouette).
 
 #include <algorithm>
 #include <limits>
+#include <opencv2/core.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -42,13 +45,21 @@ class NearestViews {
     LabelSet labels(std::move(names));
     std::vector<Descriptor> descriptors;
     std::vector<ObjectId> objects;
+    std::vector<std::vector<Descriptor>> blends(labels.size());
+    std::vector<bool> stale(labels.size(), true);
     if (!from_scratch) {
       descriptors = descriptors_;
       for (ObjectId old : objects_)
         objects.push_back(labels.Id(labels_.Label(old)));
+      for (ObjectId old = 0; old < labels_.size(); ++old) {
+        const ObjectId id = labels.Id(labels_.Label(old));
+        blends[id] = blends_[old];
+        stale[id] = stale_[old];
+      }
     }
     for (size_t i = 0; i < views.size(); ++i) {
       const ObjectId object = labels.Id(views[i].label);
+      stale[object] = true;
       for (Descriptor& d : per_view[i]) {
         descriptors.push_back(std::move(d));
         objects.push_back(object);
@@ -57,6 +68,8 @@ class NearestViews {
     labels_ = std::move(labels);
     descriptors_ = std::move(descriptors);
     objects_ = std::move(objects);
+    blends_ = std::move(blends);
+    stale_ = std::move(stale);
   }
 
   // Replaces the memory by a loaded one: `names` as saved (labels().labels(),
@@ -85,11 +98,61 @@ class NearestViews {
     labels_ = std::move(labels);
     descriptors_ = std::move(descriptors);
     objects_ = std::move(objects);
+    blends_.assign(labels_.size(), {});
+    stale_.assign(labels_.size(), true);
+  }
+
+  // Makes the blends of every object whose descriptors changed since the
+  // last call (all after Set(); those of the objects that got views after
+  // Learn()): each descriptor is blended, mix(a, b), with each of its
+  // `neighbours` nearest other descriptors of the same object by
+  // distance(a, b) (ties to the earlier one), every pair once, in the order
+  // of the pairs' first and second descriptor. A view between two learned
+  // views shows parts of both, so its histogram-like descriptor lies near
+  // their mean. `neighbours` 0 keeps no blends. The blends depend only on
+  // each object's descriptors in their stored order, so Learn() after
+  // Learn() blends as one Learn() of all the views does.
+  template <typename Distance, typename Mix>
+  void Blend(int neighbours, const Distance& distance, const Mix& mix) {
+    OBJREC_CHECK(neighbours >= 0, "a negative number of blend neighbours");
+    std::vector<std::vector<int>> members(labels_.size());
+    for (size_t i = 0; i < objects_.size(); ++i)
+      if (stale_[objects_[i]]) members[objects_[i]].push_back(i);
+    for (ObjectId object = 0; object < labels_.size(); ++object) {
+      if (!stale_[object]) continue;
+      stale_[object] = false;
+      std::vector<Descriptor>& blends = blends_[object];
+      blends.clear();
+      const std::vector<int>& own = members[object];
+      const int n = static_cast<int>(own.size());
+      if (neighbours == 0 || n < 2) continue;
+      std::vector<std::vector<double>> d(n, std::vector<double>(n, 0.0));
+      for (int a = 0; a < n; ++a)
+        for (int b = a + 1; b < n; ++b)
+          d[a][b] = d[b][a] =
+              distance(descriptors_[own[a]], descriptors_[own[b]]);
+      std::set<std::pair<int, int>> pairs;
+      for (int a = 0; a < n; ++a) {
+        std::vector<int> others;
+        for (int b = 0; b < n; ++b)
+          if (b != a) others.push_back(b);
+        const int k = std::min(neighbours, n - 1);
+        std::partial_sort(others.begin(), others.begin() + k, others.end(),
+                          [&](int x, int y) {
+                            return d[a][x] < d[a][y] ||
+                                   (d[a][x] == d[a][y] && x < y);
+                          });
+        for (int t = 0; t < k; ++t)
+          pairs.insert({std::min(a, others[t]), std::max(a, others[t])});
+      }
+      for (const auto& [a, b] : pairs)
+        blends.push_back(mix(descriptors_[own[a]], descriptors_[own[b]]));
+    }
   }
 
   // Distance scores (Polarity::kDistance) over labels(): per object the
-  // smallest distance(d) over its descriptors d; an object without a
-  // descriptor is not valid.
+  // smallest distance(d) over its descriptors and blends d; an object
+  // without a descriptor is not valid.
   template <typename Distance>
   Scores Nearest(const Distance& distance) const {
     Scores scores = Scores::Make(labels_.size(), Polarity::kDistance);
@@ -101,6 +164,11 @@ class NearestViews {
       best = std::min(best, static_cast<double>(distance(descriptors_[i])));
       seen[objects_[i]] = true;
     }
+    for (size_t object = 0; object < blends_.size(); ++object)
+      for (const Descriptor& d : blends_[object]) {
+        double& best = scores.values[object];
+        best = std::min(best, static_cast<double>(distance(d)));
+      }
     for (int id = 0; id < labels_.size(); ++id) scores.valid[id] = seen[id];
     return scores;
   }
@@ -110,11 +178,19 @@ class NearestViews {
   // The stored descriptors and, one per descriptor, the object it shows.
   const std::vector<Descriptor>& descriptors() const { return descriptors_; }
   const std::vector<ObjectId>& objects() const { return objects_; }
+  // The blends of `object` as of the last Blend() (none before it).
+  const std::vector<Descriptor>& blends(ObjectId object) const {
+    return blends_.at(object);
+  }
 
  private:
   LabelSet labels_;
   std::vector<Descriptor> descriptors_;
   std::vector<ObjectId> objects_;
+  // Per object id: its blends, and whether its descriptors changed since
+  // they were made.
+  std::vector<std::vector<Descriptor>> blends_;
+  std::vector<bool> stale_;
 };
 
 // A recognizer that keeps one descriptor per training view in a
@@ -127,6 +203,11 @@ class NearestViews {
 //   (the same model as Train() on the old and the new views).
 // * Score() throws objrec::Error when not trained and gives
 //   Scores::CannotScore to a candidate without a descriptor.
+// * A subclass whose BlendNeighbours() is above 0 also scores each object
+//   by blends of its views (NearestViews::Blend; the mean of two
+//   descriptors, which suits histograms): made after Train() and Add() for
+//   the objects that got views, and after Load() by RefreshBlends(). They
+//   are not saved: a saved model holds the views only.
 template <typename Descriptor>
 class NearestViewRecognizer : public Recognizer {
  public:
@@ -151,6 +232,20 @@ class NearestViewRecognizer : public Recognizer {
   // Why a training view has no descriptor, as the end of a sentence that
   // starts with the view ("has no object pixels").
   virtual std::string NoDescriptorReason() const = 0;
+  // How many nearest views of its object each view is blended with; 0 (the
+  // default) for none.
+  virtual int BlendNeighbours() const { return 0; }
+
+  // Makes the blends of the objects whose views changed; a subclass calls
+  // it in Load() once views_ is assigned.
+  void RefreshBlends() {
+    views_.Blend(
+        BlendNeighbours(),
+        [&](const Descriptor& a, const Descriptor& b) {
+          return Distance(a, b);
+        },
+        [](const Descriptor& a, const Descriptor& b) { return Mean(a, b); });
+  }
 
   void DoTrain(const std::vector<View>& views,
                const TrainingContext& context) override {
@@ -202,6 +297,17 @@ class NearestViewRecognizer : public Recognizer {
   static void WriteOne(BlobWriter& writer, const std::vector<float>& d) {
     writer.WriteVector(d);
   }
+  static cv::Mat Mean(const cv::Mat& a, const cv::Mat& b) {
+    cv::Mat mean;
+    cv::addWeighted(a, 0.5, b, 0.5, 0.0, mean);
+    return mean;
+  }
+  static std::vector<float> Mean(const std::vector<float>& a,
+                                 const std::vector<float>& b) {
+    std::vector<float> mean(a.size());
+    for (size_t k = 0; k < a.size(); ++k) mean[k] = 0.5f * (a[k] + b[k]);
+    return mean;
+  }
   static Descriptor ReadOne(BlobReader& reader) {
     if constexpr (std::is_same_v<Descriptor, cv::Mat>)
       return reader.ReadMat();
@@ -223,6 +329,7 @@ class NearestViewRecognizer : public Recognizer {
       per_view[i].push_back(std::move(*described[i]));
     }
     views_.Learn(views, std::move(per_view), from_scratch);
+    RefreshBlends();
   }
 };
 

@@ -69,5 +69,72 @@ TEST(NearestViewsTest, SetRefusesAMemoryThatDoesNotAddUp) {
   EXPECT_EQ(memory.objects(), (std::vector<ObjectId>{1, 0}));
 }
 
+double Gap(double x, double y) { return std::abs(x - y); }
+double Mean(double x, double y) { return (x + y) / 2; }
+
+TEST(NearestViewsTest, BlendsEachDescriptorWithItsNearestOfTheSameObject) {
+  NearestViews<double> memory;
+  memory.Learn(Labelled({"a", "a", "a", "b"}), {{0.0}, {1.0}, {10.0}, {100.0}},
+               true);
+  const ObjectId a = memory.labels().Id("a"), b = memory.labels().Id("b");
+  const auto near = [](double q) {
+    return [q](double d) { return std::abs(d - q); };
+  };
+  // No blends before Blend().
+  EXPECT_DOUBLE_EQ(memory.Nearest(near(5.5)).values[a], 4.5);
+  // One neighbour: 0 and 1 pick each other, 10 picks 1 (9 < 10).
+  memory.Blend(1, Gap, Mean);
+  EXPECT_EQ(memory.blends(a), (std::vector<double>{0.5, 5.5}));
+  EXPECT_TRUE(memory.blends(b).empty());  // A single view has none.
+  EXPECT_DOUBLE_EQ(memory.Nearest(near(5.5)).values[a], 0.0);
+  EXPECT_DOUBLE_EQ(memory.Nearest(near(5.5)).values[b], 94.5);
+  // The blends are made once per change: Blend() again keeps them, even with
+  // another count, until the object's descriptors change.
+  memory.Blend(2, Gap, Mean);
+  EXPECT_EQ(memory.blends(a).size(), 2u);
+  memory.Learn(Labelled({"a"}), {{4.0}}, false);
+  memory.Blend(2, Gap, Mean);
+  // Nearest two of 0: 1, 4; of 1: 0, 4; of 10: 4, 1; of 4: 1, 0. The pairs
+  // in order of their descriptors (0 1 10 4): 0-1, 0-4, 1-10, 1-4, 10-4.
+  EXPECT_EQ(memory.blends(a), (std::vector<double>{0.5, 2.0, 5.5, 2.5, 7.0}));
+  memory.Learn(Labelled({"a", "a"}), {{0.0}, {2.0}}, true);
+  memory.Blend(0, Gap, Mean);
+  EXPECT_TRUE(memory.blends(0).empty());
+  EXPECT_THROW(memory.Blend(-1, Gap, Mean), Error);
+}
+
+TEST(NearestViewsTest, LearningMoreBlendsAsOneLearningAndOnlyTheNewObjects) {
+  const std::vector<View> first = Labelled({"b", "b", "m", "m"});
+  const std::vector<std::vector<double>> first_d = {{1}, {3}, {20}, {26}};
+  const std::vector<View> more = Labelled({"a", "a", "m"});
+  const std::vector<std::vector<double>> more_d = {{50}, {54}, {21}};
+  int mixed = 0;
+  const auto counted = [&](double x, double y) {
+    ++mixed;
+    return Mean(x, y);
+  };
+  NearestViews<double> step;
+  step.Learn(first, first_d, true);
+  step.Blend(1, Gap, counted);
+  ASSERT_EQ(mixed, 2);  // One pair each for b and m.
+  mixed = 0;
+  step.Learn(more, more_d, false);
+  step.Blend(1, Gap, counted);
+  EXPECT_EQ(mixed, 3);  // a's pair and m's two; b is left as it was.
+
+  std::vector<View> all = first;
+  all.insert(all.end(), more.begin(), more.end());
+  std::vector<std::vector<double>> all_d = first_d;
+  all_d.insert(all_d.end(), more_d.begin(), more_d.end());
+  NearestViews<double> once;
+  once.Learn(all, all_d, true);
+  once.Blend(1, Gap, Mean);
+  ASSERT_EQ(once.labels().labels(), step.labels().labels());
+  for (ObjectId id = 0; id < once.labels().size(); ++id)
+    EXPECT_EQ(once.blends(id), step.blends(id)) << once.labels().Label(id);
+  EXPECT_EQ(once.blends(once.labels().Id("m")),
+            (std::vector<double>{20.5, 23.5}));
+}
+
 }  // namespace
 }  // namespace objrec
