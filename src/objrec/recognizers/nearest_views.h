@@ -9,6 +9,7 @@
 // descriptor per view (hs_histogram, correlogram, silhouette).
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -126,21 +127,26 @@ class NearestViews {
       const std::vector<int>& own = members[object];
       const int n = static_cast<int>(own.size());
       if (neighbours == 0 || n < 2) continue;
-      std::vector<std::vector<double>> d(n, std::vector<double>(n, 0.0));
-      for (int a = 0; a < n; ++a)
-        for (int b = a + 1; b < n; ++b)
-          d[a][b] = d[b][a] =
-              distance(descriptors_[own[a]], descriptors_[own[b]]);
+      // One row of distances at a time: memory linear in the views, however
+      // many an object has (a loaded blob may hold any number).
+      const int k = std::min(neighbours, n - 1);
       std::set<std::pair<int, int>> pairs;
+      std::vector<double> row(n);
+      std::vector<int> others;
       for (int a = 0; a < n; ++a) {
-        std::vector<int> others;
-        for (int b = 0; b < n; ++b)
-          if (b != a) others.push_back(b);
-        const int k = std::min(neighbours, n - 1);
+        others.clear();
+        for (int b = 0; b < n; ++b) {
+          if (b == a) continue;
+          const double d = distance(descriptors_[own[a]], descriptors_[own[b]]);
+          // NaN (a corrupt loaded descriptor) sorts last, keeping the
+          // comparison a strict weak order.
+          row[b] = std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
+          others.push_back(b);
+        }
         std::partial_sort(others.begin(), others.begin() + k, others.end(),
                           [&](int x, int y) {
-                            return d[a][x] < d[a][y] ||
-                                   (d[a][x] == d[a][y] && x < y);
+                            return row[x] < row[y] ||
+                                   (row[x] == row[y] && x < y);
                           });
         for (int t = 0; t < k; ++t)
           pairs.insert({std::min(a, others[t]), std::max(a, others[t])});

@@ -101,6 +101,12 @@ TEST(NearestViewsTest, BlendsEachDescriptorWithItsNearestOfTheSameObject) {
   memory.Blend(0, Gap, Mean);
   EXPECT_TRUE(memory.blends(0).empty());
   EXPECT_THROW(memory.Blend(-1, Gap, Mean), Error);
+  // A NaN descriptor (a corrupt loaded model) is everyone's farthest.
+  memory.Learn(Labelled({"a", "a", "a"}), {{std::nan("")}, {1.0}, {2.0}}, true);
+  memory.Blend(1, Gap, Mean);
+  ASSERT_EQ(memory.blends(0).size(), 2u);
+  EXPECT_TRUE(std::isnan(memory.blends(0)[0]));  // NaN with its first other.
+  EXPECT_EQ(memory.blends(0)[1], 1.5);
 }
 
 TEST(NearestViewsTest, LearningMoreBlendsAsOneLearningAndOnlyTheNewObjects) {
