@@ -1,6 +1,7 @@
 #include "objrec/recognizers/hs_histogram.h"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "objrec/core/blob.h"
@@ -9,8 +10,9 @@
 namespace objrec {
 namespace {
 // Version 2 added v_bins; version 1 blobs load with v_bins 1. Version 3
-// added blend_neighbours; older blobs load with 0 (no blends), as they were
-// trained.
+// added blend_neighbours and holds root histograms; older blobs hold the
+// histograms (their roots are taken on loading) and load with
+// blend_neighbours 0 (no blends), as they were trained.
 constexpr uint32_t kFormatVersion = 3;
 constexpr int kMaxBins = 1 << 20;
 }  // namespace
@@ -75,13 +77,26 @@ std::unique_ptr<Recognizer> HsHistogramRecognizer::Create(
 std::optional<cv::Mat> HsHistogramRecognizer::Describe(
     const Candidate& candidate) const {
   if (candidate.crop.empty() || candidate.MaskArea() == 0) return std::nullopt;
-  return HueSaturationHistogram(candidate.crop, candidate.mask, options_.h_bins,
-                                options_.s_bins, options_.v_bins);
+  cv::Mat root;
+  cv::sqrt(
+      HueSaturationHistogram(candidate.crop, candidate.mask, options_.h_bins,
+                             options_.s_bins, options_.v_bins),
+      root);
+  return root;
 }
 
 double HsHistogramRecognizer::Distance(const cv::Mat& query,
                                        const cv::Mat& view) const {
-  return cv::compareHist(query, view, cv::HISTCMP_BHATTACHARYYA);
+  // The Bhattacharyya coefficient of two normalised histograms, at most 1
+  // (rounding may pass it by a little).
+  const double coefficient = query.dot(view);
+  return std::sqrt(std::max(0.0, 1.0 - coefficient));
+}
+
+cv::Mat HsHistogramRecognizer::Blend(const cv::Mat& a, const cv::Mat& b) const {
+  cv::Mat mean = 0.5 * (a.mul(a) + b.mul(b));
+  cv::sqrt(mean, mean);
+  return mean;
 }
 
 std::vector<uint8_t> HsHistogramRecognizer::Save() const {
@@ -107,6 +122,17 @@ void HsHistogramRecognizer::Load(const std::vector<uint8_t>& blob) {
            h.cols == options.s_bins * options.v_bins;
   });
   reader.Finish();
+  if (reader.version() < 3) {
+    // Histograms, not yet their roots.
+    std::vector<cv::Mat> roots;
+    for (const cv::Mat& h : views.descriptors()) {
+      cv::Mat root;
+      cv::sqrt(cv::max(h, 0.0f), root);
+      roots.push_back(root);
+    }
+    views.Set(views.labels().labels(), std::move(roots), views.objects(),
+              Name() + " model");
+  }
   views_ = std::move(views);
   options_ = options;
   RefreshBlends();

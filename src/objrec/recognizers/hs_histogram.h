@@ -57,9 +57,13 @@ cv::Mat HueSaturationHistogram(const cv::Mat& bgr, const cv::Mat& mask,
 
 // Colour recognizer of paper A §III-C: one hue-saturation histogram per
 // training view; the score of an object is the smallest Bhattacharyya
-// distance (OpenCV compareHist, HISTCMP_BHATTACHARYYA, in [0, 1]) between
-// the candidate's histogram and any of the object's view histograms or
-// their blends (Polarity::kDistance, lower is better). A candidate without mask
+// distance, in [0, 1], between the candidate's histogram and any of the
+// object's view histograms or their blends (Polarity::kDistance, lower is
+// better). The histograms are kept as their square roots r = sqrt(h), so
+// that the distance sqrt(1 - sum_i sqrt(p_i q_i)) is a dot product,
+// sqrt(1 - r_p . r_q): the value of OpenCV's compareHist
+// HISTCMP_BHATTACHARYYA for normalised histograms, up to rounding, at a
+// fraction of its cost. A candidate without mask
 // pixels gets Scores::CannotScore. Needs colour only.
 class HsHistogramRecognizer : public NearestViewRecognizer<cv::Mat> {
  public:
@@ -84,11 +88,14 @@ class HsHistogramRecognizer : public NearestViewRecognizer<cv::Mat> {
   void Load(const std::vector<uint8_t>& blob) override;
 
  protected:
-  // The histogram; none for a candidate without a crop or mask pixels (a
-  // training view without them is refused).
+  // The square root of the histogram, bin by bin; none for a candidate
+  // without a crop or mask pixels (a training view without them is
+  // refused).
   std::optional<cv::Mat> Describe(const Candidate& candidate) const override;
-  // Bhattacharyya distance, in [0, 1].
+  // Bhattacharyya distance of two root histograms, in [0, 1].
   double Distance(const cv::Mat& query, const cv::Mat& view) const override;
+  // The root of the mean of the two histograms.
+  cv::Mat Blend(const cv::Mat& a, const cv::Mat& b) const override;
   std::string NoDescriptorReason() const override {
     return "has no object pixels";
   }

@@ -87,6 +87,31 @@ TEST(HsHistogramRecognizerTest, TakesTheNearestViewOfAnObject) {
   EXPECT_LT(scores.values[labels.Id("red")], 0.05);
 }
 
+// The root-histogram distance is OpenCV's Bhattacharyya distance.
+TEST(HsHistogramRecognizerTest, ScoresAreOpenCvsBhattacharyyaDistance) {
+  HsHistogramOptions options;
+  options.v_bins = 4;
+  options.blend_neighbours = 0;
+  HsHistogramRecognizer recognizer(options);
+  const std::vector<View> views = ColourViews();
+  recognizer.Train(views);
+  for (int i = 0; i < 12; ++i) {
+    Candidate query =
+        SolidCandidate({30.0 + 15 * i, 220.0 - 12 * i, 60.0 + 9 * i}, 0.9);
+    // Some texture of another colour, for partly overlapping histograms.
+    query.crop(cv::Rect(20, 20, 2 + i, 10)) = cv::Scalar(200, 30, 30 + i);
+    const cv::Mat q = HueSaturationHistogram(query.crop, query.mask, 45, 16, 4);
+    const Scores scores = recognizer.Score(query);
+    for (const View& v : views) {
+      const cv::Mat h =
+          HueSaturationHistogram(v.candidate.crop, v.candidate.mask, 45, 16, 4);
+      EXPECT_NEAR(scores.values[recognizer.Labels().Id(v.label)],
+                  cv::compareHist(q, h, cv::HISTCMP_BHATTACHARYYA), 1e-6)
+          << i << " " << v.label;
+    }
+  }
+}
+
 // A view between two learned ones shows parts of both: its histogram is
 // their blend.
 TEST(HsHistogramRecognizerTest, BlendsMatchAViewThatShowsTwoLearnedOnes) {

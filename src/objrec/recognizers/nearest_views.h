@@ -210,10 +210,11 @@ class NearestViews {
 // * Score() throws objrec::Error when not trained and gives
 //   Scores::CannotScore to a candidate without a descriptor.
 // * A subclass whose BlendNeighbours() is above 0 also scores each object
-//   by blends of its views (NearestViews::Blend; the mean of two
-//   descriptors, which suits histograms): made after Train() and Add() for
-//   the objects that got views, and after Load() by RefreshBlends(). They
-//   are not saved: a saved model holds the views only.
+//   by blends of its views (NearestViews::Blend; Blend(), by default the
+//   mean of two descriptors, which suits histograms): made after Train()
+//   and Add() for the objects that got views, and after Load() by
+//   RefreshBlends(). They are not saved: a saved model holds the views
+//   only.
 template <typename Descriptor>
 class NearestViewRecognizer : public Recognizer {
  public:
@@ -241,6 +242,10 @@ class NearestViewRecognizer : public Recognizer {
   // How many nearest views of its object each view is blended with; 0 (the
   // default) for none.
   virtual int BlendNeighbours() const { return 0; }
+  // The blend of two descriptors of one object: their mean by default.
+  virtual Descriptor Blend(const Descriptor& a, const Descriptor& b) const {
+    return Mean(a, b);
+  }
 
   // Makes the blends of the objects whose views changed; a subclass calls
   // it in Load() once views_ is assigned.
@@ -250,7 +255,7 @@ class NearestViewRecognizer : public Recognizer {
         [&](const Descriptor& a, const Descriptor& b) {
           return Distance(a, b);
         },
-        [](const Descriptor& a, const Descriptor& b) { return Mean(a, b); });
+        [&](const Descriptor& a, const Descriptor& b) { return Blend(a, b); });
   }
 
   void DoTrain(const std::vector<View>& views,
