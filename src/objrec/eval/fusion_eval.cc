@@ -591,7 +591,12 @@ std::string FusionAnswersCsv(const FusionEvalResults& results) {
            a.condition + "," + quoted(a.source) + "," + quoted(a.truth) + "," +
            (a.known ? "1" : "0");
     for (size_t k = 0; k < a.named.size(); ++k) {
-      csv += "," + quoted(a.named[k]) + "," + quoted(a.second[k]);
+      // Piece by piece: "," + a temporary trips GCC 12's -Wrestrict (a
+      // false positive in its inlined string insert).
+      csv += ',';
+      csv += quoted(a.named[k]);
+      csv += ',';
+      csv += quoted(a.second[k]);
       if (is_fusion(k)) {
         char value[64];
         std::snprintf(value, sizeof value, ",%.4f,%.4f", a.confidence[k],
