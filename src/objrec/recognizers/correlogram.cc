@@ -191,9 +191,8 @@ void CorrelogramRecognizer::Load(const std::vector<uint8_t>& blob) {
                            [](float v) { return v >= 0.0f && v <= 1.0f; });
       });
   reader.Finish();
-  views_ = std::move(views);
   options_ = options;
-  RefreshBlends();
+  SetLoadedViews(std::move(views));
 }
 
 }  // namespace objrec

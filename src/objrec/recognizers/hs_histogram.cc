@@ -133,9 +133,8 @@ void HsHistogramRecognizer::Load(const std::vector<uint8_t>& blob) {
     views.Set(views.labels().labels(), std::move(roots), views.objects(),
               Name() + " model");
   }
-  views_ = std::move(views);
   options_ = options;
-  RefreshBlends();
+  SetLoadedViews(std::move(views));
 }
 
 }  // namespace objrec

@@ -213,7 +213,7 @@ class NearestViews {
 //   by blends of its views (NearestViews::Blend; Blend(), by default the
 //   mean of two descriptors, which suits histograms): made after Train()
 //   and Add() for the objects that got views, and after Load() by
-//   RefreshBlends(). They are not saved: a saved model holds the views
+//   SetLoadedViews(). They are not saved: a saved model holds the views
 //   only.
 template <typename Descriptor>
 class NearestViewRecognizer : public Recognizer {
@@ -247,17 +247,6 @@ class NearestViewRecognizer : public Recognizer {
     return Mean(a, b);
   }
 
-  // Makes the blends of the objects whose views changed; a subclass calls
-  // it in Load() once views_ is assigned.
-  void RefreshBlends() {
-    views_.Blend(
-        BlendNeighbours(),
-        [&](const Descriptor& a, const Descriptor& b) {
-          return Distance(a, b);
-        },
-        [&](const Descriptor& a, const Descriptor& b) { return Blend(a, b); });
-  }
-
   void DoTrain(const std::vector<View>& views,
                const TrainingContext& context) override {
     Learn(views, context, /*from_scratch=*/true);
@@ -279,8 +268,8 @@ class NearestViewRecognizer : public Recognizer {
   // For Load(): reads what WriteViews() wrote. `fits(descriptor)` says
   // whether a descriptor fits the loaded options. Throws objrec::Error
   // "<name> model: corrupt view i" for one that does not, and as
-  // NearestViews::Set does; the caller assigns the result to views_ once the
-  // rest of the blob is read.
+  // NearestViews::Set does; the caller passes the result to SetLoadedViews()
+  // once the rest of the blob is read.
   template <typename Fits>
   NearestViews<Descriptor> ReadViews(BlobReader& reader,
                                      const Fits& fits) const {
@@ -296,6 +285,12 @@ class NearestViewRecognizer : public Recognizer {
     views.Set(names, std::move(descriptors), std::move(objects),
               Name() + " model");
     return views;
+  }
+  // For Load(), after the loaded options are assigned (BlendNeighbours()
+  // reads them): makes `views` this recognizer's memory, with its blends.
+  void SetLoadedViews(NearestViews<Descriptor> views) {
+    views_ = std::move(views);
+    RefreshBlends();
   }
 
   // The stored descriptors.
@@ -324,6 +319,16 @@ class NearestViewRecognizer : public Recognizer {
       return reader.ReadMat();
     else
       return reader.template ReadVector<typename Descriptor::value_type>();
+  }
+
+  // Makes the blends of the objects whose views changed.
+  void RefreshBlends() {
+    views_.Blend(
+        BlendNeighbours(),
+        [&](const Descriptor& a, const Descriptor& b) {
+          return Distance(a, b);
+        },
+        [&](const Descriptor& a, const Descriptor& b) { return Blend(a, b); });
   }
 
   void Learn(const std::vector<View>& views, const TrainingContext& context,

@@ -163,8 +163,8 @@ void SilhouetteRecognizer::Load(const std::vector<uint8_t>& blob) {
                static_cast<size_t>(options.fourier_coefficients + 4);
       });
   reader.Finish();
-  views_ = std::move(views);
   options_ = options;
+  SetLoadedViews(std::move(views));
 }
 
 }  // namespace objrec
