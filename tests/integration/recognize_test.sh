@@ -9,7 +9,7 @@ rm -rf "$tmp" && mkdir -p "$tmp"
 
 expect_fail "unknown recognizer" "unknown recognizer 'nope' \(valid: .*hs_histogram.*sift_match" \
   "$objrec" recognize --recognizer nope --train "$tmp" "$tmp/x.png"
-expect_fail "unknown option" "hs_histogram: unknown option 'bins' \(valid: h_bins, s_bins, v_bins, blend_neighbours\)" \
+expect_fail "unknown option" "hs_histogram: unknown option 'bins' \(valid: h_bins, s_bins, v_bins, blend_neighbours, bands\)" \
   "$objrec" recognize --recognizer hs_histogram:bins=3 --train "$tmp" "$tmp/x.png"
 expect_fail "bad option value" "h_bins must be in" \
   "$objrec" recognize --recognizer hs_histogram:h_bins=0 --train "$tmp" "$tmp/x.png"

@@ -12,8 +12,9 @@ namespace {
 // Version 2 added v_bins; version 1 blobs load with v_bins 1. Version 3
 // added blend_neighbours and holds root histograms; older blobs hold the
 // histograms (their roots are taken on loading) and load with
-// blend_neighbours 0 (no blends), as they were trained.
-constexpr uint32_t kFormatVersion = 3;
+// blend_neighbours 0 (no blends), as they were trained. Version 4 added
+// bands; older blobs load with 1.
+constexpr uint32_t kFormatVersion = 4;
 constexpr int kMaxBins = 1 << 20;
 }  // namespace
 
@@ -30,9 +31,13 @@ void HsHistogramOptions::Check() const {
   if (blend_neighbours < 0 || blend_neighbours > 16)
     throw Error("hs_histogram: blend_neighbours must be in [0, 16], got " +
                 std::to_string(blend_neighbours));
-  if (static_cast<int64_t>(h_bins) * s_bins * v_bins > kMaxBins)
-    throw Error("hs_histogram: h_bins x s_bins x v_bins must be at most " +
-                std::to_string(kMaxBins));
+  if (bands < 1 || bands > 16)
+    throw Error("hs_histogram: bands must be in [1, 16], got " +
+                std::to_string(bands));
+  if (static_cast<int64_t>(h_bins) * s_bins * v_bins * bands > kMaxBins)
+    throw Error(
+        "hs_histogram: h_bins x s_bins x v_bins x bands must be at most " +
+        std::to_string(kMaxBins));
 }
 
 cv::Mat HueSaturationHistogram(const cv::Mat& bgr, const cv::Mat& mask,
@@ -57,6 +62,41 @@ cv::Mat HueSaturationHistogram(const cv::Mat& bgr, const cv::Mat& mask,
   return histogram;
 }
 
+cv::Mat BandedHistogram(const cv::Mat& bgr, const cv::Mat& mask, int h_bins,
+                        int s_bins, int v_bins, int bands) {
+  OBJREC_CHECK(bands >= 1, "bands must be at least 1");
+  if (bands == 1)
+    return HueSaturationHistogram(bgr, mask, h_bins, s_bins, v_bins);
+  OBJREC_CHECK(
+      mask.empty() || (mask.type() == CV_8UC1 && mask.size() == bgr.size()),
+      "the mask must be CV_8UC1 of the image's size");
+  const cv::Mat all =
+      mask.empty() ? cv::Mat(bgr.size(), CV_8UC1, cv::Scalar(255)) : mask;
+  std::vector<int64_t> row_pixels(all.rows);
+  int64_t total = 0;
+  for (int y = 0; y < all.rows; ++y) {
+    row_pixels[y] = cv::countNonZero(all.row(y));
+    total += row_pixels[y];
+  }
+  cv::Mat stacked(bands * h_bins, s_bins * v_bins, CV_32FC1, cv::Scalar(0));
+  int64_t taken = 0;
+  int y = 0;
+  for (int b = 0; b < bands; ++b) {
+    // The band's rows [first, y): those that keep it below its share.
+    const int first = y;
+    while (y < all.rows && taken < total * (b + 1) / bands)
+      taken += row_pixels[y++];
+    if (y == first) continue;  // No rows left for this band.
+    cv::Mat band_mask = cv::Mat::zeros(all.size(), CV_8UC1);
+    all.rowRange(first, y).copyTo(band_mask.rowRange(first, y));
+    const cv::Mat h =
+        HueSaturationHistogram(bgr, band_mask, h_bins, s_bins, v_bins);
+    cv::Mat rows = stacked.rowRange(b * h_bins, (b + 1) * h_bins);
+    h.convertTo(rows, CV_32F, 1.0 / bands);
+  }
+  return stacked;
+}
+
 HsHistogramRecognizer::HsHistogramRecognizer(const HsHistogramOptions& options)
     : options_(options) {
   options_.Check();
@@ -70,6 +110,7 @@ std::unique_ptr<Recognizer> HsHistogramRecognizer::Create(
   reader.Read("s_bins", options.s_bins);
   reader.Read("v_bins", options.v_bins);
   reader.Read("blend_neighbours", options.blend_neighbours);
+  reader.Read("bands", options.bands);
   reader.Finish();
   return std::make_unique<HsHistogramRecognizer>(options);
 }
@@ -78,10 +119,9 @@ std::optional<cv::Mat> HsHistogramRecognizer::Describe(
     const Candidate& candidate) const {
   if (candidate.crop.empty() || candidate.MaskArea() == 0) return std::nullopt;
   cv::Mat root;
-  cv::sqrt(
-      HueSaturationHistogram(candidate.crop, candidate.mask, options_.h_bins,
-                             options_.s_bins, options_.v_bins),
-      root);
+  cv::sqrt(BandedHistogram(candidate.crop, candidate.mask, options_.h_bins,
+                           options_.s_bins, options_.v_bins, options_.bands),
+           root);
   return root;
 }
 
@@ -105,6 +145,7 @@ std::vector<uint8_t> HsHistogramRecognizer::Save() const {
   writer.Write<int32_t>(options_.s_bins);
   writer.Write<int32_t>(options_.v_bins);
   writer.Write<int32_t>(options_.blend_neighbours);
+  writer.Write<int32_t>(options_.bands);
   WriteViews(writer);
   return writer.Finish();
 }
@@ -116,9 +157,10 @@ void HsHistogramRecognizer::Load(const std::vector<uint8_t>& blob) {
   options.s_bins = reader.Read<int32_t>();
   if (reader.version() >= 2) options.v_bins = reader.Read<int32_t>();
   options.blend_neighbours = reader.version() >= 3 ? reader.Read<int32_t>() : 0;
+  options.bands = reader.version() >= 4 ? reader.Read<int32_t>() : 1;
   options.Check();
   NearestViews<cv::Mat> views = ReadViews(reader, [&](const cv::Mat& h) {
-    return h.type() == CV_32FC1 && h.rows == options.h_bins &&
+    return h.type() == CV_32FC1 && h.rows == options.h_bins * options.bands &&
            h.cols == options.s_bins * options.v_bins;
   });
   reader.Finish();

@@ -39,10 +39,19 @@ struct HsHistogramOptions {
   // (bench/results.md, "Blends of neighbouring views"). Blends are not
   // saved: Load() makes them again from the views.
   int blend_neighbours = 7;
+  // Horizontal bands (ours): the mask is cut top to bottom into this many
+  // bands of whole image rows holding about equal numbers of its pixels,
+  // and each band gets its own histogram, weighted 1 / bands. An object
+  // turned about its vertical axis keeps which colours lie at which height
+  // (a cap above a label above a base), which one histogram of the whole
+  // mask forgets. Assumes upright candidates, as a camera looking at a
+  // table sees them: an in-plane rotation moves colours between bands.
+  // Default 1 (one histogram, paper A); in [1, 16].
+  int bands = 1;
 
   // Throws objrec::Error when a bin count is outside [1, 256], the
-  // histogram would have more than 2^20 bins or blend_neighbours is outside
-  // [0, 16].
+  // histogram would have more than 2^20 bins (bands included),
+  // blend_neighbours is outside [0, 16] or bands outside [1, 16].
   void Check() const;
 };
 
@@ -55,13 +64,23 @@ struct HsHistogramOptions {
 cv::Mat HueSaturationHistogram(const cv::Mat& bgr, const cv::Mat& mask,
                                int h_bins, int s_bins, int v_bins = 1);
 
+// The histograms of `bands` horizontal bands of the mask (see
+// HsHistogramOptions::bands), each normalised to sum 1 / bands and stacked
+// top band first: a CV_32FC1 matrix of bands x h_bins rows and s_bins x
+// v_bins columns, summing to 1 (bands = 1: HueSaturationHistogram). Band b
+// takes the next rows from the top while fewer than (b + 1) / bands of the
+// mask's pixels are taken; a band that gets no pixel (a mask of fewer rows
+// than bands) is all zeros, and so is every band of an empty mask.
+cv::Mat BandedHistogram(const cv::Mat& bgr, const cv::Mat& mask, int h_bins,
+                        int s_bins, int v_bins, int bands);
+
 // Colour recognizer of paper A §III-C: one hue-saturation histogram per
-// training view; the score of an object is the smallest Bhattacharyya
-// distance, in [0, 1], between the candidate's histogram and any of the
-// object's view histograms or their blends (Polarity::kDistance, lower is
-// better). The histograms are kept as their square roots r = sqrt(h), so
-// that the distance sqrt(1 - sum_i sqrt(p_i q_i)) is a dot product,
-// sqrt(1 - r_p . r_q): the value of OpenCV's compareHist
+// training view (or one per band, HsHistogramOptions::bands); the score of an
+// object is the smallest Bhattacharyya distance, in [0, 1], between the
+// candidate's histogram and any of the object's view histograms or their blends
+// (Polarity::kDistance, lower is better). The histograms are kept as their
+// square roots r = sqrt(h), so that the distance sqrt(1 - sum_i sqrt(p_i q_i))
+// is a dot product, sqrt(1 - r_p . r_q): the value of OpenCV's compareHist
 // HISTCMP_BHATTACHARYYA for normalised histograms, up to rounding, at a
 // fraction of its cost. A candidate without mask
 // pixels gets Scores::CannotScore. Needs colour only.

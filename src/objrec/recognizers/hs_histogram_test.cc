@@ -178,7 +178,7 @@ TEST(HsHistogramRecognizerTest, RegistryOptionsAndErrors) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(
                   "unknown option 'bins' (valid: h_bins, s_bins, v_bins, "
-                  "blend_neighbours)"),
+                  "blend_neighbours, bands)"),
               std::string::npos)
         << e.what();
   }
@@ -187,6 +187,14 @@ TEST(HsHistogramRecognizerTest, RegistryOptionsAndErrors) {
   EXPECT_THROW(registry.Create("hs_histogram:v_bins=257"), Error);
   EXPECT_THROW(registry.Create("hs_histogram:blend_neighbours=-1"), Error);
   EXPECT_THROW(registry.Create("hs_histogram:blend_neighbours=17"), Error);
+  EXPECT_THROW(registry.Create("hs_histogram:bands=0"), Error);
+  EXPECT_THROW(registry.Create("hs_histogram:bands=17"), Error);
+  // Bands count towards the bins: 64 x 64 x 16 x 16 is 2^20 bins, x 2 not.
+  EXPECT_NO_THROW(
+      registry.Create("hs_histogram:h_bins=64,s_bins=64,v_bins=16,bands=16"));
+  EXPECT_THROW(
+      registry.Create("hs_histogram:h_bins=128,s_bins=64,v_bins=16,bands=16"),
+      Error);
   // 256 x 256 x 32 bins would be 8 MB per view: refused.
   EXPECT_THROW(registry.Create("hs_histogram:h_bins=256,s_bins=256,v_bins=32"),
                Error);
@@ -195,6 +203,125 @@ TEST(HsHistogramRecognizerTest, RegistryOptionsAndErrors) {
                 .options()
                 .v_bins,
             4);
+}
+
+// A crop of `rows` stripes of equal height, one colour each, top first.
+Candidate StripedCandidate(const std::vector<cv::Scalar>& rows) {
+  const int height = 12 * static_cast<int>(rows.size());
+  Candidate c;
+  c.crop = cv::Mat(height, 30, CV_8UC3);
+  for (size_t i = 0; i < rows.size(); ++i)
+    c.crop.rowRange(12 * i, 12 * (i + 1)) = rows[i];
+  c.mask = cv::Mat(height, 30, CV_8UC1, cv::Scalar(255));
+  c.bbox = cv::Rect(0, 0, 30, height);
+  return c;
+}
+
+const cv::Scalar kRed(40, 40, 200), kGreen(40, 200, 40), kBlue(200, 60, 40);
+
+TEST(BandedHistogramTest, StacksOneHistogramPerBandOfEqualPixelCount) {
+  const Candidate c = StripedCandidate({kRed, kGreen, kBlue});
+  const cv::Mat banded = BandedHistogram(c.crop, c.mask, 8, 4, 1, 3);
+  ASSERT_EQ(banded.type(), CV_32FC1);
+  ASSERT_EQ(banded.rows, 3 * 8);
+  ASSERT_EQ(banded.cols, 4);
+  EXPECT_NEAR(cv::sum(banded)[0], 1.0, 1e-5);
+  // Each band holds one stripe: its histogram, weighted a third.
+  for (int b = 0; b < 3; ++b) {
+    cv::Mat stripe = cv::Mat::zeros(c.mask.size(), CV_8UC1);
+    stripe.rowRange(12 * b, 12 * (b + 1)) = 255;
+    const cv::Mat expected = HueSaturationHistogram(c.crop, stripe, 8, 4) / 3;
+    EXPECT_LT(
+        cv::norm(banded.rowRange(8 * b, 8 * (b + 1)), expected, cv::NORM_INF),
+        1e-6)
+        << "band " << b;
+  }
+  // The bands split the mask's pixels, not the crop: a mask of the lower
+  // two stripes gives green above, blue below.
+  cv::Mat lower = cv::Mat::zeros(c.mask.size(), CV_8UC1);
+  lower.rowRange(12, 36) = 255;
+  const cv::Mat two = BandedHistogram(c.crop, lower, 8, 4, 1, 2);
+  cv::Mat green = cv::Mat::zeros(c.mask.size(), CV_8UC1);
+  green.rowRange(12, 24) = 255;
+  EXPECT_LT(
+      cv::norm(two.rowRange(0, 8),
+               HueSaturationHistogram(c.crop, green, 8, 4) / 2, cv::NORM_INF),
+      1e-6);
+  // One band is the plain histogram.
+  EXPECT_EQ(
+      cv::norm(BandedHistogram(c.crop, c.mask, 8, 4, 2, 1),
+               HueSaturationHistogram(c.crop, c.mask, 8, 4, 2), cv::NORM_INF),
+      0.0);
+  // A mask of 2 rows has no pixels for 2 of 4 bands; an empty one for any.
+  cv::Mat thin = cv::Mat::zeros(c.mask.size(), CV_8UC1);
+  thin.rowRange(3, 5) = 255;
+  EXPECT_NEAR(cv::sum(BandedHistogram(c.crop, thin, 8, 4, 1, 4))[0], 0.5, 1e-5);
+  EXPECT_EQ(cv::countNonZero(BandedHistogram(
+                c.crop, cv::Mat::zeros(c.mask.size(), CV_8UC1), 8, 4, 1, 3)),
+            0);
+}
+
+// Red above green and green above red have one histogram; bands tell them
+// apart, and a taller crop of the same layout still matches.
+TEST(HsHistogramRecognizerTest, BandsTellApartColoursAtOtherHeights) {
+  const std::vector<View> views = {
+      MakeView(StripedCandidate({kRed, kGreen}), "red_on_green"),
+      MakeView(StripedCandidate({kGreen, kRed}), "green_on_red"),
+      MakeView(StripedCandidate({kBlue, kBlue}), "blue")};
+  const Candidate query = StripedCandidate({kRed, kRed, kGreen, kGreen});
+  HsHistogramRecognizer plain;
+  plain.Train(views);
+  const Scores same = plain.Score(query);
+  EXPECT_NEAR(same.values[plain.Labels().Id("red_on_green")],
+              same.values[plain.Labels().Id("green_on_red")], 1e-6);
+
+  HsHistogramOptions options;
+  options.bands = 2;
+  HsHistogramRecognizer banded(options);
+  banded.Train(views);
+  const Scores scores = banded.Score(query);
+  const LabelSet& labels = banded.Labels();
+  EXPECT_LT(scores.values[labels.Id("red_on_green")], 0.05);
+  EXPECT_GT(scores.values[labels.Id("green_on_red")], 0.6);
+  EXPECT_EQ(labels.Label(scores.Named()), "red_on_green");
+
+  // Load() restores the bands with the views.
+  HsHistogramRecognizer loaded;
+  loaded.Load(banded.Save());
+  EXPECT_EQ(loaded.options().bands, 2);
+  EXPECT_EQ(loaded.Score(query).values, scores.values);
+}
+
+// A blob of format version 3 (before bands) loads with one band.
+TEST(HsHistogramRecognizerTest, LoadsTheFormatWithoutBands) {
+  HsHistogramRecognizer recognizer;
+  const std::vector<View> views = ColourViews();
+  recognizer.Train(views);
+  const HsHistogramOptions& o = recognizer.options();
+  BlobWriter writer("hs_histogram", 3);
+  writer.Write<int32_t>(o.h_bins);
+  writer.Write<int32_t>(o.s_bins);
+  writer.Write<int32_t>(o.v_bins);
+  writer.Write<int32_t>(o.blend_neighbours);
+  writer.WriteStrings(recognizer.Labels().labels());
+  std::vector<ObjectId> objects;
+  for (const View& v : views)
+    objects.push_back(recognizer.Labels().Id(v.label));
+  writer.WriteVector(objects);
+  for (const View& v : views) {
+    cv::Mat root;
+    cv::sqrt(HueSaturationHistogram(v.candidate.crop, v.candidate.mask,
+                                    o.h_bins, o.s_bins, o.v_bins),
+             root);
+    writer.WriteMat(root);
+  }
+  HsHistogramOptions banded;
+  banded.bands = 3;
+  HsHistogramRecognizer loaded(banded);
+  loaded.Load(writer.Finish());
+  EXPECT_EQ(loaded.options().bands, 1);
+  const Candidate query = SolidCandidate({40, 200, 200}, 0.8);
+  EXPECT_EQ(loaded.Score(query).values, recognizer.Score(query).values);
 }
 
 // White and light grey have the same hue and saturation (none): only value
