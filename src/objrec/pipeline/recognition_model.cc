@@ -23,8 +23,10 @@ const char kFusionPart[] = "fusion";
 // "a, b, c".
 std::string JoinSpecs(const std::vector<std::string>& specs) {
   std::string text;
-  for (const std::string& spec : specs)
-    text += (text.empty() ? "" : ", ") + spec;
+  for (const std::string& spec : specs) {
+    if (!text.empty()) text += ", ";
+    text += spec;
+  }
   return text;
 }
 
@@ -227,7 +229,8 @@ std::string TurnedViewsText(const std::vector<double>& factors) {
   for (double f : factors) {
     char buffer[32];
     std::snprintf(buffer, sizeof(buffer), "%g", f);
-    text += (text.empty() ? "" : ",") + std::string(buffer);
+    if (!text.empty()) text += ",";
+    text += buffer;
   }
   return text;
 }
