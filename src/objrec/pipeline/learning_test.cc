@@ -101,9 +101,13 @@ TEST(DefaultRecognizerSpecsForTest, GreyViewsAlsoGetGreyNbnn) {
     EXPECT_FALSE(AllViewsGrey(views));
     EXPECT_EQ(DefaultRecognizerSpecsFor(views), DefaultRecognizerSpecs());
   }
-  // The grey set is the default set and grey NBNN.
+  // The grey set is the default set, grey NBNN and the banded grey-level
+  // histogram.
   std::vector<std::string> grey_set = GreyRecognizerSpecs();
-  ASSERT_EQ(grey_set.size(), DefaultRecognizerSpecs().size() + 1);
+  ASSERT_EQ(grey_set.size(), DefaultRecognizerSpecs().size() + 2);
+  EXPECT_EQ(grey_set.back(),
+            "hs_histogram:h_bins=1,s_bins=1,v_bins=16,bands=3");
+  grey_set.pop_back();
   EXPECT_NE(grey_set.back().find("classifier=nbnn"), std::string::npos);
   grey_set.pop_back();
   EXPECT_EQ(grey_set, DefaultRecognizerSpecs());

@@ -62,11 +62,18 @@ std::string DefaultRecognizerSpecsText() {
 // it is neutral there. One keypoint size, D / 32 (the second of paper B's
 // four), scores about 12 times faster than all four and is more accurate
 // alone with 2 and 4 views.
+//
+// The grey-level histogram of three horizontal bands (bench/results.md,
+// "Banded histograms"): which grey levels lie at which height, kept when
+// the object turns about its vertical axis. On the tuning subset it lifts
+// the fusion in grey with 1, 2 and 4 fixed views; in colour, added to the
+// default set, it cost one test view with 1 and with 2 views.
 std::vector<std::string> GreyRecognizerSpecs() {
   std::vector<std::string> specs = DefaultRecognizerSpecs();
   specs.push_back(
       "bow:descriptor=gray,size_reference=moments,classifier=nbnn,root_sift="
       "true,d_step=20,num_sizes=1,size_divisor=32");
+  specs.push_back("hs_histogram:h_bins=1,s_bins=1,v_bins=16,bands=3");
   return specs;
 }
 

@@ -33,9 +33,11 @@ std::string DefaultRecognizerSpecsText();
 // bow:descriptor=gray,size_reference=moments,classifier=nbnn,root_sift=true,
 // d_step=20,num_sizes=1,size_divisor=32 (dense grey SIFT at full
 // resolution, one keypoint size; each test descriptor votes through its
-// nearest training descriptors). In grey it is the strongest single
-// recognizer; in colour it adds nothing to the default set on the tuning
-// subset, so colour keeps the default set.
+// nearest training descriptors), then the grey-level histogram of three
+// horizontal bands, hs_histogram:h_bins=1,s_bins=1,v_bins=16,bands=3. In
+// grey NBNN is the strongest single recognizer and the bands lift the
+// fusion on the tuning subset; in colour neither helps the default set
+// there, so colour keeps the default set.
 std::vector<std::string> GreyRecognizerSpecs();
 // Whether no view's crop has two channels that differ at some pixel (a
 // crop that is not 3-channel counts as grey). True for no views.
@@ -87,7 +89,7 @@ OutOfFoldTraining TrainRecognizers(const std::vector<View>& views,
 // What a recognition model is trained with.
 struct RecognitionTrainingOptions {
   // Recognizer specs. Default empty: DefaultRecognizerSpecsFor(the training
-  // views), so grey views also get grey NBNN.
+  // views), so grey views also get the grey set.
   std::vector<std::string> recognizers;
   StackingOptions stacking;
   FusionOptions fusion;
