@@ -266,6 +266,7 @@ void ModelSeeds(const fs::path& root) {
   const std::pair<const char*, const char*> kModels[] = {
       {"hs_histogram", "hs_histogram"},
       {"hs_histogram", "hs_histogram:h_bins=8,s_bins=4,v_bins=4"},
+      {"hs_histogram", "hs_histogram:h_bins=1,s_bins=1,v_bins=16,bands=3"},
       {"sift_match", "sift_match"},
       {"shape", "shape"},
       {"silhouette", "silhouette"},
