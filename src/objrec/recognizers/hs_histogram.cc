@@ -82,15 +82,14 @@ cv::Mat BandedHistogram(const cv::Mat& bgr, const cv::Mat& mask, int h_bins,
   int64_t taken = 0;
   int y = 0;
   for (int b = 0; b < bands; ++b) {
-    // The band's rows [first, y): those that keep it below its share.
+    // The band's rows [first, y): taken while fewer than (b + 1) / bands of
+    // the pixels are.
     const int first = y;
     while (y < all.rows && taken < total * (b + 1) / bands)
       taken += row_pixels[y++];
     if (y == first) continue;  // No rows left for this band.
-    cv::Mat band_mask = cv::Mat::zeros(all.size(), CV_8UC1);
-    all.rowRange(first, y).copyTo(band_mask.rowRange(first, y));
-    const cv::Mat h =
-        HueSaturationHistogram(bgr, band_mask, h_bins, s_bins, v_bins);
+    const cv::Mat h = HueSaturationHistogram(
+        bgr.rowRange(first, y), all.rowRange(first, y), h_bins, s_bins, v_bins);
     cv::Mat rows = stacked.rowRange(b * h_bins, (b + 1) * h_bins);
     h.convertTo(rows, CV_32F, 1.0 / bands);
   }
