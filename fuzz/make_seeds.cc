@@ -271,6 +271,7 @@ void ModelSeeds(const fs::path& root) {
       {"shape", "shape"},
       {"silhouette", "silhouette"},
       {"correlogram", "correlogram:h_bins=4,s_bins=2,v_bins=2,distances=2"},
+      {"correlogram", "correlogram:h_bins=1,s_bins=1,v_bins=16,bands=3"},
       {"bow", "bow:words=8,d_step=16"},
       {"bow", "bow:classifier=nbnn,nbnn_neighbors=2,d_step=4"},
       {"bow_fused", "bow_fused:words=8,d_step=16"}};

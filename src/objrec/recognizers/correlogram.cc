@@ -12,8 +12,9 @@ namespace objrec {
 namespace {
 
 // Version 2 added blend_neighbours; version 1 blobs load with 0 (no
-// blends), as they were trained.
-constexpr uint32_t kFormatVersion = 2;
+// blends), as they were trained. Version 3 added bands; older blobs load
+// with 1.
+constexpr uint32_t kFormatVersion = 3;
 constexpr int kMaxColours = 4096;
 
 void RequireIn(const char* name, int value, int low, int high) {
@@ -40,6 +41,7 @@ void CorrelogramOptions::Check() const {
   RequireIn("distances", distances, 1, 16);
   RequireIn("size_px", size_px, 16, 1024);
   RequireIn("blend_neighbours", blend_neighbours, 0, 16);
+  RequireIn("bands", bands, 1, 16);
 }
 
 std::vector<float> ColorAutoCorrelogram(const cv::Mat& bgr, const cv::Mat& mask,
@@ -86,8 +88,28 @@ std::vector<float> ColorAutoCorrelogram(const cv::Mat& bgr, const cv::Mat& mask,
   }
   if (!any) return {};
 
+  // Band of each row: rows are taken from the top while fewer than
+  // (b + 1) / bands of the masked pixels are.
+  std::vector<int> band_of(size.height, 0);
+  if (options.bands > 1) {
+    std::vector<int64_t> row_pixels(size.height, 0);
+    int64_t pixels = 0;
+    for (int y = 0; y < size.height; ++y) {
+      row_pixels[y] = cv::countNonZero(object.row(y));
+      pixels += row_pixels[y];
+    }
+    int64_t taken = 0;
+    int y = 0;
+    for (int b = 0; b < options.bands; ++b)
+      while (y < size.height && taken < pixels * (b + 1) / options.bands) {
+        band_of[y] = b;
+        taken += row_pixels[y++];
+      }
+  }
+
   const int k_count = options.distances;
-  std::vector<double> total(static_cast<size_t>(Colours(options)) * k_count, 0);
+  const size_t per_band = static_cast<size_t>(Colours(options)) * k_count;
+  std::vector<double> total(per_band * options.bands, 0);
   std::vector<double> same(total.size(), 0);
   for (int k = 0; k < k_count; ++k) {
     const int d = 2 * k + 1;
@@ -98,7 +120,8 @@ std::vector<float> ColorAutoCorrelogram(const cv::Mat& bgr, const cv::Mat& mask,
       for (int x = 0; x < size.width; ++x) {
         const int c = row[x];
         if (c < 0) continue;
-        const size_t at = static_cast<size_t>(c) * k_count + k;
+        const size_t at =
+            band_of[y] * per_band + static_cast<size_t>(c) * k_count + k;
         for (const auto& o : offsets) {
           const int nx = x + o[0], ny = y + o[1];
           if (nx < 0 || ny < 0 || nx >= size.width || ny >= size.height)
@@ -132,6 +155,7 @@ std::unique_ptr<Recognizer> CorrelogramRecognizer::Create(
   reader.Read("distances", options.distances);
   reader.Read("size_px", options.size_px);
   reader.Read("blend_neighbours", options.blend_neighbours);
+  reader.Read("bands", options.bands);
   reader.Finish();
   return std::make_unique<CorrelogramRecognizer>(options);
 }
@@ -167,6 +191,7 @@ std::vector<uint8_t> CorrelogramRecognizer::Save() const {
   writer.Write<int32_t>(options_.distances);
   writer.Write<int32_t>(options_.size_px);
   writer.Write<int32_t>(options_.blend_neighbours);
+  writer.Write<int32_t>(options_.bands);
   WriteViews(writer);
   return writer.Finish();
 }
@@ -180,9 +205,10 @@ void CorrelogramRecognizer::Load(const std::vector<uint8_t>& blob) {
   options.distances = reader.Read<int32_t>();
   options.size_px = reader.Read<int32_t>();
   options.blend_neighbours = reader.version() >= 2 ? reader.Read<int32_t>() : 0;
+  options.bands = reader.version() >= 3 ? reader.Read<int32_t>() : 1;
   options.Check();
   const size_t length =
-      static_cast<size_t>(Colours(options)) * options.distances;
+      static_cast<size_t>(Colours(options)) * options.distances * options.bands;
   NearestViews<std::vector<float>> views =
       ReadViews(reader, [&](const std::vector<float>& d) {
         // Values in [0, 1]; the comparison is also false for NaN.

@@ -36,6 +36,13 @@ struct CorrelogramOptions {
   // (bench/results.md, "Blends of neighbouring views"). Blends are not
   // saved: Load() makes them again from the views.
   int blend_neighbours = 7;
+  // Horizontal bands (ours; as HsHistogramOptions::bands): the scaled mask
+  // is cut top to bottom into this many bands of whole rows holding about
+  // equal numbers of its pixels, and each band gets its own correlogram
+  // (a pixel's neighbour pairs count in the pixel's band). What lies at
+  // which height stays when the object turns about its vertical axis.
+  // Assumes upright candidates. Default 1 (one correlogram); in [1, 16].
+  int bands = 1;
 
   // Throws objrec::Error naming the first field out of range.
   void Check() const;
@@ -48,9 +55,10 @@ struct CorrelogramOptions {
 // masked pixel of colour c has colour c too. Where a histogram only counts
 // colours, this sees how they are laid out: a striped and a plain object
 // of the same colours differ. Returned as colours x distances values in
-// [0, 1], colour-major (0 where a colour has no masked neighbour pair).
-// `mask` is CV_8UC1 of the image's size (nonzero = object) or empty for
-// every pixel. Empty when the mask selects no pixel.
+// [0, 1], colour-major (0 where a colour has no masked neighbour pair); with
+// options.bands > 1 one such block per band, top band first. `mask` is
+// CV_8UC1 of the image's size (nonzero = object) or empty for every pixel.
+// Empty when the mask selects no pixel.
 std::vector<float> ColorAutoCorrelogram(const cv::Mat& bgr, const cv::Mat& mask,
                                         const CorrelogramOptions& options);
 

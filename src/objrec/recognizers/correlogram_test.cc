@@ -124,6 +124,60 @@ TEST(CorrelogramRecognizerTest, TellsLayoutsOfTheSameColoursApart) {
   }
 }
 
+// Red above blue stripes and blue stripes above red: the same correlogram
+// of the whole mask, but not band by band.
+TEST(CorrelogramRecognizerTest, BandsTellApartLayoutsAtOtherHeights) {
+  auto stacked = [](bool stripes_on_top) {
+    Candidate c = TwoColours(64, 0);
+    c.crop.setTo(kRed);
+    const cv::Mat striped = TwoColours(64, 4).crop;
+    const cv::Range half =
+        stripes_on_top ? cv::Range(0, 32) : cv::Range(32, 64);
+    striped.rowRange(half).copyTo(c.crop.rowRange(half));
+    return c;
+  };
+  const Candidate top = stacked(true), bottom = stacked(false);
+  CorrelogramOptions options;
+  options.bands = 2;
+  const std::vector<float> a =
+      ColorAutoCorrelogram(top.crop, top.mask, options);
+  const std::vector<float> b =
+      ColorAutoCorrelogram(bottom.crop, bottom.mask, options);
+  ASSERT_EQ(a.size(), 2u * 128 * 4);
+  // Band by band, the top band of one is near the bottom band of the other
+  // (up to the pixels that scaling blends at the boundary), and far from
+  // its own top band.
+  const size_t half = a.size() / 2;
+  const auto d1 = [&](const std::vector<float>& x, size_t x0,
+                      const std::vector<float>& y, size_t y0) {
+    double sum = 0;
+    for (size_t i = 0; i < half; ++i)
+      sum += std::abs(x[x0 + i] - y[y0 + i]) / (1.0 + x[x0 + i] + y[y0 + i]);
+    return sum;
+  };
+  EXPECT_LT(d1(a, 0, b, half), 0.25 * d1(a, 0, b, 0));
+  EXPECT_LT(d1(a, half, b, 0), 0.25 * d1(a, half, b, half));
+
+  const std::vector<View> views = {MakeView(top, "stripes_on_top"),
+                                   MakeView(bottom, "stripes_below")};
+  CorrelogramRecognizer whole;
+  whole.Train(views);
+  const Scores same = whole.Score(top);
+  CorrelogramRecognizer banded(options);
+  banded.Train(views);
+  const Scores scores = banded.Score(top);
+  const ObjectId right = banded.Labels().Id("stripes_on_top");
+  const ObjectId wrong = banded.Labels().Id("stripes_below");
+  EXPECT_EQ(scores.values[right], 0.0);
+  // The whole correlograms of the two are alike; their bands are not.
+  EXPECT_LT(std::abs(same.values[wrong] - same.values[right]), 1.0);
+  EXPECT_GT(scores.values[wrong], 5.0);
+  CorrelogramRecognizer loaded;
+  loaded.Load(banded.Save());
+  EXPECT_EQ(loaded.options().bands, 2);
+  EXPECT_EQ(loaded.Score(top).values, scores.values);
+}
+
 TEST(CorrelogramRecognizerTest, CannotScoreAnEmptyMaskAndNeedsTraining) {
   CorrelogramRecognizer untrained;
   Candidate c = TwoColours(32, 0);
@@ -170,7 +224,8 @@ TEST(CorrelogramRecognizerTest, RegistryOptionsAndErrors) {
         "correlogram:distances=0", "correlogram:distances=17",
         "correlogram:size_px=15", "correlogram:size_px=1025",
         "correlogram:h_bins=64,s_bins=64,v_bins=2", "correlogram:bins=3",
-        "correlogram:blend_neighbours=-1", "correlogram:blend_neighbours=17"}) {
+        "correlogram:blend_neighbours=-1", "correlogram:blend_neighbours=17",
+        "correlogram:bands=0", "correlogram:bands=17"}) {
     try {
       registry.Create(bad);
       ADD_FAILURE() << bad << " was accepted";
@@ -207,6 +262,21 @@ TEST(CorrelogramRecognizerTest, SaveLoadAndThreadsGiveIdenticalScores) {
     old_model.Load(writer.Finish());
     EXPECT_EQ(old_model.options().blend_neighbours, 0);
     EXPECT_EQ(old_model.options().size_px, 128);
+    EXPECT_EQ(old_model.options().bands, 1);
+  }
+  // A version-2 blob (before bands) loads with one band.
+  {
+    BlobWriter writer("correlogram", 2);
+    for (int v : {6, 4, 4, 3, 128, 7}) writer.Write<int32_t>(v);
+    writer.WriteStrings({"a"});
+    writer.WriteVector(std::vector<ObjectId>{0});
+    writer.WriteVector(std::vector<float>(6 * 4 * 4 * 3, 0.5f));
+    CorrelogramOptions banded;
+    banded.bands = 3;
+    CorrelogramRecognizer old_model(banded);
+    old_model.Load(writer.Finish());
+    EXPECT_EQ(old_model.options().bands, 1);
+    EXPECT_EQ(old_model.options().blend_neighbours, 7);
   }
 
   // A value outside [0, 1] or a descriptor of the wrong length is refused,
