@@ -229,7 +229,7 @@ gg=$tmp/grey.db
 "$objrec" gallery init --gallery "$gg" >/dev/null
 "$objrec" gallery add --gallery "$gg" --name boxy "$tmp/grey/a0.png" "$tmp/grey/a1.png" >/dev/null
 "$objrec" gallery add --gallery "$gg" --name round "$tmp/grey/b0.png" "$tmp/grey/b1.png" >/dev/null
-expect_ok "a grey gallery's first training adds grey NBNN" "silhouette, correlogram:h_bins=1,s_bins=1,v_bins=16, bow:descriptor=gray,size_reference=moments,classifier=nbnn" \
+expect_ok "a grey gallery's first training adds grey NBNN" "silhouette, correlogram:h_bins=1,s_bins=1,v_bins=16,bands=3, bow:descriptor=gray,size_reference=moments,classifier=nbnn" \
   "$objrec" --log-level warn train --gallery "$gg"
 expect_ok "then it is up to date" "up to date" "$objrec" --log-level warn train --gallery "$gg"
 "$objrec" gallery add --gallery "$gg" --name red "$tmp/grey/c0.png" >/dev/null

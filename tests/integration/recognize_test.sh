@@ -48,7 +48,7 @@ for c in cs:
     assert names == ["hs_histogram:v_bins=4",
                      "hs_histogram:h_bins=1,s_bins=1,v_bins=16", "sift_match",
                      "bow_fused:sift_scale=octave,d_step=20", "silhouette",
-                     "correlogram:h_bins=1,s_bins=1,v_bins=16"], names
+                     "correlogram:h_bins=1,s_bins=1,v_bins=16,bands=3"], names
     for a in c["recognizers"]:
         assert a["status"] in ("ok", "cannot_score", "no_evidence")
         assert len(a["top"]) <= 5

@@ -41,14 +41,19 @@ std::string JoinSpecs(const std::vector<std::string>& specs) {
 // and 4.8x to score) on a denser grid, step ΔD/20 (top-1 with 4 views 0.983
 // against 0.977 on paper B's grid of step ΔD/14); a grey-level
 // auto-correlogram, the layout of grey levels (fusion with 4 grey views
-// 0.904 against 0.887 without it, colour unchanged).
+// 0.904 against 0.887 without it, colour unchanged), since the twentieth
+// session of three horizontal bands, which keep what lies at which height
+// (bench/results.md, "A banded correlogram in the default set": on the
+// tuning subset +1.2 points with 1 grey view, one test view more with 1
+// colour view, one fewer with 2 grey views; on all of COIL-100 the fusion
+// +0.18 and +0.23 points with 1 and 2 colour views, level with 4).
 std::vector<std::string> DefaultRecognizerSpecs() {
   return {"hs_histogram:v_bins=4",
           "hs_histogram:h_bins=1,s_bins=1,v_bins=16",
           "sift_match",
           "bow_fused:sift_scale=octave,d_step=20",
           "silhouette",
-          "correlogram:h_bins=1,s_bins=1,v_bins=16",
+          "correlogram:h_bins=1,s_bins=1,v_bins=16,bands=3",
           "shape"};
 }
 

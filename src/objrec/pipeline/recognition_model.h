@@ -20,9 +20,9 @@ namespace objrec {
 // hs_histogram:h_bins=1,s_bins=1,v_bins=16 (a grey-level histogram),
 // sift_match, bow_fused:sift_scale=octave,d_step=20 (paper B's Fused, its
 // SIFT descriptors sampled at each keypoint's octave, on a grid of step
-// ΔD/20), silhouette, correlogram:h_bins=1,s_bins=1,v_bins=16 (a grey-level
-// auto-correlogram) and shape. Those that can learn from none of the
-// training views (shape without depth) are left out.
+// ΔD/20), silhouette, correlogram:h_bins=1,s_bins=1,v_bins=16,bands=3 (a
+// grey-level auto-correlogram of three horizontal bands) and shape. Those that
+// can learn from none of the training views (shape without depth) are left out.
 std::vector<std::string> DefaultRecognizerSpecs();
 // The same as one line for help texts: "hs_histogram, sift_match, ...".
 std::string DefaultRecognizerSpecsText();
