@@ -128,6 +128,27 @@ double DenseGridOptions::KeypointSize(double reference, int l) const {
   return reference / size_divisor * std::pow(size_factor, l);
 }
 
+std::vector<int> MaskRowBands(const cv::Mat& mask, int bands) {
+  OBJREC_CHECK(bands >= 1, "bands must be at least 1");
+  OBJREC_CHECK(mask.empty() || mask.type() == CV_8UC1,
+               "expects a CV_8UC1 mask");
+  std::vector<int64_t> row_pixels(mask.rows);
+  int64_t total = 0;
+  for (int y = 0; y < mask.rows; ++y) {
+    row_pixels[y] = cv::countNonZero(mask.row(y));
+    total += row_pixels[y];
+  }
+  std::vector<int> limits = {0};
+  int64_t taken = 0;
+  int y = 0;
+  for (int b = 0; b < bands; ++b) {
+    while (y < mask.rows && taken < total * (b + 1) / bands)
+      taken += row_pixels[y++];
+    limits.push_back(y);
+  }
+  return limits;
+}
+
 MaskGeometry ComputeMaskGeometry(const cv::Mat& mask) {
   OBJREC_CHECK(mask.type() == CV_8UC1, "mask must be CV_8UC1");
   MaskGeometry geometry;

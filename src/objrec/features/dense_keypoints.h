@@ -78,6 +78,15 @@ struct MaskGeometry {
 // The geometry of `mask` (CV_8UC1, nonzero = object).
 MaskGeometry ComputeMaskGeometry(const cv::Mat& mask);
 
+// `bands` horizontal bands of `mask` (CV_8UC1, nonzero = object) that hold
+// about equal numbers of its pixels, top to bottom, as bands + 1 row
+// indices: band b is the rows [limits[b], limits[b + 1]). Rows are taken
+// from the top while fewer than (b + 1) / bands of the pixels are, so a
+// band can be empty (a mask of fewer rows than bands, or an empty mask) and
+// the rows below the last object pixel are in no band. Throws
+// objrec::Error unless bands >= 1.
+std::vector<int> MaskRowBands(const cv::Mat& mask, int bands);
+
 // Smallest keypoint size the grid produces, pixels: OpenCV 4.6's SIFT
 // descriptor writes out of its buffers for keypoints below 1 px (seen with
 // valgrind on ~0.8 px keypoints of small masks), so smaller sizes are

@@ -80,6 +80,27 @@ TEST(DenseKeypointsTest, MomentDiagonalIsRotationInvariant) {
   EXPECT_NEAR(kps[0].size, rotated.moment_diagonal / 80.0, 1e-3);
 }
 
+TEST(MaskRowBandsTest, BandsHoldEqualPixelCountsOfWholeRows) {
+  // Rows 2-7 of 10 are object: three bands of two rows each, the empty rows
+  // above in the first band, those below in none.
+  cv::Mat mask = cv::Mat::zeros(10, 5, CV_8UC1);
+  mask.rowRange(2, 8) = 255;
+  EXPECT_EQ(MaskRowBands(mask, 3), (std::vector<int>{0, 4, 6, 8}));
+  EXPECT_EQ(MaskRowBands(mask, 1), (std::vector<int>{0, 8}));
+  // A wider row weighs more: it fills the first band alone.
+  cv::Mat uneven = cv::Mat::zeros(4, 10, CV_8UC1);
+  uneven.row(0) = 255;
+  uneven(cv::Rect(0, 1, 2, 3)) = 255;
+  EXPECT_EQ(MaskRowBands(uneven, 2), (std::vector<int>{0, 1, 4}));
+  // Two rows cannot fill four bands; an empty mask fills none.
+  cv::Mat thin = cv::Mat::zeros(10, 5, CV_8UC1);
+  thin.rowRange(3, 5) = 255;
+  EXPECT_EQ(MaskRowBands(thin, 4), (std::vector<int>{0, 4, 4, 5, 5}));
+  EXPECT_EQ(MaskRowBands(cv::Mat::zeros(6, 3, CV_8UC1), 2),
+            (std::vector<int>{0, 0, 0}));
+  EXPECT_THROW(MaskRowBands(mask, 0), Error);
+}
+
 TEST(DenseKeypointsTest, OptionsAreChecked) {
   DenseGridOptions options;
   options.d_step = 0;

@@ -7,6 +7,7 @@
 
 #include "objrec/core/blob.h"
 #include "objrec/core/error.h"
+#include "objrec/features/dense_keypoints.h"
 
 namespace objrec {
 namespace {
@@ -88,24 +89,12 @@ std::vector<float> ColorAutoCorrelogram(const cv::Mat& bgr, const cv::Mat& mask,
   }
   if (!any) return {};
 
-  // Band of each row: rows are taken from the top while fewer than
-  // (b + 1) / bands of the masked pixels are.
+  // Band of each row (rows below the last object pixel have no pixel to
+  // count and stay in band 0).
   std::vector<int> band_of(size.height, 0);
-  if (options.bands > 1) {
-    std::vector<int64_t> row_pixels(size.height, 0);
-    int64_t pixels = 0;
-    for (int y = 0; y < size.height; ++y) {
-      row_pixels[y] = cv::countNonZero(object.row(y));
-      pixels += row_pixels[y];
-    }
-    int64_t taken = 0;
-    int y = 0;
-    for (int b = 0; b < options.bands; ++b)
-      while (y < size.height && taken < pixels * (b + 1) / options.bands) {
-        band_of[y] = b;
-        taken += row_pixels[y++];
-      }
-  }
+  const std::vector<int> limits = MaskRowBands(object, options.bands);
+  for (int b = 0; b < options.bands; ++b)
+    for (int y = limits[b]; y < limits[b + 1]; ++y) band_of[y] = b;
 
   const int k_count = options.distances;
   const size_t per_band = static_cast<size_t>(Colours(options)) * k_count;

@@ -6,6 +6,7 @@
 
 #include "objrec/core/blob.h"
 #include "objrec/core/error.h"
+#include "objrec/features/dense_keypoints.h"
 
 namespace objrec {
 namespace {
@@ -72,24 +73,13 @@ cv::Mat BandedHistogram(const cv::Mat& bgr, const cv::Mat& mask, int h_bins,
       "the mask must be CV_8UC1 of the image's size");
   const cv::Mat all =
       mask.empty() ? cv::Mat(bgr.size(), CV_8UC1, cv::Scalar(255)) : mask;
-  std::vector<int64_t> row_pixels(all.rows);
-  int64_t total = 0;
-  for (int y = 0; y < all.rows; ++y) {
-    row_pixels[y] = cv::countNonZero(all.row(y));
-    total += row_pixels[y];
-  }
+  const std::vector<int> limits = MaskRowBands(all, bands);
   cv::Mat stacked(bands * h_bins, s_bins * v_bins, CV_32FC1, cv::Scalar(0));
-  int64_t taken = 0;
-  int y = 0;
   for (int b = 0; b < bands; ++b) {
-    // The band's rows [first, y): taken while fewer than (b + 1) / bands of
-    // the pixels are.
-    const int first = y;
-    while (y < all.rows && taken < total * (b + 1) / bands)
-      taken += row_pixels[y++];
-    if (y == first) continue;  // No rows left for this band.
+    const cv::Range band(limits[b], limits[b + 1]);
+    if (band.empty()) continue;  // No rows left for this band.
     const cv::Mat h = HueSaturationHistogram(
-        bgr.rowRange(first, y), all.rowRange(first, y), h_bins, s_bins, v_bins);
+        bgr.rowRange(band), all.rowRange(band), h_bins, s_bins, v_bins);
     cv::Mat rows = stacked.rowRange(b * h_bins, (b + 1) * h_bins);
     h.convertTo(rows, CV_32F, 1.0 / bands);
   }
