@@ -9,6 +9,7 @@ objrec_add_library(core
   PRIVATE_LINK opencv_calib3d)
 
 objrec_add_test(blob_test SRCS blob_test.cc LINK objrec_core)
+objrec_add_test(error_test SRCS error_test.cc LINK objrec_core)
 objrec_add_test(camera_test SRCS camera_test.cc LINK objrec_core)
 objrec_add_test(frame_test SRCS frame_test.cc LINK objrec_core)
 objrec_add_test(message_test SRCS message_test.cc LINK objrec_core)

@@ -1,5 +1,15 @@
 #include "objrec/core/error.h"
 
+namespace objrec {
+
+void RequireInRange(const std::string& what, int value, int low, int high) {
+  if (value < low || value > high)
+    throw Error(what + " must be in [" + std::to_string(low) + ", " +
+                std::to_string(high) + "], got " + std::to_string(value));
+}
+
+}  // namespace objrec
+
 namespace objrec::internal {
 
 void ThrowCheckFailure(const char* file, int line, const char* condition,

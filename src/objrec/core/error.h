@@ -22,6 +22,11 @@ class InternalError : public Error {
   explicit InternalError(const std::string& message) : Error(message) {}
 };
 
+// Throws objrec::Error "<what> must be in [low, high], got <value>" unless
+// low <= value <= high: the check of an integer option, `what` naming it
+// ("hs_histogram: h_bins").
+void RequireInRange(const std::string& what, int value, int low, int high);
+
 namespace internal {
 [[noreturn]] void ThrowCheckFailure(const char* file, int line,
                                     const char* condition,

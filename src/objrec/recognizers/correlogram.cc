@@ -19,10 +19,7 @@ constexpr uint32_t kFormatVersion = 3;
 constexpr int kMaxColours = 4096;
 
 void RequireIn(const char* name, int value, int low, int high) {
-  if (value < low || value > high)
-    throw Error(std::string("correlogram: ") + name + " must be in [" +
-                std::to_string(low) + ", " + std::to_string(high) + "], got " +
-                std::to_string(value));
+  RequireInRange(std::string("correlogram: ") + name, value, low, high);
 }
 
 int Colours(const CorrelogramOptions& options) {

@@ -20,21 +20,11 @@ constexpr int kMaxBins = 1 << 20;
 }  // namespace
 
 void HsHistogramOptions::Check() const {
-  if (h_bins < 1 || h_bins > 256)
-    throw Error("hs_histogram: h_bins must be in [1, 256], got " +
-                std::to_string(h_bins));
-  if (s_bins < 1 || s_bins > 256)
-    throw Error("hs_histogram: s_bins must be in [1, 256], got " +
-                std::to_string(s_bins));
-  if (v_bins < 1 || v_bins > 256)
-    throw Error("hs_histogram: v_bins must be in [1, 256], got " +
-                std::to_string(v_bins));
-  if (blend_neighbours < 0 || blend_neighbours > 16)
-    throw Error("hs_histogram: blend_neighbours must be in [0, 16], got " +
-                std::to_string(blend_neighbours));
-  if (bands < 1 || bands > 16)
-    throw Error("hs_histogram: bands must be in [1, 16], got " +
-                std::to_string(bands));
+  RequireInRange("hs_histogram: h_bins", h_bins, 1, 256);
+  RequireInRange("hs_histogram: s_bins", s_bins, 1, 256);
+  RequireInRange("hs_histogram: v_bins", v_bins, 1, 256);
+  RequireInRange("hs_histogram: blend_neighbours", blend_neighbours, 0, 16);
+  RequireInRange("hs_histogram: bands", bands, 1, 16);
   if (static_cast<int64_t>(h_bins) * s_bins * v_bins * bands > kMaxBins)
     throw Error(
         "hs_histogram: h_bins x s_bins x v_bins x bands must be at most " +
