@@ -441,11 +441,11 @@ std::optional<ObjectPose> SiftMatchRecognizer::VerifyView(
                             tvec, false, options_.ransac_iterations,
                             static_cast<float>(options_.ransac_threshold_px),
                             options_.ransac_confidence, inliers,
-                            cv::SOLVEPNP_SQPNP))
+                            cv::SOLVEPNP_AP3P))
       return std::nullopt;
     pose.inliers = static_cast<int>(inliers.size());
-    // Levenberg-Marquardt on the inliers' reprojection error (SQPnP
-    // minimises an object-space error).
+    // Levenberg-Marquardt on the inliers' reprojection error refines
+    // RANSAC's estimate.
     std::vector<cv::Point3f> inlier_object;
     std::vector<cv::Point2f> inlier_image;
     for (int i : inliers) {

@@ -49,8 +49,11 @@ struct SiftMatchOptions {
   // Geometric verification by RANSAC against each model view: PnP
   // (solvePnPRansac, reprojection threshold in pixels) when the view has 3-D
   // feature positions and the candidate has a camera, else a homography
-  // (findHomography, same threshold). PnP hypotheses come from SQPnP and the
-  // winner is refined by Levenberg-Marquardt on its inliers. Defaults 2 px,
+  // (findHomography, same threshold). PnP hypotheses come from AP3P on samples
+  // of four (about 4x faster per view than SQPnP, whose RANSAC spent most of
+  // a scene's time on views with few true matches; as accurate on the
+  // synthetic box pose) and the winner is refined by Levenberg-Marquardt on
+  // its inliers. Defaults 2 px,
   // at most 2000 iterations, confidence 0.999. On the graffiti pair img1 ->
   // img3 (40 degrees of viewpoint change; a parked car and the wall's foot
   // form a second, almost consistent group of ~200 matches) these put the
