@@ -46,11 +46,18 @@ std::string JoinSpecs(const std::vector<std::string>& specs) {
 // (bench/results.md, "A banded correlogram in the default set": on the
 // tuning subset +1.2 points with 1 grey view, one test view more with 1
 // colour view, one fewer with 2 grey views; on all of COIL-100 the fusion
-// +0.18 and +0.23 points with 1 and 2 colour views, level with 4).
+// +0.18 and +0.23 points with 1 and 2 colour views, level with 4); and
+// since the twenty-first session sift_match with a lower contrast
+// threshold (0.01), a higher edge threshold (40), ratio 0.9, 3 px and 5
+// inliers, which on COIL's 128 px crops names 0.70 of the test views with 4
+// views instead of 0.32, still right 99.9 % of the time when it answers
+// (bench/results.md, "sift_match for small crops"). Its own defaults stay
+// those tuned for geometric accuracy.
 std::vector<std::string> DefaultRecognizerSpecs() {
   return {"hs_histogram:v_bins=4",
           "hs_histogram:h_bins=1,s_bins=1,v_bins=16",
-          "sift_match",
+          "sift_match:contrast_threshold=0.01,min_inliers=5,ratio=0.9,edge_"
+          "threshold=40,ransac_threshold_px=3",
           "bow_fused:sift_scale=octave,d_step=20",
           "silhouette",
           "correlogram:h_bins=1,s_bins=1,v_bins=16,bands=3",

@@ -18,7 +18,9 @@ namespace objrec {
 // The recognizers objrec fuses when none are named:
 // hs_histogram:v_bins=4 (hue, saturation and 4 value bins),
 // hs_histogram:h_bins=1,s_bins=1,v_bins=16 (a grey-level histogram),
-// sift_match, bow_fused:sift_scale=octave,d_step=20 (paper B's Fused, its
+// sift_match:contrast_threshold=0.01,min_inliers=5,ratio=0.9,
+// edge_threshold=40,ransac_threshold_px=3 (more keypoints and matches on
+// small crops), bow_fused:sift_scale=octave,d_step=20 (paper B's Fused, its
 // SIFT descriptors sampled at each keypoint's octave, on a grid of step
 // ΔD/20), silhouette, correlogram:h_bins=1,s_bins=1,v_bins=16,bands=3 (a
 // grey-level auto-correlogram of three horizontal bands) and shape. Those that
