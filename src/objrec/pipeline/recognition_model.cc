@@ -56,8 +56,8 @@ std::string JoinSpecs(const std::vector<std::string>& specs) {
 std::vector<std::string> DefaultRecognizerSpecs() {
   return {"hs_histogram:v_bins=4",
           "hs_histogram:h_bins=1,s_bins=1,v_bins=16",
-          "sift_match:contrast_threshold=0.01,min_inliers=5,ratio=0.9,edge_"
-          "threshold=40,ransac_threshold_px=3",
+          "sift_match:contrast_threshold=0.01,min_inliers=5,ratio=0.9,"
+          "edge_threshold=40,ransac_threshold_px=3",
           "bow_fused:sift_scale=octave,d_step=20",
           "silhouette",
           "correlogram:h_bins=1,s_bins=1,v_bins=16,bands=3",

@@ -53,14 +53,14 @@ struct SiftMatchOptions {
   // of four (about 4x faster per view than SQPnP, whose RANSAC spent most of
   // a scene's time on views with few true matches; as accurate on the
   // synthetic box pose) and the winner is refined by Levenberg-Marquardt on
-  // its inliers. Defaults 2 px,
-  // at most 2000 iterations, confidence 0.999. On the graffiti pair img1 ->
-  // img3 (40 degrees of viewpoint change; a parked car and the wall's foot
-  // form a second, almost consistent group of ~200 matches) these put the
-  // corners 2.7-3.4 px from the true homography's; a 4 px threshold, or a
-  // confidence of 0.995 that stops the search early, can settle on a blend
-  // of both groups (8-9 px). OpenCV's RANSAC draws from its own fixed-seed
-  // generator, so the result is deterministic.
+  // its inliers. Defaults 2 px, at most 2000 iterations, confidence 0.999.
+  // On the graffiti pair img1 -> img3 (40 degrees of viewpoint change; a
+  // parked car and the wall's foot form a second, almost consistent group of
+  // ~200 matches) these put the corners 2.7-3.4 px from the true
+  // homography's; a 4 px threshold, or a confidence of 0.995 that stops the
+  // search early, can settle on a blend of both groups (8-9 px). OpenCV's
+  // RANSAC draws from its own fixed-seed generator, so the result is
+  // deterministic.
   double ransac_threshold_px = 2.0;
   int ransac_iterations = 2000;
   double ransac_confidence = 0.999;
