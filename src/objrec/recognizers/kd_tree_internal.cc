@@ -10,11 +10,15 @@ namespace internal {
 std::unique_ptr<cv::flann::Index> BuildKdTrees(const cv::Mat& data, int trees,
                                                uint64_t seed) {
   // FLANN picks split dimensions with std::rand (hold its lock) and
-  // shuffles the points with this thread's cv::RNG.
+  // shuffles the points with this thread's cv::RNG, whose state is put back
+  // afterwards: an index built lazily while scoring leaves no trace.
   const SeededGlobalRand rand(seed);
+  const uint64_t saved = cv::theRNG().state;
   cv::theRNG().state = seed ? seed : 0x9e3779b97f4a7c15ULL;
-  return std::make_unique<cv::flann::Index>(
+  auto index = std::make_unique<cv::flann::Index>(
       data, cv::flann::KDTreeIndexParams(trees), cvflann::FLANN_DIST_L2);
+  cv::theRNG().state = saved;
+  return index;
 }
 
 void KnnSearch(cv::flann::Index* index, const cv::Mat& data,

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
@@ -135,19 +136,33 @@ struct SiftMatchRecognizer::Database {
   std::vector<int32_t> feature_view;      // View of each feature.
   std::vector<int32_t> view_object;       // Object of each view.
   std::vector<uint8_t> view_has_3d;       // Per view: depth and a camera.
-  std::unique_ptr<cv::flann::Index> index;
-  std::vector<int> object_features;  // Per object: its feature count.
+  std::vector<int> object_features;       // Per object: its feature count.
 
-  // Counts the features per object of `num_objects` and builds the index.
+  // Counts the features per object of `num_objects` and fixes the index's
+  // trees and seed. Once per database, after its last feature.
   void BuildIndex(int num_objects, int trees, uint64_t seed) {
-    index.reset();
     object_features.assign(num_objects, 0);
     for (int32_t view : feature_view) ++object_features[view_object[view]];
-    if (descriptors.rows >= 2)
-      index = internal::BuildKdTrees(descriptors, trees, seed);
+    index_trees = trees;
+    index_seed = seed;
   }
 
-  // A copy of the features without the index.
+  // The k-d trees over `descriptors` (null with fewer than 2 rows), built
+  // on the first call from whichever thread makes it; calls from several
+  // threads at once wait for the one build. Built lazily because a model
+  // that is loaded only to be copied, added to or saved (RecognitionModel::
+  // Add loads every recognizer's saved bytes first) never searches: the
+  // trees over 67 000 features of COIL-100 take about 0.6 s. Seeded, so
+  // the trees do not depend on when or where they are built.
+  cv::flann::Index* Index() const {
+    std::call_once(index_built, [this] {
+      if (descriptors.rows >= 2)
+        index = internal::BuildKdTrees(descriptors, index_trees, index_seed);
+    });
+    return index.get();
+  }
+
+  // A copy of the features without the index (BuildIndex comes next).
   std::unique_ptr<Database> CopyFeatures() const {
     auto copy = std::make_unique<Database>();
     copy->descriptors = descriptors.clone();
@@ -158,6 +173,12 @@ struct SiftMatchRecognizer::Database {
     copy->view_has_3d = view_has_3d;
     return copy;
   }
+
+ private:
+  int index_trees = 1;
+  uint64_t index_seed = 0;
+  mutable std::once_flag index_built;
+  mutable std::unique_ptr<cv::flann::Index> index;
 };
 
 void SiftMatchOptions::Check() const {
@@ -373,7 +394,7 @@ SiftMatchRecognizer::MatchToViews(const Database& db,
                                   const cv::Mat& descriptors) const {
   const int k = std::min(options_.match_neighbors, db.descriptors.rows);
   cv::Mat indices, distances;
-  internal::KnnSearch(db.index.get(), db.descriptors, descriptors, k,
+  internal::KnnSearch(db.Index(), db.descriptors, descriptors, k,
                       options_.flann_checks, indices, distances);
   // FLANN's L2 distances are squared.
   const float ratio2 = static_cast<float>(options_.ratio * options_.ratio);
@@ -490,7 +511,7 @@ Scores SiftMatchRecognizer::ScoreWith(const Database& db,
                                       const Candidate& candidate) const {
   const int n = labels.size();
   if (static_cast<int>(features.keypoints.size()) < options_.min_keypoints ||
-      !db.index)
+      db.descriptors.rows < 2)
     return Scores::CannotScore(n, Polarity::kSimilarity);
 
   std::vector<cv::Point2f> query_points;
