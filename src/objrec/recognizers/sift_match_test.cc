@@ -333,6 +333,13 @@ TEST(SiftMatchTest, SaveLoadAndThreadsGiveIdenticalScores) {
   for (const std::vector<Scores>& parallel :
        test::ScoreFromTwoThreads(recognizer, queries))
     for (size_t i = 0; i < queries.size(); ++i) same(parallel[i], serial[i]);
+  // A loaded model builds its k-d trees on its first search, here asked for
+  // by two threads at once: one build, the same trees.
+  SiftMatchRecognizer fresh;
+  fresh.Load(recognizer.Save());
+  for (const std::vector<Scores>& parallel :
+       test::ScoreFromTwoThreads(fresh, queries))
+    for (size_t i = 0; i < queries.size(); ++i) same(parallel[i], serial[i]);
   // Training on two threads gives the same model as on one.
   ThreadPool pool(2);
   SiftMatchRecognizer threaded;
