@@ -188,7 +188,9 @@ void SiftMatchOptions::Check() const {
   if (max_features < 0) fail("max_features must be >= 0");
   if (!(contrast_threshold > 0)) fail("contrast_threshold must be > 0");
   if (!(edge_threshold > 0)) fail("edge_threshold must be > 0");
-  if (mask_erosion_px < 0) fail("mask_erosion_px must be >= 0");
+  // A bound that keeps the erosion's structuring element small (a corrupt
+  // blob asked for 2^31 pixels: fuzz_load_sift_match).
+  RequireInRange("sift_match: mask_erosion_px", mask_erosion_px, 0, 255);
   if (min_keypoints < 1) fail("min_keypoints must be >= 1");
   if (!(ratio > 0 && ratio <= 1)) fail("ratio must be in (0, 1]");
   if (flann_trees < 1 || flann_trees > 64)
@@ -198,7 +200,7 @@ void SiftMatchOptions::Check() const {
   if (match_neighbors < 2 || match_neighbors > 1000)
     fail("match_neighbors must be in [2, 1000]");
   if (!(ransac_threshold_px > 0)) fail("ransac_threshold_px must be > 0");
-  if (ransac_iterations < 1) fail("ransac_iterations must be >= 1");
+  RequireInRange("sift_match: ransac_iterations", ransac_iterations, 1, 100000);
   if (!(ransac_confidence > 0 && ransac_confidence < 1))
     fail("ransac_confidence must be in (0, 1)");
   if (min_inliers < kMinimalSample) fail("min_inliers must be >= 4");

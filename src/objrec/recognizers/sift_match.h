@@ -22,7 +22,8 @@ struct SiftMatchOptions {
   int max_features = 0;
   double contrast_threshold = 0.04;
   double edge_threshold = 10.0;
-  // The mask is eroded by this many pixels before detection (default 2), so
+  // The mask is eroded by this many pixels before detection (default 2, at
+  // most 255), so
   // that keypoints on the silhouette, whose descriptors mostly see the
   // background, are not used.
   int mask_erosion_px = 2;
@@ -53,7 +54,8 @@ struct SiftMatchOptions {
   // of four (about 4x faster per view than SQPnP, whose RANSAC spent most of
   // a scene's time on views with few true matches; as accurate on the
   // synthetic box pose) and the winner is refined by Levenberg-Marquardt on
-  // its inliers. Defaults 2 px, at most 2000 iterations, confidence 0.999.
+  // its inliers. Defaults 2 px, at most 2000 iterations (at most 100000
+  // allowed), confidence 0.999.
   // On the graffiti pair img1 -> img3 (40 degrees of viewpoint change; a
   // parked car and the wall's foot form a second, almost consistent group of
   // ~200 matches) these put the corners 2.7-3.4 px from the true

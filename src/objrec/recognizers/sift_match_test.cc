@@ -269,6 +269,18 @@ TEST(SiftMatchTest, RegistryOptionsAndErrors) {
   }
   EXPECT_THROW(registry.Create("sift_match:ratio=1.5"), Error);
   EXPECT_THROW(registry.Create("sift_match:min_inliers=3"), Error);
+  // Bounds that keep the work finite.
+  try {
+    registry.Create("sift_match:mask_erosion_px=1000000000");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "sift_match: mask_erosion_px must be in [0, 255], got "
+                 "1000000000");
+  }
+  EXPECT_NO_THROW(registry.Create("sift_match:mask_erosion_px=255"));
+  EXPECT_THROW(registry.Create("sift_match:ransac_iterations=100001"), Error);
+  EXPECT_NO_THROW(registry.Create("sift_match:ransac_iterations=100000"));
   EXPECT_THROW(SiftMatchRecognizer().Score(Candidate()), Error);
 }
 
@@ -380,6 +392,29 @@ TEST(SiftMatchTest, FewFeaturesAndManyTreesStillMatch) {
 // A stored descriptor value outside OpenCV's SIFT range [0, 512] made the
 // k-d tree search fail an OpenCV assertion when scoring (-2.7e36, found by
 // fuzz_load_sift_match with OBJREC_FUZZ_SCORE=1): Load() refuses it.
+// A blob whose mask erosion asked for a structuring element of 2^31 pixels
+// (fuzz_load_sift_match with OBJREC_FUZZ_SCORE=1 ran out of memory scoring
+// it): Load() refuses it.
+TEST(SiftMatchTest, LoadRefusesAnAbsurdMaskErosion) {
+  SiftMatchOptions options;
+  options.mask_erosion_px = 97;
+  SiftMatchRecognizer recognizer(options);
+  recognizer.Train({FrontViewsOfTheTexturedObjects(TexturedCatalog())[0]});
+  const std::vector<uint8_t> blob = recognizer.Save();
+  // mask_erosion_px, then min_keypoints (10).
+  const int32_t fields[2] = {97, 10};
+  const auto* f = reinterpret_cast<const uint8_t*>(fields);
+  const auto at = std::search(blob.begin(), blob.end(), f, f + sizeof fields);
+  ASSERT_NE(at, blob.end());
+  std::vector<uint8_t> hostile = blob;
+  const int32_t huge = 1 << 30;
+  std::memcpy(hostile.data() + (at - blob.begin()), &huge, sizeof huge);
+  SiftMatchRecognizer loaded;
+  EXPECT_THROW(loaded.Load(hostile), Error);
+  EXPECT_NO_THROW(loaded.Load(blob));
+  EXPECT_EQ(loaded.options().mask_erosion_px, 97);
+}
+
 TEST(SiftMatchTest, LoadRefusesDescriptorsOutOfRange) {
   SiftMatchRecognizer recognizer;
   recognizer.Train({FrontViewsOfTheTexturedObjects(TexturedCatalog())[0]});
