@@ -138,9 +138,10 @@ struct SiftMatchRecognizer::Database {
   std::vector<uint8_t> view_has_3d;       // Per view: depth and a camera.
   std::vector<int> object_features;       // Per object: its feature count.
 
-  // Counts the features per object of `num_objects` and fixes the index's
-  // trees and seed. Once per database, after its last feature.
-  void BuildIndex(int num_objects, int trees, uint64_t seed) {
+  // Counts the features per object of `num_objects` and fixes the trees and
+  // seed of the index that Index() builds. Once per database, after its
+  // last feature.
+  void PrepareIndex(int num_objects, int trees, uint64_t seed) {
     object_features.assign(num_objects, 0);
     for (int32_t view : feature_view) ++object_features[view_object[view]];
     index_trees = trees;
@@ -150,9 +151,9 @@ struct SiftMatchRecognizer::Database {
   // The k-d trees over `descriptors` (null with fewer than 2 rows), built
   // on the first call from whichever thread makes it; calls from several
   // threads at once wait for the one build. Built lazily because a model
-  // that is loaded only to be copied, added to or saved (RecognitionModel::
-  // Add loads every recognizer's saved bytes first) never searches: the
-  // trees over 67 000 features of COIL-100 take about 0.6 s. Seeded, so
+  // that is loaded only to be added to or saved never searches
+  // (RecognitionModel::Add loads every recognizer's saved bytes first), and
+  // the trees over 67 000 features of COIL-100 take about 0.6 s. Seeded, so
   // the trees do not depend on when or where they are built.
   cv::flann::Index* Index() const {
     std::call_once(index_built, [this] {
@@ -162,7 +163,7 @@ struct SiftMatchRecognizer::Database {
     return index.get();
   }
 
-  // A copy of the features without the index (BuildIndex comes next).
+  // A copy of the features without the index (PrepareIndex comes next).
   std::unique_ptr<Database> CopyFeatures() const {
     auto copy = std::make_unique<Database>();
     copy->descriptors = descriptors.clone();
@@ -189,7 +190,7 @@ void SiftMatchOptions::Check() const {
   if (!(contrast_threshold > 0)) fail("contrast_threshold must be > 0");
   if (!(edge_threshold > 0)) fail("edge_threshold must be > 0");
   // A bound that keeps the erosion's structuring element small (a corrupt
-  // blob asked for 2^31 pixels: fuzz_load_sift_match).
+  // blob's asked for 16 GB: fuzz_load_sift_match).
   RequireInRange("sift_match: mask_erosion_px", mask_erosion_px, 0, 255);
   if (min_keypoints < 1) fail("min_keypoints must be >= 1");
   if (!(ratio > 0 && ratio <= 1)) fail("ratio must be in (0, 1]");
@@ -243,7 +244,7 @@ void SiftMatchRecognizer::DoTrain(const std::vector<View>& views,
   db->descriptors = cv::Mat(0, 128, CV_32F);
   LabelSet labels;
   AppendToDatabase(views, ExtractAll(views, context, true), *db, labels);
-  db->BuildIndex(labels.size(), options_.flann_trees, context.seed);
+  db->PrepareIndex(labels.size(), options_.flann_trees, context.seed);
   labels_ = std::move(labels);
   db_ = std::move(db);
   seed_ = context.seed;
@@ -255,7 +256,7 @@ bool SiftMatchRecognizer::DoAdd(const std::vector<View>& views,
   std::unique_ptr<Database> db = db_->CopyFeatures();
   LabelSet labels = labels_;
   AppendToDatabase(views, ExtractAll(views, context, true), *db, labels);
-  db->BuildIndex(labels.size(), options_.flann_trees, seed_);
+  db->PrepareIndex(labels.size(), options_.flann_trees, seed_);
   labels_ = std::move(labels);
   db_ = std::move(db);
   return true;
@@ -281,7 +282,7 @@ std::vector<Scores> SiftMatchRecognizer::DoTrainOutOfFold(
     auto db = std::make_unique<Database>();
     db->descriptors = cv::Mat(0, 128, CV_32F);
     AppendToDatabase(subset, subset_features, *db, labels);
-    db->BuildIndex(labels.size(), options_.flann_trees, seed);
+    db->PrepareIndex(labels.size(), options_.flann_trees, seed);
     return db;
   };
   std::vector<int> all;
@@ -617,7 +618,7 @@ void SiftMatchRecognizer::Load(const std::vector<uint8_t>& blob) {
     db->points.emplace_back(points.at<float>(r, 0), points.at<float>(r, 1),
                             points.at<float>(r, 2));
   }
-  db->BuildIndex(labels.size(), options.flann_trees, seed);
+  db->PrepareIndex(labels.size(), options.flann_trees, seed);
   options_ = options;
   seed_ = seed;
   labels_ = std::move(labels);

@@ -23,9 +23,8 @@ struct SiftMatchOptions {
   double contrast_threshold = 0.04;
   double edge_threshold = 10.0;
   // The mask is eroded by this many pixels before detection (default 2, at
-  // most 255), so
-  // that keypoints on the silhouette, whose descriptors mostly see the
-  // background, are not used.
+  // most 255), so that keypoints on the silhouette, whose descriptors mostly
+  // see the background, are not used.
   int mask_erosion_px = 2;
   // A candidate with fewer keypoints than this is "textureless": Score()
   // returns Scores::CannotScore (default 10).
@@ -55,14 +54,13 @@ struct SiftMatchOptions {
   // a scene's time on views with few true matches; as accurate on the
   // synthetic box pose) and the winner is refined by Levenberg-Marquardt on
   // its inliers. Defaults 2 px, at most 2000 iterations (at most 100000
-  // allowed), confidence 0.999.
-  // On the graffiti pair img1 -> img3 (40 degrees of viewpoint change; a
-  // parked car and the wall's foot form a second, almost consistent group of
-  // ~200 matches) these put the corners 2.7-3.4 px from the true
-  // homography's; a 4 px threshold, or a confidence of 0.995 that stops the
-  // search early, can settle on a blend of both groups (8-9 px). OpenCV's
-  // RANSAC draws from its own fixed-seed generator, so the result is
-  // deterministic.
+  // allowed), confidence 0.999. On the graffiti pair img1 -> img3 (40
+  // degrees of viewpoint change; a parked car and the wall's foot form a
+  // second, almost consistent group of ~200 matches) these put the corners
+  // 2.7-3.4 px from the true homography's; a 4 px threshold, or a confidence
+  // of 0.995 that stops the search early, can settle on a blend of both
+  // groups (8-9 px). OpenCV's RANSAC draws from its own fixed-seed
+  // generator, so the result is deterministic.
   double ransac_threshold_px = 2.0;
   int ransac_iterations = 2000;
   double ransac_confidence = 0.999;

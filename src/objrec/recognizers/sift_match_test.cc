@@ -389,10 +389,7 @@ TEST(SiftMatchTest, FewFeaturesAndManyTreesStillMatch) {
     EXPECT_THROW(DefaultRecognizerRegistry().Create(spec), Error) << spec;
 }
 
-// A stored descriptor value outside OpenCV's SIFT range [0, 512] made the
-// k-d tree search fail an OpenCV assertion when scoring (-2.7e36, found by
-// fuzz_load_sift_match with OBJREC_FUZZ_SCORE=1): Load() refuses it.
-// A blob whose mask erosion asked for a structuring element of 2^31 pixels
+// A blob whose mask erosion asked for a structuring element of 16 GB
 // (fuzz_load_sift_match with OBJREC_FUZZ_SCORE=1 ran out of memory scoring
 // it): Load() refuses it.
 TEST(SiftMatchTest, LoadRefusesAnAbsurdMaskErosion) {
@@ -415,6 +412,9 @@ TEST(SiftMatchTest, LoadRefusesAnAbsurdMaskErosion) {
   EXPECT_EQ(loaded.options().mask_erosion_px, 97);
 }
 
+// A stored descriptor value outside OpenCV's SIFT range [0, 512] made the
+// k-d tree search fail an OpenCV assertion when scoring (-2.7e36, found by
+// fuzz_load_sift_match with OBJREC_FUZZ_SCORE=1): Load() refuses it.
 TEST(SiftMatchTest, LoadRefusesDescriptorsOutOfRange) {
   SiftMatchRecognizer recognizer;
   recognizer.Train({FrontViewsOfTheTexturedObjects(TexturedCatalog())[0]});
