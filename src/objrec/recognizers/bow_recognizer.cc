@@ -38,7 +38,9 @@ class BowModel {
   int neighbors = 10;
   int checks = 64;
   uint64_t seed = 1;
-  std::unique_ptr<cv::flann::Index> index;
+  // Over `database`, built on the first search.
+  static constexpr int kTrees = 4;
+  internal::LazyKdTrees index;
 
   // The normalised word histogram (one block of words per ring).
   std::vector<float> Histogram(const cv::Mat& descriptors,
@@ -80,11 +82,11 @@ class BowModel {
     if (classifier == BowClassifier::kSvm)
       return svm.Decision(Histogram(descriptors, ring));
     std::vector<double> total(num_objects, 0.0);
-    if (descriptors.rows == 0 || !index) return total;
+    if (descriptors.rows == 0 || database.rows < 2) return total;
     const int k = std::min(neighbors + 1, database.rows);
     cv::Mat indices, distances;
-    internal::KnnSearch(index.get(), database, descriptors, k, checks, indices,
-                        distances);
+    internal::KnnSearch(index.Get(database, kTrees, seed), database,
+                        descriptors, k, checks, indices, distances);
     std::vector<char> seen(num_objects);
     for (int q = 0; q < indices.rows; ++q) {
       const int* idx = indices.ptr<int>(q);
@@ -101,12 +103,6 @@ class BowModel {
     }
     for (double& t : total) t = -t / indices.rows;
     return total;
-  }
-
-  void BuildIndex() {
-    index.reset();
-    if (database.rows < 2) return;
-    index = BuildKdTrees(database, 4, seed);
   }
 
   void Save(BlobWriter& writer) const {
@@ -185,7 +181,6 @@ class BowModel {
       for (int32_t o : database_object)
         if (o < 0 || o >= num_objects)
           throw Error("bow model: corrupt NBNN object index");
-      BuildIndex();
     }
   }
 
@@ -355,7 +350,6 @@ std::unique_ptr<BowModel> TrainModel(
     model->neighbors = options.nbnn_neighbors;
     model->checks = options.nbnn_checks;
     model->seed = context.seed;
-    model->BuildIndex();
     return model;
   }
   // The vocabulary comes from the first vocabulary_views_per_object views
@@ -634,7 +628,6 @@ bool BowRecognizer::DoAdd(const std::vector<View>& views,
       model->neighbors = old.neighbors;
       model->checks = old.checks;
       model->seed = old.seed;
-      model->BuildIndex();
     } else {
       model->soft_words = old.soft_words;
       model->sigma2 = old.sigma2;

@@ -21,6 +21,14 @@ std::unique_ptr<cv::flann::Index> BuildKdTrees(const cv::Mat& data, int trees,
   return index;
 }
 
+cv::flann::Index* LazyKdTrees::Get(const cv::Mat& data, int trees,
+                                   uint64_t seed) const {
+  std::call_once(built_, [&] {
+    if (data.rows >= 2) index_ = BuildKdTrees(data, trees, seed);
+  });
+  return index_.get();
+}
+
 void KnnSearch(cv::flann::Index* index, const cv::Mat& data,
                const cv::Mat& queries, int k, int checks, cv::Mat& indices,
                cv::Mat& distances) {

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <opencv2/flann.hpp>
 
 namespace objrec {
@@ -17,6 +18,23 @@ namespace internal {
 // threads at once is safe.
 std::unique_ptr<cv::flann::Index> BuildKdTrees(const cv::Mat& data, int trees,
                                                uint64_t seed);
+
+// BuildKdTrees' trees, built on the first Get() from whichever thread asks
+// first; threads that ask at the same time wait for the one build. A model
+// that is loaded only to be added to or saved (RecognitionModel::Add loads
+// every recognizer's saved bytes first) never pays the build, about 0.6 s
+// for sift_match's 67 000 features of COIL-100. Seeded, so the trees do not
+// depend on when or where they are built. Neither copyable nor movable.
+class LazyKdTrees {
+ public:
+  // The trees over `data` (which must outlive them; every call passes the
+  // same data, trees and seed), or null when `data` has fewer than 2 rows.
+  cv::flann::Index* Get(const cv::Mat& data, int trees, uint64_t seed) const;
+
+ private:
+  mutable std::once_flag built_;
+  mutable std::unique_ptr<cv::flann::Index> index_;
+};
 
 // The k nearest rows of `data` (squared L2) for each row of `queries`:
 // indices CV_32SC1 and distances CV_32FC1, nearest first, k <= data.rows.

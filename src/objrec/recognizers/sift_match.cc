@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
@@ -149,18 +148,9 @@ struct SiftMatchRecognizer::Database {
   }
 
   // The k-d trees over `descriptors` (null with fewer than 2 rows), built
-  // on the first call from whichever thread makes it; calls from several
-  // threads at once wait for the one build. Built lazily because a model
-  // that is loaded only to be added to or saved never searches
-  // (RecognitionModel::Add loads every recognizer's saved bytes first), and
-  // the trees over 67 000 features of COIL-100 take about 0.6 s. Seeded, so
-  // the trees do not depend on when or where they are built.
+  // on the first search.
   cv::flann::Index* Index() const {
-    std::call_once(index_built, [this] {
-      if (descriptors.rows >= 2)
-        index = internal::BuildKdTrees(descriptors, index_trees, index_seed);
-    });
-    return index.get();
+    return trees.Get(descriptors, index_trees, index_seed);
   }
 
   // A copy of the features without the index (PrepareIndex comes next).
@@ -178,8 +168,7 @@ struct SiftMatchRecognizer::Database {
  private:
   int index_trees = 1;
   uint64_t index_seed = 0;
-  mutable std::once_flag index_built;
-  mutable std::unique_ptr<cv::flann::Index> index;
+  internal::LazyKdTrees trees;
 };
 
 void SiftMatchOptions::Check() const {
