@@ -82,11 +82,13 @@ class BowModel {
     if (classifier == BowClassifier::kSvm)
       return svm.Decision(Histogram(descriptors, ring));
     std::vector<double> total(num_objects, 0.0);
-    if (descriptors.rows == 0 || database.rows < 2) return total;
+    if (descriptors.rows == 0) return total;
+    cv::flann::Index* trees = index.Get(database, kTrees, seed);
+    if (trees == nullptr) return total;  // Fewer than 2 descriptors.
     const int k = std::min(neighbors + 1, database.rows);
     cv::Mat indices, distances;
-    internal::KnnSearch(index.Get(database, kTrees, seed), database,
-                        descriptors, k, checks, indices, distances);
+    internal::KnnSearch(trees, database, descriptors, k, checks, indices,
+                        distances);
     std::vector<char> seen(num_objects);
     for (int q = 0; q < indices.rows; ++q) {
       const int* idx = indices.ptr<int>(q);

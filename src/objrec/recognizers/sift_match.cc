@@ -154,9 +154,11 @@ struct SiftMatchRecognizer::Database {
   }
 
   // A copy of the features without the index (PrepareIndex comes next).
+  // The descriptor matrix is shared, not cloned: no database writes into
+  // its descriptors, AppendToDatabase replaces them by a new matrix.
   std::unique_ptr<Database> CopyFeatures() const {
     auto copy = std::make_unique<Database>();
-    copy->descriptors = descriptors.clone();
+    copy->descriptors = descriptors;
     copy->image_points = image_points;
     copy->points = points;
     copy->feature_view = feature_view;
@@ -371,7 +373,8 @@ void SiftMatchRecognizer::AppendToDatabase(
     if (!features[v].descriptors.empty())
       descriptors.push_back(features[v].descriptors);
   }
-  cv::vconcat(descriptors, db.descriptors);
+  // Into a new matrix (one copy): the old one may be shared (CopyFeatures).
+  if (descriptors.size() > 1) cv::vconcat(descriptors, db.descriptors);
 }
 
 int SiftMatchRecognizer::NumModelFeatures(ObjectId id) const {
@@ -503,7 +506,7 @@ Scores SiftMatchRecognizer::ScoreWith(const Database& db,
                                       const Candidate& candidate) const {
   const int n = labels.size();
   if (static_cast<int>(features.keypoints.size()) < options_.min_keypoints ||
-      db.descriptors.rows < 2)
+      db.Index() == nullptr)
     return Scores::CannotScore(n, Polarity::kSimilarity);
 
   std::vector<cv::Point2f> query_points;
