@@ -27,6 +27,20 @@ class InternalError : public Error {
 // ("hs_histogram: h_bins").
 void RequireInRange(const std::string& what, int value, int low, int high);
 
+// Which ends of a real interval belong to it: kClosed is [low, high],
+// kOpenLow (low, high], kOpenHigh [low, high), kOpen (low, high).
+enum class Ends { kClosed, kOpenLow, kOpenHigh, kOpen };
+
+// The same for a real option: throws objrec::Error "<what> must be in
+// (low, high], got <value>" (brackets as `ends` says, numbers as %g prints
+// them) unless value lies in the interval. NaN lies in none. Call it with
+// double bounds (0.0, not 0): int bounds with a double value are ambiguous.
+void RequireInRange(const std::string& what, double value, double low,
+                    double high, Ends ends = Ends::kClosed);
+
+// A number as %g prints it ("0.5", "1e+06", "nan"), for messages.
+std::string FormatNumber(double value);
+
 namespace internal {
 [[noreturn]] void ThrowCheckFailure(const char* file, int line,
                                     const char* condition,

@@ -65,10 +65,8 @@ int ShownObject(const CandidateResult& c, const cv::Mat& color_labels,
 
 void DemoOptions::Check() const {
   if (out_dir.empty()) throw Error("demo: no output folder");
-  if (taught_objects < 2 || taught_objects > 30)
-    throw Error("demo: taught objects must be in [2, 30]");
-  if (untaught_objects < 0 || untaught_objects > 10)
-    throw Error("demo: untaught objects must be in [0, 10]");
+  RequireInRange("demo: taught objects", taught_objects, 2, 30);
+  RequireInRange("demo: untaught objects", untaught_objects, 0, 10);
   if (scenes < 0 || untaught_scenes < 0 || scenes + untaught_scenes < 1 ||
       scenes + untaught_scenes > 100)
     throw Error("demo: scenes must be in [1, 100] in all");

@@ -173,8 +173,8 @@ void FusionEvalOptions::Check() const {
     f.Check();
     CheckStackingFitsFusion(stacking, f);
   }
-  if (!(unknown_fraction >= 0 && unknown_fraction <= 0.9))
-    throw Error("fusion eval: the unknown fraction must be in [0, 0.9]");
+  RequireInRange("fusion eval: the unknown fraction", unknown_fraction, 0.0,
+                 0.9);
   if (cv_folds < 0 || cv_folds == 1 || cv_folds > 50)
     throw Error("fusion eval: cross-validation folds must be 0 or in [2, 50]");
   for (const ClassifierOptions& c : cv_grid) c.Check();

@@ -106,14 +106,11 @@ KeypointOrientation ParseKeypointOrientation(const std::string& name) {
 
 void DenseGridOptions::Check() const {
   // Upper bounds keep the grid finite: step = diagonal / d_step.
-  if (!(d_step >= 1 && d_step <= 200))
-    throw Error("dense grid: d_step must be in [1, 200]");
-  if (!(size_divisor > 0 && size_divisor <= 10000))
-    throw Error("dense grid: size_divisor must be in (0, 10000]");
-  if (!(size_factor >= 1 && size_factor <= 16))
-    throw Error("dense grid: size_factor must be in [1, 16]");
-  if (num_sizes < 1 || num_sizes > 16)
-    throw Error("dense grid: num_sizes must be in [1, 16]");
+  RequireInRange("dense grid: d_step", d_step, 1.0, 200.0);
+  RequireInRange("dense grid: size_divisor", size_divisor, 0.0, 10000.0,
+                 Ends::kOpenLow);
+  RequireInRange("dense grid: size_factor", size_factor, 1.0, 16.0);
+  RequireInRange("dense grid: num_sizes", num_sizes, 1, 16);
   // A keypoint far larger than the object only costs time (and a size of
   // 1e20 pixels would overflow the integer arithmetic of SIFT's window).
   if (LargestSizeOverReference() > kMaxSizeOverReference)

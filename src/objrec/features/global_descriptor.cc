@@ -133,9 +133,8 @@ void GlobalDescriptorOptions::Check() const {
     if (!(cluster_tolerance_m > 0.0) || !std::isfinite(cluster_tolerance_m))
       throw Error("global descriptor: cluster_tolerance_m must be > 0, got " +
                   std::to_string(cluster_tolerance_m));
-    if (!(eps_angle_deg > 0.0 && eps_angle_deg < 180.0))
-      throw Error("global descriptor: eps_angle_deg must be in (0, 180), got " +
-                  std::to_string(eps_angle_deg));
+    RequireInRange("global descriptor: eps_angle_deg", eps_angle_deg, 0.0,
+                   180.0, Ends::kOpen);
     if (!(curvature_threshold > 0.0) || !std::isfinite(curvature_threshold))
       throw Error("global descriptor: curvature_threshold must be > 0, got " +
                   std::to_string(curvature_threshold));

@@ -36,20 +36,13 @@ Candidate Squashed(const Candidate& view, double factor) {
 }  // namespace
 
 void AugmentOptions::Check() const {
-  auto in = [](double v, double lo, double hi) {
-    return std::isfinite(v) && v >= lo && v <= hi;
-  };
-  if (!in(max_rotation_deg, 0, 180))
-    throw Error("augment: max_rotation_deg must be in [0, 180]");
-  if (!in(max_scale, 1, 4)) throw Error("augment: max_scale must be in [1, 4]");
-  if (!in(max_brightness, 0, 0.9))
-    throw Error("augment: max_brightness must be in [0, 0.9]");
-  if (!in(occlusion_probability, 0, 1))
-    throw Error("augment: occlusion_probability must be in [0, 1]");
-  if (!in(max_occlusion, 0, 0.9))
-    throw Error("augment: max_occlusion must be in [0, 0.9]");
-  if (!in(max_squash, 0, 0.9))
-    throw Error("augment: max_squash must be in [0, 0.9]");
+  RequireInRange("augment: max_rotation_deg", max_rotation_deg, 0.0, 180.0);
+  RequireInRange("augment: max_scale", max_scale, 1.0, 4.0);
+  RequireInRange("augment: max_brightness", max_brightness, 0.0, 0.9);
+  RequireInRange("augment: occlusion_probability", occlusion_probability, 0.0,
+                 1.0);
+  RequireInRange("augment: max_occlusion", max_occlusion, 0.0, 0.9);
+  RequireInRange("augment: max_squash", max_squash, 0.0, 0.9);
 }
 
 Candidate AugmentCandidate(const Candidate& view, const AugmentOptions& options,
@@ -101,8 +94,7 @@ Candidate AugmentCandidate(const Candidate& view, const AugmentOptions& options,
 }
 
 Candidate SquashCandidate(const Candidate& view, double factor) {
-  if (!(factor > 0 && factor <= 1))
-    throw Error("augment: a squash factor must be in (0, 1]");
+  RequireInRange("augment: a squash factor", factor, 0.0, 1.0, Ends::kOpenLow);
   Candidate out = Squashed(view, factor);
   // Unsquashed (factor 1, or nothing left): pixels of its own all the same.
   if (out.crop.data == view.crop.data) out.crop = out.crop.clone();

@@ -537,21 +537,14 @@ std::vector<std::string> JoinClassifierSpecs(
 }
 
 void ClassifierOptions::Check() const {
-  auto finite_positive = [](double v) { return std::isfinite(v) && v > 0; };
-  if (!finite_positive(svm_gamma) || svm_gamma > 1e4)
-    throw Error("fusion: svm gamma must be in (0, 1e4]");
-  if (!finite_positive(svm_cost) || svm_cost > 1e6)
-    throw Error("fusion: svm cost must be in (0, 1e6]");
-  if (!finite_positive(svm_positive_weight) || svm_positive_weight > 1e4)
-    throw Error("fusion: svm positive weight must be in (0, 1e4]");
-  if (tree_min_samples < 1 || tree_min_samples > 100000)
-    throw Error("fusion: tree min samples must be in [1, 100000]");
-  if (tree_max_depth < 1 || tree_max_depth > 64)
-    throw Error("fusion: tree max depth must be in [1, 64]");
-  if (mlp_hidden < 1 || mlp_hidden > 4096)
-    throw Error("fusion: mlp hidden neurons must be in [1, 4096]");
-  if (mlp_iterations < 1 || mlp_iterations > 100000)
-    throw Error("fusion: mlp iterations must be in [1, 100000]");
+  RequireInRange("fusion: svm gamma", svm_gamma, 0.0, 1e4, Ends::kOpenLow);
+  RequireInRange("fusion: svm cost", svm_cost, 0.0, 1e6, Ends::kOpenLow);
+  RequireInRange("fusion: svm positive weight", svm_positive_weight, 0.0, 1e4,
+                 Ends::kOpenLow);
+  RequireInRange("fusion: tree min samples", tree_min_samples, 1, 100000);
+  RequireInRange("fusion: tree max depth", tree_max_depth, 1, 64);
+  RequireInRange("fusion: mlp hidden neurons", mlp_hidden, 1, 4096);
+  RequireInRange("fusion: mlp iterations", mlp_iterations, 1, 100000);
 }
 
 namespace {

@@ -32,9 +32,7 @@ CrossValidationResult CrossValidate(const FusionSamples& samples,
                                     const TrainingContext& context) {
   samples.Check();
   const int n = static_cast<int>(samples.scores.size());
-  if (folds < 2 || folds > n)
-    throw Error("cross-validation: folds must be in [2, " + std::to_string(n) +
-                "], got " + std::to_string(folds));
+  RequireInRange("cross-validation: folds", folds, 2, n);
   const int m = samples.labels.size();
   std::vector<int> fold_of(n);
   std::vector<std::vector<int>> by_object(m);

@@ -115,17 +115,13 @@ FusionFeatures ParseFusionFeatures(const std::string& name) {
 void FusionOptions::Check() const {
   score_features.Check();
   classifier.Check();
-  if (shortlist < 1 || shortlist > 1000)
-    throw Error("fusion: shortlist must be in [1, 1000]");
+  RequireInRange("fusion: shortlist", shortlist, 1, 1000);
   if (max_negatives < 0) throw Error("fusion: max_negatives must be >= 0");
-  if (unknown_negatives < 0 || unknown_negatives > 1000)
-    throw Error("fusion: unknown_negatives must be in [0, 1000]");
-  if (!(threshold >= 0 && threshold <= 1))
-    throw Error("fusion: threshold must be in [0, 1]");
-  if (!(target_false_accept >= 0 && target_false_accept < 1))
-    throw Error("fusion: target false-accept rate must be in [0, 1)");
-  if (calibration_folds < 2 || calibration_folds > 20)
-    throw Error("fusion: calibration folds must be in [2, 20]");
+  RequireInRange("fusion: unknown_negatives", unknown_negatives, 0, 1000);
+  RequireInRange("fusion: threshold", threshold, 0.0, 1.0);
+  RequireInRange("fusion: target false-accept rate", target_false_accept, 0.0,
+                 1.0, Ends::kOpenHigh);
+  RequireInRange("fusion: calibration folds", calibration_folds, 2, 20);
 }
 
 std::string FusionOptions::Name() const {

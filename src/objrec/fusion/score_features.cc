@@ -43,9 +43,7 @@ std::vector<double> OrientedScores(const Scores& scores) {
 }
 
 void ScoreFeatureOptions::Check() const {
-  if (top_k < 2 || top_k > 50)
-    throw Error("fusion: top_k must be in [2, 50], got " +
-                std::to_string(top_k));
+  RequireInRange("fusion: top_k", top_k, 2, 50);
 }
 
 std::vector<double> GapAndDctFeatures(const std::vector<double>& oriented,

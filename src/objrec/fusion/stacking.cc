@@ -20,19 +20,15 @@ constexpr uint64_t kUnknownSeed = 0x0b0e;
 
 void StackingOptions::Check() const {
   augment.Check();
-  if (folds < 1 || folds > 20)
-    throw Error("stacking: folds must be in [1, 20]");
-  if (augmentations < 0 || augmentations > 64)
-    throw Error("stacking: augmentations must be in [0, 64]");
-  if (single_view_augmentations < 1 || single_view_augmentations > 64)
-    throw Error("stacking: single-view augmentations must be in [1, 64]");
-  if (!(unknown_objects >= 0 && unknown_objects <= 0.5))
-    throw Error("stacking: unknown_objects must be in [0, 0.5]");
+  RequireInRange("stacking: folds", folds, 1, 20);
+  RequireInRange("stacking: augmentations", augmentations, 0, 64);
+  RequireInRange("stacking: single-view augmentations",
+                 single_view_augmentations, 1, 64);
+  RequireInRange("stacking: unknown_objects", unknown_objects, 0.0, 0.5);
   if (turned_views.size() > 4)
     throw Error("stacking: at most 4 turned-view factors");
   for (double factor : turned_views)
-    if (!(factor >= 0.2 && factor <= 0.99))
-      throw Error("stacking: a turned-view factor must be in [0.2, 0.99]");
+    RequireInRange("stacking: a turned-view factor", factor, 0.2, 0.99);
 }
 
 void CheckStackingFitsFusion(const StackingOptions& stacking,

@@ -1,7 +1,6 @@
 #include "objrec/io/camera_json.h"
 
 #include <cmath>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -24,12 +23,6 @@ constexpr double kMaxPixelValue = 1e6;  // |fx|, |fy|, |cx|, |cy|, pixels.
 constexpr double kMaxDistortion = 1e6;
 constexpr double kMaxTranslationM = 1e4;  // Of each transform, metres.
 constexpr double kMaxDepthScaleM = 1.0;
-
-std::string ShortNumber(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
 
 // Reads the JSON fields of one camera.json, naming the file in every error.
 class CameraJsonReader {
@@ -62,8 +55,8 @@ class CameraJsonReader {
                  const std::string& field, double limit) const {
     const double value = Number(object, key, field);
     if (!(std::abs(value) <= limit))
-      Fail("field \"" + field + "\" must be in [-" + ShortNumber(limit) + ", " +
-           ShortNumber(limit) + "], got " + ShortNumber(value));
+      Fail("field \"" + field + "\" must be in [-" + FormatNumber(limit) +
+           ", " + FormatNumber(limit) + "], got " + FormatNumber(value));
     return value;
   }
 
@@ -102,8 +95,8 @@ class CameraJsonReader {
         const double k = value.get<double>();
         if (!(std::abs(k) <= kMaxDistortion))
           Fail("field \"" + field + "\" must contain numbers in [-" +
-               ShortNumber(kMaxDistortion) + ", " +
-               ShortNumber(kMaxDistortion) + "], got " + ShortNumber(k));
+               FormatNumber(kMaxDistortion) + ", " +
+               FormatNumber(kMaxDistortion) + "], got " + FormatNumber(k));
         camera.distortion.push_back(k);
       }
     }
@@ -132,8 +125,8 @@ class CameraJsonReader {
     if (!matrix.allFinite()) Fail("field \"" + field + "\" is not finite");
     if (!(matrix.col(3).head<3>().cwiseAbs().maxCoeff() <= kMaxTranslationM))
       Fail("field \"" + field + "\" has a translation beyond " +
-           ShortNumber(kMaxTranslationM) + " m (got " +
-           ShortNumber(matrix.col(3).head<3>().cwiseAbs().maxCoeff()) + ")");
+           FormatNumber(kMaxTranslationM) + " m (got " +
+           FormatNumber(matrix.col(3).head<3>().cwiseAbs().maxCoeff()) + ")");
     if (!matrix.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-9))
       Fail("field \"" + field + "\" must end with the row 0 0 0 1");
     const Eigen::Matrix3d rotation = matrix.topLeftCorner<3, 3>();

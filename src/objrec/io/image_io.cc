@@ -286,12 +286,9 @@ void WriteImage(const std::string& path, const cv::Mat& image) {
 }
 
 void CropOptions::Check() const {
-  if (mask_threshold < 0 || mask_threshold > 254)
-    throw Error("crop options: mask_threshold must be in [0, 254], got " +
-                std::to_string(mask_threshold));
-  if (clean_up_radius_px < 0 || clean_up_radius_px > 100)
-    throw Error("crop options: clean_up_radius_px must be in [0, 100], got " +
-                std::to_string(clean_up_radius_px));
+  RequireInRange("crop options: mask_threshold", mask_threshold, 0, 254);
+  RequireInRange("crop options: clean_up_radius_px", clean_up_radius_px, 0,
+                 100);
 }
 
 Candidate ReadCrop(const std::string& path, const CropOptions& options) {

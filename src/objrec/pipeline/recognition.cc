@@ -19,10 +19,9 @@ double MsSince(Clock::time_point start) {
 
 void RecognitionOptions::Check() const {
   input.Check();
-  if (top < 0 || top > 100000)
-    throw Error("recognition: top must be in [0, 100000]");
-  if (threshold && !(*threshold >= 0 && *threshold <= 1))
-    throw Error("recognition: the threshold must be in [0, 1]");
+  RequireInRange("recognition: top", top, 0, 100000);
+  if (threshold)
+    RequireInRange("recognition: the threshold", *threshold, 0.0, 1.0);
 }
 
 Recognition::Recognition(const RecognitionModel& model,

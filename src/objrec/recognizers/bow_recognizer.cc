@@ -487,17 +487,12 @@ void BowOptions::Check() const {
   vocabulary.Check();
   if (vocabulary_views_per_object < 1)
     throw Error("bow: vocabulary_views must be >= 1");
-  if (!(svm_cost > 0 && svm_cost <= 1e6))
-    throw Error("bow: cost must be in (0, 1e6]");
-  if (rings < 1 || rings > 16) throw Error("bow: rings must be in [1, 16]");
-  if (augment_rotations < 0 || augment_rotations > 35)
-    throw Error("bow: augment_rotations must be in [0, 35]");
-  if (soft_words < 1 || soft_words > 64)
-    throw Error("bow: soft_words must be in [1, 64]");
-  if (!(soft_sigma > 0 && soft_sigma <= 1e6))
-    throw Error("bow: soft_sigma must be in (0, 1e6]");
-  if (nbnn_neighbors < 1 || nbnn_neighbors > 100)
-    throw Error("bow: nbnn_neighbors must be in [1, 100]");
+  RequireInRange("bow: cost", svm_cost, 0.0, 1e6, Ends::kOpenLow);
+  RequireInRange("bow: rings", rings, 1, 16);
+  RequireInRange("bow: augment_rotations", augment_rotations, 0, 35);
+  RequireInRange("bow: soft_words", soft_words, 1, 64);
+  RequireInRange("bow: soft_sigma", soft_sigma, 0.0, 1e6, Ends::kOpenLow);
+  RequireInRange("bow: nbnn_neighbors", nbnn_neighbors, 1, 100);
   if (nbnn_checks < 1) throw Error("bow: nbnn_checks must be >= 1");
 }
 

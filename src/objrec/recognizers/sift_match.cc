@@ -184,17 +184,14 @@ void SiftMatchOptions::Check() const {
   // blob's asked for 16 GB: fuzz_load_sift_match).
   RequireInRange("sift_match: mask_erosion_px", mask_erosion_px, 0, 255);
   if (min_keypoints < 1) fail("min_keypoints must be >= 1");
-  if (!(ratio > 0 && ratio <= 1)) fail("ratio must be in (0, 1]");
-  if (flann_trees < 1 || flann_trees > 64)
-    fail("flann_trees must be in [1, 64]");
-  if (flann_checks < 1 || flann_checks > 1000000)
-    fail("flann_checks must be in [1, 1000000]");
-  if (match_neighbors < 2 || match_neighbors > 1000)
-    fail("match_neighbors must be in [2, 1000]");
+  RequireInRange("sift_match: ratio", ratio, 0.0, 1.0, Ends::kOpenLow);
+  RequireInRange("sift_match: flann_trees", flann_trees, 1, 64);
+  RequireInRange("sift_match: flann_checks", flann_checks, 1, 1000000);
+  RequireInRange("sift_match: match_neighbors", match_neighbors, 2, 1000);
   if (!(ransac_threshold_px > 0)) fail("ransac_threshold_px must be > 0");
   RequireInRange("sift_match: ransac_iterations", ransac_iterations, 1, 100000);
-  if (!(ransac_confidence > 0 && ransac_confidence < 1))
-    fail("ransac_confidence must be in (0, 1)");
+  RequireInRange("sift_match: ransac_confidence", ransac_confidence, 0.0, 1.0,
+                 Ends::kOpen);
   if (min_inliers < kMinimalSample) fail("min_inliers must be >= 4");
   if (max_poses < 0) fail("max_poses must be >= 0");
 }

@@ -40,14 +40,11 @@ std::vector<cv::Point2d> Resample(const std::vector<cv::Point>& contour,
 }  // namespace
 
 void SilhouetteOptions::Check() const {
-  if (contour_samples < 16 || contour_samples > 4096)
-    throw Error("silhouette: contour_samples must be in [16, 4096]");
+  RequireInRange("silhouette: contour_samples", contour_samples, 16, 4096);
   if (fourier_coefficients < 1 || fourier_coefficients > contour_samples / 2)
     throw Error(
         "silhouette: fourier_coefficients must be in [1, contour_samples / 2]");
-  if (!std::isfinite(region_weight) || region_weight < 0 ||
-      region_weight > 1000)
-    throw Error("silhouette: region_weight must be in [0, 1000]");
+  RequireInRange("silhouette: region_weight", region_weight, 0.0, 1000.0);
 }
 
 std::vector<float> SilhouetteDescriptor(const cv::Mat& mask,

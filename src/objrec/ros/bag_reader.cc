@@ -87,8 +87,7 @@ void BagTopics::Check() const {
 }
 
 void BagReadOptions::Check() const {
-  if (!(max_skew_s > 0 && max_skew_s <= 10))
-    throw Error("max_skew_s must be in (0, 10] seconds");
+  RequireInRange("max_skew_s", max_skew_s, 0.0, 10.0, Ends::kOpenLow);
 }
 
 struct BagFrameReader::Impl {

@@ -129,10 +129,8 @@ NodeParameters ReadParameters(const ros::NodeHandle& private_nh) {
   cli::FinishSegmentationOptions(p.options.input.segmentation, p.method);
   p.options.threshold = p.threshold;
   p.options.Check();
-  if (!(p.max_skew_s > 0 && p.max_skew_s <= 10))
-    throw Error("max_skew_s must be in (0, 10] seconds");
-  if (p.queue_size < 1 || p.queue_size > 1000)
-    throw Error("queue_size must be in [1, 1000]");
+  RequireInRange("max_skew_s", p.max_skew_s, 0.0, 10.0, Ends::kOpenLow);
+  RequireInRange("queue_size", p.queue_size, 1, 1000);
   return p;
 }
 

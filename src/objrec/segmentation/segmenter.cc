@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <unordered_map>
@@ -1006,12 +1005,6 @@ std::vector<cv::Point2f> HullCandidates(
 
 }  // namespace internal
 
-static std::string FormatNumber(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
-
 SegmentationMethod ParseSegmentationMethod(const std::string& name) {
   if (name == "paper") return SegmentationMethod::kPaper;
   if (name == "organized") return SegmentationMethod::kOrganized;
@@ -1086,8 +1079,9 @@ void SegmentationOptions::Check() const {
   require(cluster_tolerance_m > 0, "cluster_tolerance_m must be positive");
   require(neighbor_distance_m > 0, "neighbor_distance_m must be positive");
   require(normal_radius_m > 0, "normal_radius_m must be positive");
-  require(crease_angle_deg > 0 && crease_angle_deg < 180,
-          "crease_angle_deg must be in (0, 180)");
+  const std::string option = "segmentation option ";
+  RequireInRange(option + "crease_angle_deg", crease_angle_deg, 0.0, 180.0,
+                 Ends::kOpen);
   require(objects_color_crease_angle_deg >= 0 &&
               objects_color_crease_angle_deg <= crease_angle_deg,
           "objects_color_crease_angle_deg must be in [0, crease_angle_deg]");
@@ -1095,8 +1089,8 @@ void SegmentationOptions::Check() const {
       objects_ambiguous_overlap >= 0 &&
           objects_ambiguous_overlap <= objects_footprint_overlap,
       "objects_ambiguous_overlap must be in [0, objects_footprint_overlap]");
-  require(objects_flush_min_share > 0 && objects_flush_min_share <= 0.5,
-          "objects_flush_min_share must be in (0, 0.5]");
+  RequireInRange(option + "objects_flush_min_share", objects_flush_min_share,
+                 0.0, 0.5, Ends::kOpenLow);
   // Every closed range with constant bounds (the checks above are open or
   // relative ones): fractions, and the bounds that keep the work finite:
   // grids PCL and the rasters can index, searches that end (docs/limits.md).
@@ -1141,10 +1135,7 @@ void SegmentationOptions::Check() const {
       {"objects_rim_residual", objects_rim_residual, 0, 0.5},
   };
   for (const Range& r : ranges)
-    if (r.value < r.lo || r.value > r.hi)
-      throw Error(std::string("segmentation option ") + r.name +
-                  " must be in [" + FormatNumber(r.lo) + ", " +
-                  FormatNumber(r.hi) + "] (got " + FormatNumber(r.value) + ")");
+    RequireInRange(option + r.name, r.value, r.lo, r.hi);
 }
 
 Segmenter::Segmenter(const SegmentationOptions& options) : options_(options) {

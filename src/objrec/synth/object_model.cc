@@ -621,9 +621,8 @@ void CatalogOptions::Check() const {
   if (!(min_size_m > 0) || !(max_size_m >= min_size_m)) {
     throw Error("CatalogOptions: need 0 < min_size_m <= max_size_m");
   }
-  if (!(textured_fraction >= 0 && textured_fraction <= 1)) {
-    throw Error("CatalogOptions: textured_fraction must be in [0, 1]");
-  }
+  RequireInRange("CatalogOptions: textured_fraction", textured_fraction, 0.0,
+                 1.0);
   if (shapes.empty()) throw Error("CatalogOptions: shapes must not be empty");
   texture.Check();
 }

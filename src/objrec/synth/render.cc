@@ -573,15 +573,13 @@ cv::Rect MaskBox(const cv::Mat& labels, int value, int* count) {
 }  // namespace
 
 void RenderOptions::Check() const {
-  if (!(grazing_cos_threshold >= 0 && grazing_cos_threshold < 1)) {
-    throw Error("RenderOptions: grazing_cos_threshold must be in [0, 1)");
-  }
+  RequireInRange("RenderOptions: grazing_cos_threshold", grazing_cos_threshold,
+                 0.0, 1.0, Ends::kOpenHigh);
   if (!(discontinuity_jump_m > 0)) {
     throw Error("RenderOptions: discontinuity_jump_m must be > 0");
   }
-  if (!(discontinuity_dropout >= 0 && discontinuity_dropout <= 1)) {
-    throw Error("RenderOptions: discontinuity_dropout must be in [0, 1]");
-  }
+  RequireInRange("RenderOptions: discontinuity_dropout", discontinuity_dropout,
+                 0.0, 1.0);
   if (!(min_range_m >= 0) || !(max_range_m > min_range_m)) {
     throw Error("RenderOptions: need 0 <= min_range_m < max_range_m");
   }

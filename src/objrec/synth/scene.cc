@@ -376,23 +376,17 @@ void RoomOptions::Check() const {
   range(min_top_thickness_m, max_top_thickness_m, 0.005, 0.2,
         "top_thickness_m");
   range(min_wall_gap_m, max_wall_gap_m, 0.0, 5.0, "wall_gap_m");
-  if (!(max_azimuth_offset_deg >= 0 && max_azimuth_offset_deg <= 80)) {
-    throw Error(
-        "RoomOptions: max_azimuth_offset_deg must be in [0, 80] (the camera "
-        "faces the back wall)");
-  }
+  // At most 80 degrees: the camera faces the back wall.
+  RequireInRange("RoomOptions: max_azimuth_offset_deg", max_azimuth_offset_deg,
+                 0.0, 80.0);
   for (double p :
        {solid_front_probability, wall_touch_probability, side_wall_probability,
-        shelf_probability, same_height_probability}) {
-    if (!(p >= 0 && p <= 1))
-      throw Error("RoomOptions: probabilities must be in [0, 1]");
-  }
-  if (!(min_furniture_gap_m > 0 && min_furniture_gap_m <= 2)) {
-    throw Error("RoomOptions: min_furniture_gap_m must be in (0, 2]");
-  }
-  if (max_furniture_objects < 0 || max_furniture_objects > 10) {
-    throw Error("RoomOptions: max_furniture_objects must be in [0, 10]");
-  }
+        shelf_probability, same_height_probability})
+    RequireInRange("RoomOptions: a probability", p, 0.0, 1.0);
+  RequireInRange("RoomOptions: min_furniture_gap_m", min_furniture_gap_m, 0.0,
+                 2.0, Ends::kOpenLow);
+  RequireInRange("RoomOptions: max_furniture_objects", max_furniture_objects, 0,
+                 10);
 }
 
 void Lighting::Check() const {
@@ -410,9 +404,8 @@ void TableSpec::Check() const {
   if (floor && !(floor_z_m < 0)) {
     throw Error("TableSpec: floor_z_m must be below the table (< 0)");
   }
-  if (!(texture_contrast >= 0 && texture_contrast < 1)) {
-    throw Error("TableSpec: texture_contrast must be in [0, 1)");
-  }
+  RequireInRange("TableSpec: texture_contrast", texture_contrast, 0.0, 1.0,
+                 Ends::kOpenHigh);
 }
 
 void SceneSpec::Check(int num_models) const {
