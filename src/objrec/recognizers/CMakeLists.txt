@@ -18,6 +18,8 @@ target_include_directories(objrec_recognizers PRIVATE ${LIBSVM_INCLUDE_DIR})
 objrec_add_test(recognizer_test SRCS recognizer_test.cc LINK objrec_recognizers)
 objrec_add_test(registry_test SRCS registry_test.cc LINK objrec_recognizers)
 objrec_add_test(nearest_views_test SRCS nearest_views_test.cc LINK objrec_recognizers)
+objrec_add_test(kd_tree_internal_test SRCS kd_tree_internal_test.cc
+  LINK objrec_recognizers opencv_flann)
 objrec_add_test(shape_recognizer_test SRCS shape_recognizer_test.cc
   LINK objrec_recognizers objrec_segmentation objrec_synth objrec_io)
 objrec_add_test(hs_histogram_test SRCS hs_histogram_test.cc
