@@ -18,6 +18,16 @@ cv::Mat RandomRows(int rows, int cols, uint64_t seed) {
   return out;
 }
 
+// The exact k nearest rows of `data` for each query: indices, and squared
+// L2 distances in `distances`.
+cv::Mat ExactNearest(const cv::Mat& queries, const cv::Mat& data, int k,
+                     cv::Mat& distances) {
+  cv::Mat indices;
+  cv::batchDistance(queries, data, distances, CV_32F, indices, cv::NORM_L2SQR,
+                    k);
+  return indices;
+}
+
 TEST(LazyKdTreesTest, NoTreesBelowTwoRows) {
   for (int rows : {0, 1}) {
     const cv::Mat data = RandomRows(rows, 8, 1);
@@ -63,21 +73,19 @@ TEST(LazyKdTreesTest, TheSameSeedGivesTheSameTreesAndTheRngIsKept) {
 
   // With 16 checks over 3000 rows the search is approximate: some answers
   // differ from the exact ones (else this test could not tell trees apart).
-  cv::Mat exact_indices, exact_distances;
-  cv::batchDistance(queries, data, exact_distances, CV_32F, exact_indices,
-                    cv::NORM_L2SQR, 2);
+  cv::Mat exact_distances;
+  const cv::Mat exact_indices = ExactNearest(queries, data, 2, exact_distances);
   EXPECT_GT(cv::countNonZero(first.col(0) != exact_indices.col(0)), 0);
 }
 
 TEST(KnnSearchTest, SmallDatabasesAndNoIndexAreSearchedExactly) {
   const cv::Mat data = RandomRows(50, 8, 5);
   const cv::Mat queries = RandomRows(30, 8, 6);
-  cv::Mat exact_indices, exact_distances;
-  cv::batchDistance(queries, data, exact_distances, CV_32F, exact_indices,
-                    cv::NORM_L2SQR, 3);
+  cv::Mat exact_distances;
+  const cv::Mat exact_indices = ExactNearest(queries, data, 3, exact_distances);
   const LazyKdTrees lazy;
-  for (cv::flann::Index* index : {lazy.Get(data, 8, 1),
-                                  static_cast<cv::flann::Index*>(nullptr)}) {
+  for (cv::flann::Index* index :
+       {lazy.Get(data, 8, 1), static_cast<cv::flann::Index*>(nullptr)}) {
     cv::Mat indices, distances;
     // 50 rows <= 64 checks: exact even with an index of 8 trees.
     KnnSearch(index, data, queries, 3, 64, indices, distances);
@@ -89,9 +97,8 @@ TEST(KnnSearchTest, SmallDatabasesAndNoIndexAreSearchedExactly) {
 TEST(KnnSearchTest, EnoughChecksFindTheTrueNearestRows) {
   const cv::Mat data = RandomRows(3000, 8, 7);
   const cv::Mat queries = RandomRows(100, 8, 8);
-  cv::Mat exact_indices, exact_distances;
-  cv::batchDistance(queries, data, exact_distances, CV_32F, exact_indices,
-                    cv::NORM_L2SQR, 1);
+  cv::Mat exact_distances;
+  const cv::Mat exact_indices = ExactNearest(queries, data, 1, exact_distances);
   const LazyKdTrees lazy;
   cv::Mat indices, distances;
   KnnSearch(lazy.Get(data, 4, 1), data, queries, 1, 2000, indices, distances);
@@ -99,10 +106,10 @@ TEST(KnnSearchTest, EnoughChecksFindTheTrueNearestRows) {
   // right; squared distances, as batchDistance's.
   EXPECT_GE(cv::countNonZero(indices == exact_indices), 95);
   for (int i = 0; i < queries.rows; ++i)
-    EXPECT_NEAR(distances.at<float>(i), cv::norm(queries.row(i),
-                                                 data.row(indices.at<int>(i)),
-                                                 cv::NORM_L2SQR),
-                1e-4);
+    EXPECT_NEAR(
+        distances.at<float>(i),
+        cv::norm(queries.row(i), data.row(indices.at<int>(i)), cv::NORM_L2SQR),
+        1e-4);
 }
 
 }  // namespace
