@@ -8,6 +8,7 @@ add_executable(shape_bench shape_bench.cc)
 target_link_libraries(shape_bench PRIVATE objrec_recognizers objrec_segmentation objrec_synth benchmark::benchmark)
 add_executable(recognizers_bench recognizers_bench.cc)
 target_link_libraries(recognizers_bench PRIVATE objrec_recognizers objrec_io objrec_pipeline
+  objrec_eval
   benchmark::benchmark)
 target_compile_definitions(recognizers_bench PRIVATE
   OBJREC_SHARED_DATA_DIR="${OBJREC_SHARED_DATA_DIR}")

@@ -1,7 +1,8 @@
 // Train and score-one-candidate times of every built-in recognizer on the
 // COIL-100 4-view protocol (train on the 0/90/180/270 degree views of the 99
 // objects, score the other views); training the default set, the whole
-// fusion (ours and paper A's configuration) and adding one object.
+// fusion (ours and paper A's configuration) and adding one object (colour
+// and grey views).
 
 #include <benchmark/benchmark.h>
 
@@ -12,6 +13,7 @@
 
 #include "bench/add_object.h"
 #include "objrec/core/thread_pool.h"
+#include "objrec/eval/views_eval.h"
 #include "objrec/io/dataset.h"
 #include "objrec/io/image_io.h"
 #include "objrec/pipeline/recognition_model.h"
@@ -171,6 +173,22 @@ void BM_AddOneObject(benchmark::State& state) {
                                      data->train.back().label);
 }
 BENCHMARK(BM_AddOneObject)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+
+// The same with grey views (eval's MakeGrey), so that the model holds the
+// grey set (GreyRecognizerSpecs(): the default set plus grey NBNN and a
+// banded grey-level histogram). NBNN keeps every dense descriptor of every
+// view, which makes its share of the add the largest.
+void BM_AddOneObjectGrey(benchmark::State& state) {
+  const Coil* data = CoilOrSkip(state);
+  if (!data) return;
+  std::vector<objrec::View> grey = data->train;
+  for (objrec::View& v : grey) objrec::MakeGrey(v.candidate);
+  objrec::bench::TimeAddingOneObject(state, grey, grey.back().label);
+}
+BENCHMARK(BM_AddOneObjectGrey)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->UseRealTime();
