@@ -89,6 +89,31 @@ for r in rs[:1] + rs[2:]:
         assert all(abs(H[i][j] - (i == j)) < 1e-6 for i in range(3) for j in range(3)), H
 PY
 
+# Crops of a few pixels, or one pixel wide, are recognized like any other
+# (a valid answer): OpenCV 4.6's SIFT wrote past a buffer on images of a
+# diagonal below 6 pixels (glibc aborted) and failed on keypoints larger
+# than a thin crop (local_descriptors.h).
+python3 - "$tmp/tiny" <<'PY'
+import os, random, struct, sys, zlib
+out = sys.argv[1]
+os.makedirs(out, exist_ok=True)
+def chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+rng = random.Random(7)
+for w, h in [(1, 1), (2, 2), (3, 3), (1, 40), (9, 120)]:
+    rows = b"".join(b"\0" + bytes(rng.randrange(256) for _ in range(3 * w)) for _ in range(h))
+    with open(os.path.join(out, f"tiny_{w}x{h}.png"), "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) +
+                chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
+PY
+expect_ok "recognize crops of 1 to 9 pixels across" "tiny_9x120.png: " "$objrec" --log-level warn \
+  recognize --train "$tmp/synth/views" --json "$tmp/tiny.json" "$tmp"/tiny/tiny_*.png
+python3 - "$tmp/tiny.json" <<'PY' && echo "ok: tiny crops answered" || { echo "FAIL: tiny crops"; failures=$((failures + 1)); }
+import json, sys
+rs = json.load(open(sys.argv[1]))["results"]
+assert len(rs) == 5 and all(r["status"] == "ok" for r in rs), rs
+PY
+
 box=$data/feature_matching/box graf=$data/feature_matching/graf
 if [ -d "$box" ] && [ -d "$graf" ]; then
   mkdir -p "$tmp/box_train"

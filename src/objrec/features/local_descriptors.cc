@@ -143,7 +143,7 @@ cv::Mat CyColorDescriptors(const cv::Mat& bgr,
   return out;
 }
 
-int SiftOctaveCode(float size) {
+int SiftOctaveCode(float size, cv::Size image) {
   // SIFT's detector gives a keypoint of octave o and layer l (3 layers per
   // octave, base sigma 1.6) the diameter 2 * 1.6 * 2^(o + l / 3).
   const double exponent = std::log2(std::max(1e-6, size / 3.2));
@@ -154,6 +154,20 @@ int SiftOctaveCode(float size) {
     layer = 0;
   }
   if (octave < 0) octave = layer = 0;
+  if (image.empty()) return (octave & 255) | (layer << 8);
+  // Octave o's image is image / 2^o pixels (rounded down at each halving).
+  const auto usable = [&](int o) {
+    const int w = image.width >> o, h = image.height >> o;
+    return w >= 1 && h >= 1 &&
+           static_cast<int>(std::sqrt(double(w) * w + double(h) * h)) >=
+               kMinSiftDiagonalPx;
+  };
+  int top = 0;
+  while (top < 30 && usable(top + 1)) ++top;
+  if (octave > top) {
+    octave = top;
+    layer = 2;
+  }
   return (octave & 255) | (layer << 8);
 }
 
@@ -165,12 +179,27 @@ cv::Mat ComputeDescriptors(const cv::Mat& bgr,
   const int n = static_cast<int>(keypoints.size());
   cv::Mat out(n, DescriptorLength(type), CV_32FC1);
   if (n == 0) return out;
-  const std::vector<cv::Mat> channels = SiftChannels(bgr, type);
+  std::vector<cv::Mat> channels = SiftChannels(bgr, type);
+  // OpenCV 4.6 writes past a buffer for an image of a diagonal below
+  // kMinSiftDiagonalPx: such an image gets black rows and columns on the
+  // right and bottom (the keypoints' coordinates stay).
+  const cv::Size padded(std::max(bgr.cols, kMinSiftDiagonalPx),
+                        std::max(bgr.rows, kMinSiftDiagonalPx));
+  if (std::hypot(bgr.cols, bgr.rows) < kMinSiftDiagonalPx)
+    for (cv::Mat& channel : channels)
+      cv::copyMakeBorder(channel, channel, 0, padded.height - bgr.rows, 0,
+                         padded.width - bgr.cols, cv::BORDER_CONSTANT, 0);
   // A new SIFT object per call keeps this function thread-safe.
   cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
   std::vector<cv::KeyPoint> at_scale = keypoints;
-  for (cv::KeyPoint& kp : at_scale)
-    kp.octave = scale == SiftScale::kOctave ? SiftOctaveCode(kp.size) : 0;
+  for (cv::KeyPoint& kp : at_scale) {
+    // So it does for a keypoint below kMinSiftKeypointPx (at octave 0 under
+    // either scale): it is described at that size.
+    kp.size = std::max(kp.size, kMinSiftKeypointPx);
+    kp.octave = scale == SiftScale::kOctave
+                    ? SiftOctaveCode(kp.size, channels[0].size())
+                    : 0;
+  }
   for (size_t c = 0; c < channels.size(); ++c) {
     std::vector<cv::KeyPoint> kps = at_scale;
     cv::Mat descriptors;

@@ -58,8 +58,23 @@ enum class SiftScale {
 };
 
 // The octave/layer code OpenCV's SIFT expects in KeyPoint::octave for a
-// keypoint of diameter `size` pixels under SiftScale::kOctave.
-int SiftOctaveCode(float size);
+// keypoint of diameter `size` pixels under SiftScale::kOctave, in an image
+// of `image` pixels (empty: no limit). SIFT halves the image once per octave
+// up to the largest keypoint's (rounding down), and OpenCV 4.6 describes a
+// keypoint safely only in an octave image at least 1 pixel wide and high
+// with a diagonal of at least kMinSiftDiagonalPx (below, it writes past a
+// buffer: OpenCV issue 26139, fixed in 4.11). A keypoint beyond the image's
+// top such octave gets that octave's top layer (2), and a window larger
+// than its image, clipped at the borders.
+int SiftOctaveCode(float size, cv::Size image = cv::Size());
+
+// The smallest image diagonal, and keypoint diameter in the pixels of its
+// octave, that OpenCV 4.6's SIFT descriptor handles without writing past
+// its buffer (its window radius, clipped to the diagonal, must be at least
+// 6 pixels). ComputeDescriptors pads smaller images and enlarges smaller
+// keypoints to these.
+constexpr int kMinSiftDiagonalPx = 6;
+constexpr float kMinSiftKeypointPx = 1.05f;
 
 // Descriptors of `type` at `keypoints` (their pt, size and angle are used as
 // given) of a CV_8UC3 BGR image: OpenCV's SIFT (cv::SIFT::compute) on each

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "objrec/core/error.h"
 #include "objrec/features/dense_keypoints.h"
@@ -133,6 +134,48 @@ TEST(LocalDescriptorsTest, CyColorMovesWithHueNotWithBrightness) {
   // The mean hue of a keypoint moves by the shift (up to mixing of hues
   // in the disc of one keypoint and 8-bit rounding).
   EXPECT_NEAR(mean_shift, 60.0, 3.0);
+}
+
+// With SiftScale::kOctave OpenCV's SIFT builds as many octaves as the
+// largest keypoint's, halving the image each time: a keypoint larger than a
+// thin crop's narrow side asked for an image 0 pixels wide and failed in
+// cv::resize (found with augmented copies squashed to a tenth of their
+// width). Such a keypoint is described at the crop's top octave instead.
+// Tiny images and keypoints below a pixel made OpenCV 4.6 write past a
+// buffer (heap corruption: a 3 x 3 image, at either scale); they are padded
+// and enlarged (before, glibc aborted this test: "double free or corruption").
+TEST(LocalDescriptorsTest, ThinAndTinyCropsAndKeypointsAreDescribedSafely) {
+  for (const cv::Size size :
+       {cv::Size(9, 120), cv::Size(120, 9), cv::Size(1, 40), cv::Size(3, 3),
+        cv::Size(1, 1), cv::Size(20, 20)}) {
+    cv::Mat image(size, CV_8UC3);
+    cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+    std::vector<cv::KeyPoint> kps;
+    for (float diameter : {0.3f, 0.9f, 4.0f, 30.0f, 100.0f, 400.0f})
+      kps.emplace_back(cv::Point2f(size.width / 2.0f, size.height / 2.0f),
+                       diameter, 0.0f);
+    for (const auto& [type, scale] :
+         {std::pair(DescriptorType::kGray, SiftScale::kOctave),
+          std::pair(DescriptorType::kHsv, SiftScale::kOctave),
+          std::pair(DescriptorType::kGray, SiftScale::kFullResolution)}) {
+      cv::Mat out;
+      ASSERT_NO_THROW(out = ComputeDescriptors(image, kps, type, scale))
+          << size << " " << DescriptorTypeName(type);
+      EXPECT_EQ(out.rows, static_cast<int>(kps.size()));
+      EXPECT_TRUE(cv::checkRange(out));
+    }
+  }
+  // Octaves the image has stay as they were. 120 x 120 has octaves 0 to 4
+  // (octave 5 would be 3 x 3, a diagonal of 4); beyond, octave 4's layer 2.
+  EXPECT_EQ(SiftOctaveCode(30.0f), 3 | (1 << 8));  // 3.2 * 2^(3 + 1/3) = 32.
+  EXPECT_EQ(SiftOctaveCode(30.0f, {120, 120}), 3 | (1 << 8));
+  EXPECT_EQ(SiftOctaveCode(100.0f), 5);  // 3.2 * 2^5 = 102.4.
+  EXPECT_EQ(SiftOctaveCode(100.0f, {120, 120}), 4 | (2 << 8));
+  EXPECT_EQ(SiftOctaveCode(400.0f), 7);
+  // 9 x 120: octave 3 is 1 x 15, octave 4 would be 0 pixels wide.
+  EXPECT_EQ(SiftOctaveCode(400.0f, {9, 120}), 3 | (2 << 8));
+  EXPECT_EQ(SiftOctaveCode(400.0f, {1, 1}), 0 | (2 << 8));
+  EXPECT_EQ(SiftOctaveCode(4.0f, {1, 1}), 0 | (1 << 8));
 }
 
 }  // namespace
