@@ -143,6 +143,18 @@ cv::Mat CyColorDescriptors(const cv::Mat& bgr,
   return out;
 }
 
+namespace {
+
+// Whether OpenCV 4.6's SIFT describes keypoints safely in an image of w x h
+// pixels (an octave image of it): not empty, and a diagonal of at least
+// kMinSiftDiagonalPx (its window radius is clipped to the diagonal).
+bool SiftCanDescribeIn(int w, int h) {
+  return w >= 1 && h >= 1 &&
+         std::hypot(double(w), double(h)) >= kMinSiftDiagonalPx;
+}
+
+}  // namespace
+
 int SiftOctaveCode(float size, cv::Size image) {
   // SIFT's detector gives a keypoint of octave o and layer l (3 layers per
   // octave, base sigma 1.6) the diameter 2 * 1.6 * 2^(o + l / 3).
@@ -156,14 +168,10 @@ int SiftOctaveCode(float size, cv::Size image) {
   if (octave < 0) octave = layer = 0;
   if (image.empty()) return (octave & 255) | (layer << 8);
   // Octave o's image is image / 2^o pixels (rounded down at each halving).
-  const auto usable = [&](int o) {
-    const int w = image.width >> o, h = image.height >> o;
-    return w >= 1 && h >= 1 &&
-           static_cast<int>(std::sqrt(double(w) * w + double(h) * h)) >=
-               kMinSiftDiagonalPx;
-  };
   int top = 0;
-  while (top < 30 && usable(top + 1)) ++top;
+  while (top < 30 &&
+         SiftCanDescribeIn(image.width >> (top + 1), image.height >> (top + 1)))
+    ++top;
   if (octave > top) {
     octave = top;
     layer = 2;
@@ -185,7 +193,7 @@ cv::Mat ComputeDescriptors(const cv::Mat& bgr,
   // right and bottom (the keypoints' coordinates stay).
   const cv::Size padded(std::max(bgr.cols, kMinSiftDiagonalPx),
                         std::max(bgr.rows, kMinSiftDiagonalPx));
-  if (std::hypot(bgr.cols, bgr.rows) < kMinSiftDiagonalPx)
+  if (!SiftCanDescribeIn(bgr.cols, bgr.rows))
     for (cv::Mat& channel : channels)
       cv::copyMakeBorder(channel, channel, 0, padded.height - bgr.rows, 0,
                          padded.width - bgr.cols, cv::BORDER_CONSTANT, 0);
