@@ -210,15 +210,13 @@ expect_ok "the killed gallery still recognizes" "3 candidates" "$objrec" --log-l
 # NBNN to the default set, stores the specs, and keeps them when a colour
 # view comes.
 mkdir -p "$tmp/grey"
-python3 - "$tmp/grey" <<'PY'
-import struct, sys, zlib
+python3 - "$tmp/grey" "$(dirname "$0")" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[2])
+from pngfile import png_bytes
 def png(path, f, colour=False, w=96, h=96):
     rows = b"".join(b"\x00" + bytes(v for x in range(w) for v in f(x, y)) for y in range(h))
-    def chunk(t, d):
-        return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xFFFFFFFF)
-    header = struct.pack(">IIBBBBB", w, h, 8, 2 if colour else 0, 0, 0, 0)
-    open(path, "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) +
-                           chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
+    open(path, "wb").write(png_bytes(w, h, rows, colour_type=2 if colour else 0))
 d = sys.argv[1]
 for v in range(2):
     png(f"{d}/a{v}.png", lambda x, y: [120 + (x // 6 + y // 6 + v) % 2 * 100 if 20 < x < 76 and 20 < y < 76 else 0])

@@ -8,7 +8,8 @@ import os
 import shutil
 import struct
 import sys
-import zlib
+
+from pngfile import png_bytes
 
 out, frame = sys.argv[1], sys.argv[2]
 os.makedirs(out, exist_ok=True)
@@ -68,12 +69,7 @@ write("mirrored.pcd", pcd(["x", "y", "z"], [4, 4, 4], ["F"] * 3, [1, 1, 1], 8, 6
 
 def png_header(width, height):
     """A PNG that declares width x height: a valid IHDR, a short IDAT."""
-    def chunk(kind, data):
-        return (struct.pack(">I", len(data)) + kind + data +
-                struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
-    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
-    idat = zlib.compress(b"\0" * 1000)
-    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", idat) + chunk(b"IEND", b"")
+    return png_bytes(width, height, b"\0" * 1000)
 
 
 def frame_copy(name, edit=None):
@@ -108,12 +104,7 @@ with open(os.path.join(frame, "camera.json")) as f:
 cam = camera.get("depth", camera["color"])
 w, h = cam["width"], cam["height"]
 raw = b"".join(b"\0" + b"\0\0" * w for _ in range(h))
-def chunk(kind, data):
-    return (struct.pack(">I", len(data)) + kind + data +
-            struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
-write("no_depth/depth.png", b"\x89PNG\r\n\x1a\n" +
-      chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0)) +
-      chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+write("no_depth/depth.png", png_bytes(w, h, raw, bit_depth=16, colour_type=0))
 # A frame folder whose name is not UTF-8.
 frame_copy(os.fsdecode(b"latin1_caf\xe9"))
 

@@ -93,18 +93,17 @@ PY
 # (a valid answer): OpenCV 4.6's SIFT wrote past a buffer on images of a
 # diagonal below 6 pixels (glibc aborted) and failed on keypoints larger
 # than a thin crop (local_descriptors.h).
-python3 - "$tmp/tiny" <<'PY'
-import os, random, struct, sys, zlib
+python3 - "$tmp/tiny" "$(dirname "$0")" <<'PY'
+import os, random, sys
+sys.path.insert(0, sys.argv[2])
+from pngfile import png_bytes
 out = sys.argv[1]
 os.makedirs(out, exist_ok=True)
-def chunk(kind, data):
-    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
 rng = random.Random(7)
 for w, h in [(1, 1), (2, 2), (3, 3), (1, 40), (9, 120)]:
     rows = b"".join(b"\0" + bytes(rng.randrange(256) for _ in range(3 * w)) for _ in range(h))
     with open(os.path.join(out, f"tiny_{w}x{h}.png"), "wb") as f:
-        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) +
-                chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
+        f.write(png_bytes(w, h, rows))
 PY
 expect_ok "recognize crops of 1 to 9 pixels across" "tiny_9x120.png: " "$objrec" --log-level warn \
   recognize --train "$tmp/synth/views" --json "$tmp/tiny.json" "$tmp"/tiny/tiny_*.png
