@@ -29,6 +29,8 @@ struct EvalFusionArgs {
   double threshold = FusionOptions().threshold;
   double target_false_accept = 0.0;
   int unknown_negatives = FusionOptions().unknown_negatives;
+  int failure_copies = FusionOptions().failure_copies;
+  double failure_probability = FusionOptions().failure_probability;
   StackingOptions stacking;
   std::string turned_views = TurnedViewsText(StackingOptions().turned_views);
   bool no_turned_view_samples = false;
@@ -76,6 +78,8 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
       fusion.threshold = args.threshold;
       fusion.target_false_accept = args.target_false_accept;
       fusion.unknown_negatives = args.unknown_negatives;
+      fusion.failure_copies = args.failure_copies;
+      fusion.failure_probability = args.failure_probability;
       options.fusions.push_back(fusion);
     }
   }
@@ -196,6 +200,19 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                    "object; 0 = none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  command
+      ->add_option("--failure-copies", args->failure_copies,
+                   "the fusion also learns from this many copies of each "
+                   "sample with some recognizers' scores swapped for another "
+                   "object's (simulated failures; 0 = none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
+  command
+      ->add_option("--failure-probability", args->failure_probability,
+                   "in those copies, the chance that a recognizer's scores "
+                   "are swapped")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 0.99));
   command
       ->add_option("--unknown-objects", args->stacking.unknown_objects,
                    "hold this fraction of the training objects out of one "

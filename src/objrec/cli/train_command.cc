@@ -22,6 +22,7 @@ struct TrainArgs {
   std::string classifier;
   std::string features;
   std::optional<int> unknown_negatives;
+  std::optional<int> failure_copies;
   std::optional<double> unknown_objects;
   std::optional<std::string> turned_views;
   std::string fusion_model;
@@ -52,12 +53,13 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
     options.fusion.unknown_negatives = *args.unknown_negatives;
   if (args.unknown_objects)
     options.stacking.unknown_objects = *args.unknown_objects;
+  if (args.failure_copies) options.fusion.failure_copies = *args.failure_copies;
   if (args.turned_views)
     options.stacking.turned_views = ParseTurnedViews(*args.turned_views);
   if (fusion_model) options.fusion_model = std::move(fusion_model);
   // Asking how to learn a fusion is asking to learn one.
   if (args.own_fusion || classifier || features || args.unknown_negatives ||
-      args.unknown_objects)
+      args.unknown_objects || args.failure_copies)
     options.fusion_model.reset();
   options.Check();
   ThreadPool pool(global.threads);
@@ -139,6 +141,16 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
               "and calibrate on (object features; default: the stored "
               "models', else 0)")
           ->check(CLI::Range(0.0, 0.5));
+  auto* failure_copies =
+      command
+          ->add_option(
+              "--failure-copies", args->failure_copies,
+              "the fusion also learns from this many copies of each sample "
+              "of an object with a single view, with some recognizers' "
+              "scores swapped for another object's (0 = none; default: the "
+              "stored models', else " +
+                  std::to_string(FusionOptions().failure_copies) + ")")
+          ->check(CLI::Range(0, 8));
   command->add_option(
       "--turned-views", args->turned_views,
       "learn each view also squashed horizontally to these fractions of its "
@@ -159,7 +171,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
           ->excludes(classifier)
           ->excludes(features)
           ->excludes(unknown_negatives)
-          ->excludes(unknown_objects);
+          ->excludes(unknown_objects)
+          ->excludes(failure_copies);
   command->add_option("--save-fusion", args->save_fusion,
                       "also write the gallery's fusion to this file, for "
                       "another gallery's --fusion-model");

@@ -13,18 +13,6 @@ namespace {
 
 constexpr uint64_t kFoldSeed = 0xcf01;
 
-FusionSamples Subset(const FusionSamples& samples,
-                     const std::vector<int>& indices) {
-  FusionSamples out;
-  out.labels = samples.labels;
-  out.recognizers = samples.recognizers;
-  for (int i : indices) {
-    out.scores.push_back(samples.scores[i]);
-    out.truth.push_back(samples.truth[i]);
-  }
-  return out;
-}
-
 }  // namespace
 
 CrossValidationResult CrossValidate(const FusionSamples& samples,
@@ -51,7 +39,7 @@ CrossValidationResult CrossValidate(const FusionSamples& samples,
     FusionOptions fold_options = options;
     fold_options.target_false_accept = 0;
     FusionModel model(fold_options);
-    model.Train(Subset(samples, train), context.Derive(kFoldSeed, f));
+    model.Train(samples.Subset(train), context.Derive(kFoldSeed, f));
     for (int i : test) confidences[i] = model.Confidences(samples.scores[i]);
   });
   CrossValidationResult result;

@@ -14,13 +14,15 @@ namespace {
 
 // 2: trees and perceptrons in objrec's own form (ml_models.h), not
 // OpenCV's YAML. 3: FusionOptions::unknown_negatives is stored (version 2
-// models read as 0, which is how they were trained).
-constexpr uint32_t kVersion = 3;
+// models read as 0, which is how they were trained). 4: failure_copies and
+// failure_probability are stored (older models read as 0 copies).
+constexpr uint32_t kVersion = 4;
 constexpr uint32_t kOldestVersion = 2;
 // Seed purposes (TrainingContext::Derive).
 constexpr uint64_t kClassifierSeed = 0xc1a5;
 constexpr uint64_t kNegativeSeed = 0x4e67;
 constexpr uint64_t kCalibrationSeed = 0xca1b;
+constexpr uint64_t kFailureSeed = 0xfa17;
 
 void WriteOptions(BlobWriter& w, const FusionOptions& o) {
   w.Write<int32_t>(static_cast<int32_t>(o.features));
@@ -42,6 +44,8 @@ void WriteOptions(BlobWriter& w, const FusionOptions& o) {
   w.Write(o.target_false_accept);
   w.Write<int32_t>(o.calibration_folds);
   w.Write<int32_t>(o.unknown_negatives);
+  w.Write<int32_t>(o.failure_copies);
+  w.Write(o.failure_probability);
 }
 
 FusionOptions ReadOptions(BlobReader& r) {
@@ -71,6 +75,12 @@ FusionOptions ReadOptions(BlobReader& r) {
   o.target_false_accept = r.Read<double>();
   o.calibration_folds = r.Read<int32_t>();
   if (r.version() >= 3) o.unknown_negatives = r.Read<int32_t>();
+  // Models of version 3 and older were trained without failure copies.
+  o.failure_copies = 0;
+  if (r.version() >= 4) {
+    o.failure_copies = r.Read<int32_t>();
+    o.failure_probability = r.Read<double>();
+  }
   o.Check();
   return o;
 }
@@ -122,6 +132,9 @@ void FusionOptions::Check() const {
   RequireInRange("fusion: target false-accept rate", target_false_accept, 0.0,
                  1.0, Ends::kOpenHigh);
   RequireInRange("fusion: calibration folds", calibration_folds, 2, 20);
+  RequireInRange("fusion: failure_copies", failure_copies, 0, 8);
+  RequireInRange("fusion: failure_probability", failure_probability, 0.0, 1.0,
+                 Ends::kOpen);
 }
 
 std::string FusionOptions::Name() const {
@@ -135,6 +148,8 @@ void FusionSamples::Check() const {
   if (recognizers.empty()) throw Error("fusion: needs at least 1 recognizer");
   if (scores.size() != truth.size())
     throw Error("fusion: one true object per sample needed");
+  if (!leaked.empty() && leaked.size() != scores.size())
+    throw Error("fusion: one leak flag per sample needed");
   if (scores.empty()) throw Error("fusion: no training samples");
   for (size_t i = 0; i < scores.size(); ++i) {
     if (scores[i].size() != recognizers.size())
@@ -153,6 +168,18 @@ void FusionSamples::Check() const {
   }
 }
 
+FusionSamples FusionSamples::Subset(const std::vector<int>& indices) const {
+  FusionSamples out;
+  out.labels = labels;
+  out.recognizers = recognizers;
+  for (int i : indices) {
+    out.scores.push_back(scores.at(i));
+    out.truth.push_back(truth.at(i));
+    if (!leaked.empty()) out.leaked.push_back(leaked.at(i));
+  }
+  return out;
+}
+
 struct FusionModel::TrainingRows {
   std::vector<std::vector<float>> rows;
   std::vector<ObjectId> object;  // kObject: the row's object; kRank: -1.
@@ -169,9 +196,15 @@ FusionModel& FusionModel::operator=(FusionModel&&) noexcept = default;
 bool FusionModel::GalleryIndependent() const { return options_.Shared(); }
 
 FusionModel::TrainingRows FusionModel::MakeRows(
-    const FusionSamples& samples, const std::vector<int>& subset) const {
+    const FusionSamples& all_samples, const std::vector<int>& subset,
+    uint64_t failure_seed) const {
+  // The subset, and its failure copies when asked for.
+  FusionSamples samples = all_samples.Subset(subset);
+  if (options_.failure_copies > 0 && !samples.leaked.empty())
+    samples = AddFailureCopies(samples, options_.failure_copies,
+                               options_.failure_probability, failure_seed);
   TrainingRows out;
-  for (int i : subset) {
+  for (size_t i = 0; i < samples.scores.size(); ++i) {
     const std::vector<Scores>& scores = samples.scores[i];
     if (options_.features == FusionFeatures::kRank) {
       out.rows.push_back(RankFeatures(scores, options_.score_features));
@@ -264,6 +297,49 @@ void FusionModel::Fit(const TrainingRows& input, int num_objects,
   classifiers_ = std::move(classifiers);
 }
 
+FusionSamples AddFailureCopies(const FusionSamples& samples, int copies,
+                               double probability, uint64_t seed) {
+  samples.Check();
+  RequireInRange("fusion: failure copies", copies, 0, 8);
+  RequireInRange("fusion: failure probability", probability, 0.0, 1.0,
+                 Ends::kOpen);
+  FusionSamples out = samples;
+  const int n = static_cast<int>(samples.scores.size());
+  // Per object, its samples: a partner is drawn from those of the others.
+  std::vector<std::vector<int>> by_object(samples.labels.size());
+  for (int i = 0; i < n; ++i) by_object[samples.truth[i]].push_back(i);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int copy = 0; copy < copies; ++copy) {
+    for (int i = 0; i < n; ++i) {
+      const ObjectId truth = samples.truth[i];
+      const int others = n - static_cast<int>(by_object[truth].size());
+      if (samples.leaked.empty() || !samples.leaked[i] || others == 0 ||
+          !Scored(samples.scores[i], truth))
+        continue;
+      std::vector<Scores> scores = samples.scores[i];
+      bool replaced = false;
+      for (size_t r = 0; r < scores.size(); ++r) {
+        if (unit(rng) >= probability) continue;
+        // The k-th sample, in order, of an object other than `truth`: k
+        // plus the samples of `truth` (ascending) at or before it.
+        int partner = std::uniform_int_distribution<int>(0, others - 1)(rng);
+        for (int own : by_object[truth]) {
+          if (own > partner) break;
+          ++partner;
+        }
+        scores[r] = samples.scores[partner][r];
+        replaced = true;
+      }
+      if (!replaced) continue;
+      out.scores.push_back(std::move(scores));
+      out.truth.push_back(truth);
+      out.leaked.push_back(true);
+    }
+  }
+  return out;
+}
+
 void FusionModel::Train(const FusionSamples& samples,
                         const TrainingContext& context) {
   samples.Check();
@@ -272,7 +348,9 @@ void FusionModel::Train(const FusionSamples& samples,
   FusionModel trained(options_);
   trained.labels_ = samples.labels;
   trained.recognizers_ = samples.recognizers;
-  trained.Fit(trained.MakeRows(samples, all), samples.labels.size(), context);
+  trained.Fit(
+      trained.MakeRows(samples, all, MixSeed(context.seed, kFailureSeed)),
+      samples.labels.size(), context);
   if (options_.target_false_accept > 0)
     trained.options_.threshold = CalibrateThreshold(samples, context);
   *this = std::move(trained);
@@ -315,8 +393,9 @@ double FusionModel::CalibrateThreshold(const FusionSamples& samples,
     FusionModel fold(options);
     fold.labels_ = samples.labels;
     fold.recognizers_ = samples.recognizers;
-    fold.Fit(fold.MakeRows(samples, train), samples.labels.size(),
-             context.Derive(kCalibrationSeed, f));
+    fold.Fit(fold.MakeRows(samples, train,
+                           MixSeed(context.seed, kCalibrationSeed, f)),
+             samples.labels.size(), context.Derive(kCalibrationSeed, f));
     for (int i : test) {
       const std::vector<double> confidences =
           fold.Confidences(WithoutObject(samples.scores[i], samples.truth[i]));

@@ -55,6 +55,22 @@ struct FusionOptions {
   // 0.891 -> 0.976 at 2, closed-set top-1 -0.003; with 1 view top-1 -0.10).
   // Default 0 (off, as paper A).
   int unknown_negatives = 0;
+  // Simulated recognizer failures (ours): Train() learns from
+  // failure_copies more copies of every leaked sample (FusionSamples::leaked:
+  // those of objects with a single view), in each of which every recognizer's
+  // scores are, with probability failure_probability, those of a random sample
+  // of another object, as if that recognizer had taken the view for that object
+  // (AddFailureCopies). With one view per object the samples are copies of
+  // views the recognizers learned (the leak of fusion/stacking.h), on which
+  // nearly every recognizer is right: the fusion then follows whichever
+  // recognizer is most sure, and a new side of an object fools it. The
+  // copies show it views on which one recognizer is wrong and the others
+  // are right. Samples of objects with several views are real held-out
+  // views and get no copies. Chosen on COIL-100's objects 2-31 with the full
+  // gallery (bench/results.md, "Simulated recognizer failures"). Default 1 copy
+  // at 0.2; failure_copies in [0, 8] (0 is off), failure_probability in (0, 1).
+  int failure_copies = 1;
+  double failure_probability = 0.2;
   // kRank: each object's classifier learns from all its positives and at
   // most this many negatives, drawn at random (0 = all, paper A; default 0).
   int max_negatives = 0;
@@ -96,10 +112,28 @@ struct FusionSamples {
   std::vector<std::vector<Scores>> scores;
   // Per sample: the true object.
   std::vector<ObjectId> truth;
+  // Per sample: true when the models that scored it had learned the view
+  // it is a copy of (an augmented copy or turned view of an object's single
+  // view: the leak of fusion/stacking.h). Empty means none did.
+  std::vector<bool> leaked;
 
   // Throws objrec::Error unless the sizes agree and ids are in range.
   void Check() const;
+  // The samples `indices` (in that order) with the same labels and
+  // recognizers.
+  FusionSamples Subset(const std::vector<int>& indices) const;
 };
+
+// `samples` followed by `copies` copies of each leaked sample whose own
+// object some recognizer scored (FusionOptions::failure_copies), in order,
+// in which each recognizer's scores are replaced, with probability
+// `probability`, by that recognizer's scores of a random sample of another
+// object. A copy in which no recognizer was replaced is left out; the
+// copies count as leaked.
+// Deterministic given `seed`. Throws objrec::Error for inconsistent samples
+// or values out of range.
+FusionSamples AddFailureCopies(const FusionSamples& samples, int copies,
+                               double probability, uint64_t seed);
 
 // The fused answer for one candidate.
 struct FusionDecision {
@@ -164,10 +198,12 @@ class FusionModel {
 
  private:
   struct TrainingRows;
-  // Builds the classifiers' training rows of `samples` (all of them, or
-  // those of `subset`).
+  // Builds the classifiers' training rows of the samples of `subset`, with
+  // their failure copies (options().failure_copies, drawn with
+  // `failure_seed`).
   TrainingRows MakeRows(const FusionSamples& samples,
-                        const std::vector<int>& subset) const;
+                        const std::vector<int>& subset,
+                        uint64_t failure_seed) const;
   // Trains scaler and classifiers from rows.
   void Fit(const TrainingRows& rows, int num_objects,
            const TrainingContext& context);

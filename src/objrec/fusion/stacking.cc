@@ -205,6 +205,15 @@ FusionSamples TrainOutOfFold(const std::vector<Recognizer*>& recognizers,
   samples.scores.assign(scored.size(), std::vector<Scores>(recognizers.size()));
   for (int i : scored)
     samples.truth.push_back(samples.labels.Id(set.views[i].label));
+  // A sample leaks when the fold model that scores it learned its source
+  // view: the copies and turned views of an object's single view.
+  if (set.source.size() == set.views.size()) {
+    for (int i : scored) {
+      const int source = set.source[i];
+      samples.leaked.push_back(set.plan.train[source] &&
+                               set.plan.fold[source] != set.plan.fold[i]);
+    }
+  }
 
   for (size_t r = 0; r < recognizers.size(); ++r) {
     Recognizer& recognizer = *recognizers[r];

@@ -119,7 +119,9 @@ bool CanLearnFrom(const Recognizer& recognizer, const View& view);
 // returns the fusion's samples:
 // every scored view of `set` that is a sample, with the scores of all
 // recognizers mapped to the objects of the training views (`names` are the
-// recognizers' specs, in order). Afterwards each recognizer holds its final
+// recognizers' specs, in order), each flagged as leaked
+// (FusionSamples::leaked) when the model that scored it learned its source
+// view. Afterwards each recognizer holds its final
 // model, trained on the training views it can learn from; a recognizer that can
 // learn from none is left untrained and scores nothing (CannotScore) in the
 // samples. Throws objrec::Error like the recognizers' training.

@@ -72,6 +72,8 @@ TEST(StackingTest, NoSampleIsScoredByAModelThatLearnedItOrItsSource) {
     }
     // The final models learned exactly the 12 training views.
     EXPECT_EQ(a.trained_ids().size(), 12u);
+    // No sample leaked.
+    EXPECT_EQ(samples.leaked, std::vector<bool>(36, false));
     samples.Check();
   }
 }
@@ -90,6 +92,11 @@ TEST(StackingTest, ASingleViewObjectIsOnlySampledThroughItsCopies) {
   // leak of the stacking, documented in stacking.h.
   EXPECT_EQ(violations.load(), 5);
   EXPECT_EQ(samples.scores.size(), 9u + 18u + 5u);
+  // Exactly those five are flagged as leaked.
+  ASSERT_EQ(samples.leaked.size(), samples.scores.size());
+  const ObjectId obj7 = samples.labels.Id("obj7");
+  for (size_t s = 0; s < samples.scores.size(); ++s)
+    EXPECT_EQ(samples.leaked[s], samples.truth[s] == obj7) << s;
 }
 
 TEST(StackingTest, OnlySingleViewsGiveOneFoldOfCopies) {
@@ -165,6 +172,15 @@ TEST(StackingTest, TurnedViewsAreLearnedInTheirViewsFoldOnly) {
     EXPECT_EQ(violations.load(), 5 + 1);
     EXPECT_EQ(samples.scores.size(),
               12u + 24u + 5u + (turned_samples ? 13u : 0u));
+    // The samples of the single view, its copies and (as a sample) its
+    // turned view, are the leaked ones.
+    const ObjectId obj7 = samples.labels.Id("obj7");
+    int leaked = 0;
+    for (size_t s = 0; s < samples.scores.size(); ++s) {
+      EXPECT_EQ(samples.leaked.at(s), samples.truth[s] == obj7) << s;
+      leaked += samples.leaked[s];
+    }
+    EXPECT_EQ(leaked, turned_samples ? 6 : 5);
   }
 
   options.turned_views = {1.2};

@@ -74,6 +74,9 @@ std::string TrainingText(const RecognitionTrainingOptions& options) {
   // (without turned views) count as trained with other options.
   text +=
       "turned_views " + TurnedViewsText(options.stacking.turned_views) + "\n";
+  // The same for the simulated failures.
+  text += "failure_copies " + std::to_string(f.failure_copies) +
+          "\nfailure_probability " + FormatNumber(f.failure_probability) + "\n";
   // A given fusion is the stored one (StoredTrainingOptions reads it back);
   // TrainGallery compares the blobs.
   if (options.fusion_model) text += "fusion_model given\n";
@@ -261,6 +264,16 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
       const double f = std::strtod(value.c_str(), &end);
       if (end && *end == '\0' && f >= 0 && f <= 0.5)
         options.stacking.unknown_objects = f;
+    } else if (key == "failure_copies") {
+      char* end = nullptr;
+      const long n = std::strtol(value.c_str(), &end, 10);
+      if (end && *end == '\0' && n >= 0 && n <= 8)
+        options.fusion.failure_copies = static_cast<int>(n);
+    } else if (key == "failure_probability") {
+      char* end = nullptr;
+      const double p = std::strtod(value.c_str(), &end);
+      if (end && *end == '\0' && p > 0 && p < 1)
+        options.fusion.failure_probability = p;
     } else if (key == "turned_views") {
       // A list that does not parse (edited text) keeps the default.
       try {
