@@ -9,6 +9,16 @@
 namespace objrec {
 namespace {
 
+// Objects obj100, obj101, ... (`m` of them) and `recognizers`, no samples yet.
+FusionSamples NoSamples(int m, const std::vector<std::string>& recognizers) {
+  FusionSamples samples;
+  std::vector<std::string> labels;
+  for (int j = 0; j < m; ++j) labels.push_back("obj" + std::to_string(100 + j));
+  samples.labels = LabelSet(labels);
+  samples.recognizers = recognizers;
+  return samples;
+}
+
 // Two recognizers over `m` objects: the first sees even objects clearly and
 // odd ones barely, the second the other way round (and abstains on 10 % of
 // the candidates); a third is pure noise with distance polarity. Knowing
@@ -17,11 +27,7 @@ FusionSamples MakeSamples(int m, int per_object, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  FusionSamples samples;
-  std::vector<std::string> labels;
-  for (int j = 0; j < m; ++j) labels.push_back("obj" + std::to_string(100 + j));
-  samples.labels = LabelSet(labels);
-  samples.recognizers = {"even", "odd", "noise"};
+  FusionSamples samples = NoSamples(m, {"even", "odd", "noise"});
   for (int t = 0; t < m; ++t) {
     for (int k = 0; k < per_object; ++k) {
       std::vector<Scores> scores;
@@ -466,11 +472,7 @@ FusionSamples MakeLeakySamples(int m, int per_object, double wrong,
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  FusionSamples samples;
-  std::vector<std::string> labels;
-  for (int j = 0; j < m; ++j) labels.push_back("obj" + std::to_string(100 + j));
-  samples.labels = LabelSet(labels);
-  samples.recognizers = {"sure", "a", "b", "c", "d"};
+  FusionSamples samples = NoSamples(m, {"sure", "a", "b", "c", "d"});
   for (int t = 0; t < m; ++t) {
     for (int k = 0; k < per_object; ++k) {
       std::vector<Scores> scores;
