@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -103,6 +104,24 @@ StoredModels CurrentModels(const Gallery& gallery) {
                 std::to_string(stored->revision) + ", the gallery is at " +
                 std::to_string(revision) + "); run: " + TrainCommand(gallery));
   return std::move(*stored);
+}
+
+// A stored option's value in [low, high]. Stored by this objrec; a value
+// that does not parse (the gallery's text was edited) gives nullopt, which
+// keeps the default.
+std::optional<int> StoredInteger(const std::string& value, int low, int high) {
+  char* end = nullptr;
+  const long n = std::strtol(value.c_str(), &end, 10);
+  if (!end || *end != '\0' || n < low || n > high) return std::nullopt;
+  return static_cast<int>(n);
+}
+
+std::optional<double> StoredNumber(const std::string& value, double low,
+                                   double high) {
+  char* end = nullptr;
+  const double x = std::strtod(value.c_str(), &end);
+  if (!end || *end != '\0' || !(x >= low && x <= high)) return std::nullopt;
+  return x;
 }
 
 }  // namespace
@@ -253,27 +272,17 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
     } else if (key == "per_object") {
       options.fusion.per_object = value == "1";
     } else if (key == "unknown_negatives") {
-      // Stored by this objrec; a value that does not parse (the gallery's
-      // text was edited) keeps the default.
-      char* end = nullptr;
-      const long n = std::strtol(value.c_str(), &end, 10);
-      if (end && *end == '\0' && n >= 0 && n <= 1000)
-        options.fusion.unknown_negatives = static_cast<int>(n);
+      if (const auto n = StoredInteger(value, 0, 1000))
+        options.fusion.unknown_negatives = *n;
     } else if (key == "unknown_objects") {
-      char* end = nullptr;
-      const double f = std::strtod(value.c_str(), &end);
-      if (end && *end == '\0' && f >= 0 && f <= 0.5)
-        options.stacking.unknown_objects = f;
+      if (const auto f = StoredNumber(value, 0, 0.5))
+        options.stacking.unknown_objects = *f;
     } else if (key == "failure_copies") {
-      char* end = nullptr;
-      const long n = std::strtol(value.c_str(), &end, 10);
-      if (end && *end == '\0' && n >= 0 && n <= 8)
-        options.fusion.failure_copies = static_cast<int>(n);
+      if (const auto n = StoredInteger(value, 0, 8))
+        options.fusion.failure_copies = *n;
     } else if (key == "failure_probability") {
-      char* end = nullptr;
-      const double p = std::strtod(value.c_str(), &end);
-      if (end && *end == '\0' && p > 0 && p < 1)
-        options.fusion.failure_probability = p;
+      if (const auto p = StoredNumber(value, 0, 1); p && *p > 0 && *p < 1)
+        options.fusion.failure_probability = *p;
     } else if (key == "turned_views") {
       // A list that does not parse (edited text) keeps the default.
       try {
