@@ -195,16 +195,24 @@ FusionModel& FusionModel::operator=(FusionModel&&) noexcept = default;
 
 bool FusionModel::GalleryIndependent() const { return options_.Shared(); }
 
-FusionModel::TrainingRows FusionModel::MakeRows(
-    const FusionSamples& all_samples, const std::vector<int>& subset,
-    uint64_t failure_seed) const {
-  // The subset, and its failure copies when asked for.
-  FusionSamples samples = all_samples.Subset(subset);
-  if (options_.failure_copies > 0 && !samples.leaked.empty())
-    samples = AddFailureCopies(samples, options_.failure_copies,
-                               options_.failure_probability, failure_seed);
+FusionModel::TrainingRows FusionModel::MakeRows(const FusionSamples& samples,
+                                                const std::vector<int>& subset,
+                                                uint64_t failure_seed) const {
+  if (options_.failure_copies == 0 || samples.leaked.empty())
+    return RowsOf(samples, subset);
+  // The subset and its failure copies.
+  const FusionSamples with_copies =
+      AddFailureCopies(samples.Subset(subset), options_.failure_copies,
+                       options_.failure_probability, failure_seed);
+  std::vector<int> all(with_copies.scores.size());
+  std::iota(all.begin(), all.end(), 0);
+  return RowsOf(with_copies, all);
+}
+
+FusionModel::TrainingRows FusionModel::RowsOf(
+    const FusionSamples& samples, const std::vector<int>& subset) const {
   TrainingRows out;
-  for (size_t i = 0; i < samples.scores.size(); ++i) {
+  for (int i : subset) {
     const std::vector<Scores>& scores = samples.scores[i];
     if (options_.features == FusionFeatures::kRank) {
       out.rows.push_back(RankFeatures(scores, options_.score_features));
@@ -304,6 +312,7 @@ FusionSamples AddFailureCopies(const FusionSamples& samples, int copies,
   RequireInRange("fusion: failure probability", probability, 0.0, 1.0,
                  Ends::kOpen);
   FusionSamples out = samples;
+  if (samples.leaked.empty()) return out;
   const int n = static_cast<int>(samples.scores.size());
   // Per object, its samples: a partner is drawn from those of the others.
   std::vector<std::vector<int>> by_object(samples.labels.size());
@@ -314,7 +323,7 @@ FusionSamples AddFailureCopies(const FusionSamples& samples, int copies,
     for (int i = 0; i < n; ++i) {
       const ObjectId truth = samples.truth[i];
       const int others = n - static_cast<int>(by_object[truth].size());
-      if (samples.leaked.empty() || !samples.leaked[i] || others == 0 ||
+      if (!samples.leaked[i] || others == 0 ||
           !Scored(samples.scores[i], truth))
         continue;
       std::vector<Scores> scores = samples.scores[i];

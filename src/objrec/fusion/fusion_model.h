@@ -204,6 +204,9 @@ class FusionModel {
   TrainingRows MakeRows(const FusionSamples& samples,
                         const std::vector<int>& subset,
                         uint64_t failure_seed) const;
+  // The training rows of exactly the samples of `subset`.
+  TrainingRows RowsOf(const FusionSamples& samples,
+                      const std::vector<int>& subset) const;
   // Trains scaler and classifiers from rows.
   void Fit(const TrainingRows& rows, int num_objects,
            const TrainingContext& context);
