@@ -132,6 +132,10 @@ expect_error "eval fusion: a classifier parameter without its type" "classifier 
   "$objrec" eval fusion --fixed-views 0 --classifier cost=3,svm --dataset "$h/ds_nul"
 expect_error "eval fusion: a classifier parameter out of range" "svm cost must be in" \
   "$objrec" eval fusion --fixed-views 0 --classifier svm:cost=0 --dataset "$h/ds_nul"
+expect_error "eval fusion: failure rank 1 (nothing below the best to drop to)" "failure_rank must be 0" \
+  "$objrec" eval fusion --fixed-views 0 --failure-rank 1 --dataset "$h/ds_nul"
+expect_error "eval fusion: failure rank out of range" "failure-rank" \
+  "$objrec" eval fusion --fixed-views 0 --failure-rank 1001 --dataset "$h/ds_nul"
 expect_error "eval fusion: a cross-object fusion of rank features" "a cross-object fusion needs a first fusion shared by all objects" \
   "$objrec" eval fusion --fixed-views 0 --features rank --cross-object-views 0,180 --dataset "$h/ds_nul"
 

@@ -31,6 +31,7 @@ struct EvalFusionArgs {
   int unknown_negatives = FusionOptions().unknown_negatives;
   int failure_copies = FusionOptions().failure_copies;
   double failure_probability = FusionOptions().failure_probability;
+  int failure_rank = FusionOptions().failure_rank;
   StackingOptions stacking;
   std::string turned_views = TurnedViewsText(StackingOptions().turned_views);
   bool no_turned_view_samples = false;
@@ -80,6 +81,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
       fusion.unknown_negatives = args.unknown_negatives;
       fusion.failure_copies = args.failure_copies;
       fusion.failure_probability = args.failure_probability;
+      fusion.failure_rank = args.failure_rank;
       options.fusions.push_back(fusion);
     }
   }
@@ -203,16 +205,22 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
   command
       ->add_option("--failure-copies", args->failure_copies,
                    "the fusion also learns from this many copies of each "
-                   "sample with some recognizers' scores swapped for another "
-                   "object's (simulated failures; 0 = none)")
+                   "sample of a single-view object in which some recognizers "
+                   "fail (simulated failures; 0 = none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 8));
   command
       ->add_option("--failure-probability", args->failure_probability,
-                   "in those copies, the chance that a recognizer's scores "
-                   "are swapped")
+                   "in those copies, the chance that a recognizer fails")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 0.99));
+  command
+      ->add_option("--failure-rank", args->failure_rank,
+                   "a failing recognizer ranks the true object lower, at "
+                   "most this low (1 is the best; 0 = it gets another "
+                   "object's scores instead)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   command
       ->add_option("--unknown-objects", args->stacking.unknown_objects,
                    "hold this fraction of the training objects out of one "

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <string>
 
 #include "objrec/core/error.h"
 #include "objrec/core/random.h"
@@ -15,8 +16,10 @@ namespace {
 // 2: trees and perceptrons in objrec's own form (ml_models.h), not
 // OpenCV's YAML. 3: FusionOptions::unknown_negatives is stored (version 2
 // models read as 0, which is how they were trained). 4: failure_copies and
-// failure_probability are stored (older models read as 0 copies).
-constexpr uint32_t kVersion = 4;
+// failure_probability are stored (older models read as 0 copies). 5:
+// failure_rank is stored (version 4 models read as 0, the swap they were
+// trained with).
+constexpr uint32_t kVersion = 5;
 constexpr uint32_t kOldestVersion = 2;
 // Seed purposes (TrainingContext::Derive).
 constexpr uint64_t kClassifierSeed = 0xc1a5;
@@ -46,6 +49,7 @@ void WriteOptions(BlobWriter& w, const FusionOptions& o) {
   w.Write<int32_t>(o.unknown_negatives);
   w.Write<int32_t>(o.failure_copies);
   w.Write(o.failure_probability);
+  w.Write<int32_t>(o.failure_rank);
 }
 
 FusionOptions ReadOptions(BlobReader& r) {
@@ -81,8 +85,38 @@ FusionOptions ReadOptions(BlobReader& r) {
     o.failure_copies = r.Read<int32_t>();
     o.failure_probability = r.Read<double>();
   }
+  o.failure_rank = r.version() >= 5 ? r.Read<int32_t>() : 0;
   o.Check();
   return o;
+}
+
+void CheckFailureRank(int rank) {
+  if (rank != 0 && (rank < 2 || rank > 1000))
+    throw Error(
+        "fusion: failure_rank must be 0 (another object's scores) "
+        "or in [2, 1000], got " +
+        std::to_string(rank));
+}
+
+// AddFailureCopies' demotion: moves `truth` in `s`'s ranking to a position
+// drawn uniformly from those below its own, down to `rank` (1 is the
+// best); the objects it passes move up one place each. The values stay in
+// their ranked order: each place keeps its value, so only which object
+// holds it changes. False (and `s` unchanged) when `truth` is not scored
+// or already at `rank` or below.
+bool Demote(Scores& s, ObjectId truth, int rank, std::mt19937_64& rng) {
+  std::vector<ObjectId> ranking = s.Ranking();
+  const int own = static_cast<int>(
+      std::find(ranking.begin(), ranking.end(), truth) - ranking.begin());
+  const int lowest = std::min(rank, static_cast<int>(ranking.size())) - 1;
+  if (own >= lowest) return false;
+  const int to = std::uniform_int_distribution<int>(own + 1, lowest)(rng);
+  std::vector<double> ranked;
+  for (ObjectId o : ranking) ranked.push_back(s.values[o]);
+  ranking.erase(ranking.begin() + own);
+  ranking.insert(ranking.begin() + to, truth);
+  for (size_t k = 0; k < ranking.size(); ++k) s.values[ranking[k]] = ranked[k];
+  return true;
 }
 
 // `scores` as if `object` were not in the gallery: no recognizer has a
@@ -135,6 +169,7 @@ void FusionOptions::Check() const {
   RequireInRange("fusion: failure_copies", failure_copies, 0, 8);
   RequireInRange("fusion: failure_probability", failure_probability, 0.0, 1.0,
                  Ends::kOpen);
+  CheckFailureRank(failure_rank);
 }
 
 std::string FusionOptions::Name() const {
@@ -201,9 +236,9 @@ FusionModel::TrainingRows FusionModel::MakeRows(const FusionSamples& samples,
   if (options_.failure_copies == 0 || samples.leaked.empty())
     return RowsOf(samples, subset);
   // The subset and its failure copies.
-  const FusionSamples with_copies =
-      AddFailureCopies(samples.Subset(subset), options_.failure_copies,
-                       options_.failure_probability, failure_seed);
+  const FusionSamples with_copies = AddFailureCopies(
+      samples.Subset(subset), options_.failure_copies,
+      options_.failure_probability, options_.failure_rank, failure_seed);
   std::vector<int> all(with_copies.scores.size());
   std::iota(all.begin(), all.end(), 0);
   return RowsOf(with_copies, all);
@@ -306,15 +341,17 @@ void FusionModel::Fit(const TrainingRows& input, int num_objects,
 }
 
 FusionSamples AddFailureCopies(const FusionSamples& samples, int copies,
-                               double probability, uint64_t seed) {
+                               double probability, int rank, uint64_t seed) {
   samples.Check();
   RequireInRange("fusion: failure copies", copies, 0, 8);
   RequireInRange("fusion: failure probability", probability, 0.0, 1.0,
                  Ends::kOpen);
+  CheckFailureRank(rank);
   FusionSamples out = samples;
   if (samples.leaked.empty()) return out;
   const int n = static_cast<int>(samples.scores.size());
-  // Per object, its samples: a partner is drawn from those of the others.
+  // Per object, its samples: a swap's partner is drawn from those of the
+  // others.
   std::vector<std::vector<int>> by_object(samples.labels.size());
   for (int i = 0; i < n; ++i) by_object[samples.truth[i]].push_back(i);
   std::mt19937_64 rng(seed);
@@ -323,13 +360,17 @@ FusionSamples AddFailureCopies(const FusionSamples& samples, int copies,
     for (int i = 0; i < n; ++i) {
       const ObjectId truth = samples.truth[i];
       const int others = n - static_cast<int>(by_object[truth].size());
-      if (!samples.leaked[i] || others == 0 ||
+      if (!samples.leaked[i] || (rank == 0 && others == 0) ||
           !Scored(samples.scores[i], truth))
         continue;
       std::vector<Scores> scores = samples.scores[i];
       bool replaced = false;
       for (size_t r = 0; r < scores.size(); ++r) {
         if (unit(rng) >= probability) continue;
+        if (rank > 0) {
+          replaced |= Demote(scores[r], truth, rank, rng);
+          continue;
+        }
         // The k-th sample, in order, of an object other than `truth`: k
         // plus the samples of `truth` (ascending) at or before it.
         int partner = std::uniform_int_distribution<int>(0, others - 1)(rng);

@@ -57,20 +57,27 @@ struct FusionOptions {
   int unknown_negatives = 0;
   // Simulated recognizer failures (ours): Train() learns from
   // failure_copies more copies of every leaked sample (FusionSamples::leaked:
-  // those of objects with a single view), in each of which every recognizer's
-  // scores are, with probability failure_probability, those of a random sample
-  // of another object, as if that recognizer had taken the view for that object
-  // (AddFailureCopies). With one view per object the samples are copies of
-  // views the recognizers learned (the leak of fusion/stacking.h), on which
-  // nearly every recognizer is right: the fusion then follows whichever
-  // recognizer is most sure, and a new side of an object fools it. The
-  // copies show it views on which one recognizer is wrong and the others
-  // are right. Samples of objects with several views are real held-out
-  // views and get no copies. Chosen on COIL-100's objects 2-31 with the full
-  // gallery (bench/results.md, "Simulated recognizer failures"). Default 1 copy
-  // at 0.2; failure_copies in [0, 8] (0 is off), failure_probability in (0, 1).
+  // those of objects with a single view), in each of which every recognizer
+  // fails with probability failure_probability (AddFailureCopies). With
+  // one view per object the samples are copies of views the recognizers
+  // learned (the leak of fusion/stacking.h), on which nearly every
+  // recognizer is right: the fusion then follows whichever recognizer is
+  // most sure, and a new side of an object fools it. The copies show it
+  // views on which one recognizer is wrong and the others are right.
+  // failure_rank says how a recognizer fails: its true object drops to a
+  // rank drawn uniformly from those below its own down to failure_rank (1
+  // is the best; the objects it passes move up), as on a side of the
+  // object it never saw; 0 instead gives it the scores of a random sample
+  // of another object, as if it had taken the view for that one (the
+  // kind of version 4 models). Samples of objects with several views are
+  // real held-out views and get no copies. Chosen on COIL-100's objects
+  // 2-31 with the full gallery (bench/results.md, "Simulated recognizer
+  // failures" and "Failures that demote the true object"). Default 1 copy
+  // at 0.2, rank 4; failure_copies in [0, 8] (0 is off),
+  // failure_probability in (0, 1), failure_rank 0 or [2, 1000].
   int failure_copies = 1;
   double failure_probability = 0.2;
+  int failure_rank = 4;
   // kRank: each object's classifier learns from all its positives and at
   // most this many negatives, drawn at random (0 = all, paper A; default 0).
   int max_negatives = 0;
@@ -126,14 +133,18 @@ struct FusionSamples {
 
 // `samples` followed by `copies` copies of each leaked sample whose own
 // object some recognizer scored (FusionOptions::failure_copies), in order,
-// in which each recognizer's scores are replaced, with probability
-// `probability`, by that recognizer's scores of a random sample of another
-// object. A copy in which no recognizer was replaced is left out; the
-// copies count as leaked.
+// in which each recognizer fails with probability `probability`. With
+// `rank` >= 2 a failing recognizer's true object moves to a rank drawn
+// uniformly from those below its own down to `rank` (1 is the best): the
+// objects it passes move up one place each, and each place keeps its
+// value; a recognizer that already ranks the true object at `rank` or
+// below, or does not score it, is left alone. With `rank` 0 its scores
+// are replaced by its scores of a random sample of another object. A copy
+// in which no recognizer failed is left out; the copies count as leaked.
 // Deterministic given `seed`. Throws objrec::Error for inconsistent samples
-// or values out of range.
+// or values out of range (see FusionOptions).
 FusionSamples AddFailureCopies(const FusionSamples& samples, int copies,
-                               double probability, uint64_t seed);
+                               double probability, int rank, uint64_t seed);
 
 // The fused answer for one candidate.
 struct FusionDecision {

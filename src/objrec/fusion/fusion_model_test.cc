@@ -320,21 +320,27 @@ TEST(FusionModelTest, OlderModelsStillLoad) {
   model.Train(train, {&pool, 1});
   // Magic (4 bytes), kind "fusion" (8 + 6), version (4), then 82 bytes of
   // options before unknown_negatives (4 bytes, version 3 on), then
-  // failure_copies and failure_probability (4 + 8, version 4 on).
+  // failure_copies and failure_probability (4 + 8, version 4 on), then
+  // failure_rank (4, version 5 on).
   const std::vector<uint8_t> blob = model.Save();
   const size_t version_at = 4 + 8 + 6, field_at = version_at + 4 + 82;
-  ASSERT_EQ(blob[version_at], 4);
+  ASSERT_EQ(blob[version_at], 5);
+  std::vector<uint8_t> four = blob;
+  four[version_at] = 4;
+  four.erase(four.begin() + field_at + 16, four.begin() + field_at + 20);
   std::vector<uint8_t> three = blob;
   three[version_at] = 3;
-  three.erase(three.begin() + field_at + 4, three.begin() + field_at + 16);
+  three.erase(three.begin() + field_at + 4, three.begin() + field_at + 20);
   std::vector<uint8_t> two = blob;
   two[version_at] = 2;
-  two.erase(two.begin() + field_at, two.begin() + field_at + 16);
-  for (const std::vector<uint8_t>* old_blob : {&three, &two}) {
+  two.erase(two.begin() + field_at, two.begin() + field_at + 20);
+  for (const std::vector<uint8_t>* old_blob : {&four, &three, &two}) {
     FusionModel old;
     old.Load(*old_blob);
     EXPECT_EQ(old.options().unknown_negatives, 0);
     EXPECT_EQ(old.options().failure_copies, 0);
+    // Version 4 models were trained with swapped scores.
+    EXPECT_EQ(old.options().failure_rank, 0);
     for (const std::vector<Scores>& scores : train.scores)
       EXPECT_EQ(old.Confidences(scores), model.Confidences(scores));
   }
@@ -343,12 +349,14 @@ TEST(FusionModelTest, OlderModelsStillLoad) {
   // The new fields round-trip.
   options.failure_copies = 3;
   options.failure_probability = 0.35;
+  options.failure_rank = 7;
   FusionModel with_copies(options);
   with_copies.Train(train, {&pool, 1});
   FusionModel loaded;
   loaded.Load(with_copies.Save());
   EXPECT_EQ(loaded.options().failure_copies, 3);
   EXPECT_EQ(loaded.options().failure_probability, 0.35);
+  EXPECT_EQ(loaded.options().failure_rank, 7);
 }
 
 bool SameScores(const Scores& a, const Scores& b) {
@@ -387,7 +395,7 @@ FusionSamples Leaked(FusionSamples samples, bool alternate = false) {
 TEST(FusionModelTest, FailureCopiesSwapScoresForAnotherObjects) {
   const FusionSamples samples = Leaked(MakeSamples(5, 6, 3));
   const int n = static_cast<int>(samples.scores.size());
-  const FusionSamples out = AddFailureCopies(samples, 2, 0.3, 11);
+  const FusionSamples out = AddFailureCopies(samples, 2, 0.3, 0, 11);
   // The originals first, unchanged, then at most 2 copies of each.
   ASSERT_GT(out.scores.size(), samples.scores.size());
   ASSERT_LE(out.scores.size(), 3 * samples.scores.size());
@@ -427,29 +435,130 @@ TEST(FusionModelTest, FailureCopiesSwapScoresForAnotherObjects) {
   EXPECT_GT(rate, 0.3);
   EXPECT_LT(rate, 0.7);
   // Deterministic given the seed, and another seed draws other copies.
-  const FusionSamples again = AddFailureCopies(samples, 2, 0.3, 11);
+  const FusionSamples again = AddFailureCopies(samples, 2, 0.3, 0, 11);
   EXPECT_EQ(again.truth, out.truth);
   for (size_t c = 0; c < out.scores.size(); ++c)
     EXPECT_EQ(Sources(samples, again.scores[c]),
               Sources(samples, out.scores[c]));
-  const FusionSamples other = AddFailureCopies(samples, 2, 0.3, 12);
+  const FusionSamples other = AddFailureCopies(samples, 2, 0.3, 0, 12);
   bool differs = other.scores.size() != out.scores.size();
   for (size_t c = n; !differs && c < out.scores.size(); ++c)
     differs =
         Sources(samples, other.scores[c]) != Sources(samples, out.scores[c]);
   EXPECT_TRUE(differs);
   EXPECT_EQ(out.leaked, std::vector<bool>(out.scores.size(), true));
-  EXPECT_THROW(AddFailureCopies(samples, 1, 0.0, 1), Error);
-  EXPECT_THROW(AddFailureCopies(samples, 9, 0.2, 1), Error);
+  EXPECT_THROW(AddFailureCopies(samples, 1, 0.0, 0, 1), Error);
+  EXPECT_THROW(AddFailureCopies(samples, 9, 0.2, 0, 1), Error);
+  EXPECT_THROW(AddFailureCopies(samples, 1, 0.2, 1, 1), Error);
+  EXPECT_THROW(AddFailureCopies(samples, 1, 0.2, 1001, 1), Error);
+  EXPECT_THROW(AddFailureCopies(samples, 1, 0.2, -1, 1), Error);
+}
+
+// `s`'s ranking, best first, without `object`.
+std::vector<ObjectId> RankingWithout(const Scores& s, ObjectId object) {
+  std::vector<ObjectId> ranking = s.Ranking();
+  ranking.erase(std::find(ranking.begin(), ranking.end(), object));
+  return ranking;
+}
+
+int RankOf(const Scores& s, ObjectId object) {
+  const std::vector<ObjectId> ranking = s.Ranking();
+  return static_cast<int>(std::find(ranking.begin(), ranking.end(), object) -
+                          ranking.begin());
+}
+
+TEST(FusionModelTest, FailureCopiesDemoteTheTrueObject) {
+  // 8 objects, so that rank 4 leaves room below.
+  const FusionSamples samples = Leaked(MakeSamples(8, 5, 3));
+  const int n = static_cast<int>(samples.scores.size());
+  const FusionSamples out = AddFailureCopies(samples, 3, 0.4, 4, 21);
+  ASSERT_GT(out.scores.size(), samples.scores.size());
+  for (int i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r)
+      EXPECT_TRUE(SameScores(out.scores[i][r], samples.scores[i][r]));
+  // Copy c of sample i: the copies of one round follow the samples in order.
+  std::vector<int> source;
+  for (int copy = 0; copy < 3; ++copy)
+    for (int i = 0; i < n; ++i) source.push_back(i);
+  int demoted = 0, kept = 0;
+  std::vector<int> to_rank(8, 0);
+  size_t next = 0;
+  for (size_t c = n; c < out.scores.size(); ++c) {
+    // Find the sample this copy was made of: the next one whose recognizers
+    // each either equal the copy's or rank the same values in the same
+    // order with only the true object moved.
+    const ObjectId truth = out.truth[c];
+    int copy_demotions = 0;
+    bool matched = false;
+    for (; next < source.size() && !matched; ++next) {
+      const std::vector<Scores>& original = samples.scores[source[next]];
+      if (samples.truth[source[next]] != truth) continue;
+      bool all = true;
+      copy_demotions = 0;
+      for (int r = 0; r < 3 && all; ++r) {
+        const Scores& a = original[r];
+        const Scores& b = out.scores[c][r];
+        if (SameScores(a, b)) continue;
+        std::vector<double> va = a.values, vb = b.values;
+        std::sort(va.begin(), va.end());
+        std::sort(vb.begin(), vb.end());
+        const int from = RankOf(a, truth), to = RankOf(b, truth);
+        all = va == vb && a.valid == b.valid && to > from && to <= 3 &&
+              RankingWithout(a, truth) == RankingWithout(b, truth);
+        if (all) {
+          ++copy_demotions;
+          ++to_rank[to];
+        }
+      }
+      matched = all && copy_demotions > 0;
+    }
+    ASSERT_TRUE(matched) << "copy " << c << " is no demotion of a sample";
+    demoted += copy_demotions;
+    kept += 3 - copy_demotions;
+  }
+  // Every drawn rank below the top occurs, none beyond rank 4 (index 3).
+  EXPECT_GT(to_rank[1], 0);
+  EXPECT_GT(to_rank[2], 0);
+  EXPECT_GT(to_rank[3], 0);
+  const double rate = static_cast<double>(demoted) / (demoted + kept);
+  EXPECT_GT(rate, 0.4);
+  EXPECT_LT(rate, 0.8);
+  EXPECT_EQ(out.leaked, std::vector<bool>(out.scores.size(), true));
+  // Deterministic given the seed.
+  const FusionSamples again = AddFailureCopies(samples, 3, 0.4, 4, 21);
+  ASSERT_EQ(again.scores.size(), out.scores.size());
+  for (size_t c = 0; c < out.scores.size(); ++c)
+    for (int r = 0; r < 3; ++r)
+      EXPECT_TRUE(SameScores(again.scores[c][r], out.scores[c][r]));
+  // A recognizer that ranks the true object at `rank` or below is left
+  // alone: one sample of object 0, third under both recognizers, gets no
+  // copy with rank 3; with rank 4 its copies rank it fourth.
+  FusionSamples third = NoSamples(5, {"a", "b"});
+  Scores s = Scores::Make(5, Polarity::kSimilarity);
+  s.values = {0.5, 0.9, 0.7, 0.1, 0.0};
+  third.scores.push_back({s, s});
+  third.truth.push_back(0);
+  third.leaked.push_back(true);
+  EXPECT_EQ(AddFailureCopies(third, 8, 0.9, 3, 5).scores.size(), 1u);
+  const FusionSamples fourth = AddFailureCopies(third, 8, 0.9, 4, 5);
+  ASSERT_GT(fourth.scores.size(), 1u);
+  for (size_t c = 1; c < fourth.scores.size(); ++c)
+    for (const Scores& demoted : fourth.scores[c])
+      if (!SameScores(demoted, s)) {
+        EXPECT_EQ(demoted.Ranking(), (std::vector<ObjectId>{1, 2, 3, 0, 4}));
+        EXPECT_EQ(demoted.values,
+                  (std::vector<double>{0.1, 0.9, 0.7, 0.5, 0.0}));
+      }
 }
 
 TEST(FusionModelTest, FailureCopiesAreOfLeakedSamplesOnly) {
   // Unflagged samples (real held-out views) get none.
   const FusionSamples honest = MakeSamples(5, 6, 3);
-  EXPECT_EQ(AddFailureCopies(honest, 8, 0.9, 1).scores.size(),
-            honest.scores.size());
+  for (const int rank : {0, 4})
+    EXPECT_EQ(AddFailureCopies(honest, 8, 0.9, rank, 1).scores.size(),
+              honest.scores.size());
   const FusionSamples half = Leaked(MakeSamples(5, 6, 3), true);
-  const FusionSamples out = AddFailureCopies(half, 1, 0.9, 1);
+  const FusionSamples out = AddFailureCopies(half, 1, 0.9, 0, 1);
   ASSERT_GT(out.scores.size(), half.scores.size());
   // A copy's kept recognizers come from a leaked (even) sample.
   int from_leaked = 0, from_honest = 0;
@@ -494,24 +603,29 @@ FusionSamples MakeLeakySamples(int m, int per_object, double wrong,
 
 TEST(FusionModelTest, FailureCopiesTeachThatOneRecognizerCanBeWrong) {
   ThreadPool pool(2);
-  double gain = 0;
-  for (const uint64_t seed : {1, 3, 5, 7}) {
-    const FusionSamples train = Leaked(MakeLeakySamples(12, 8, 0.0, seed));
-    const FusionSamples test = MakeLeakySamples(12, 50, 0.5, seed + 1);
-    FusionOptions options;
-    options.failure_copies = 0;
-    FusionModel without(options);
-    without.Train(train, {&pool, 1});
-    options.failure_copies = 1;
-    FusionModel with(options);
-    with.Train(train, {&pool, 1});
-    const double a = Accuracy(without, test), b = Accuracy(with, test);
-    std::printf("seed %d: without failure copies %.3f, with %.3f\n",
-                static_cast<int>(seed), a, b);
-    gain += (b - a) / 4;
+  // Both kinds of failure: demotion (the default rank) and swapped scores.
+  for (const int rank : {FusionOptions().failure_rank, 0}) {
+    double gain = 0;
+    for (const uint64_t seed : {1, 3, 5, 7}) {
+      const FusionSamples train = Leaked(MakeLeakySamples(12, 8, 0.0, seed));
+      const FusionSamples test = MakeLeakySamples(12, 50, 0.5, seed + 1);
+      FusionOptions options;
+      options.failure_copies = 0;
+      FusionModel without(options);
+      without.Train(train, {&pool, 1});
+      options.failure_copies = 1;
+      options.failure_rank = rank;
+      FusionModel with(options);
+      with.Train(train, {&pool, 1});
+      const double a = Accuracy(without, test), b = Accuracy(with, test);
+      std::printf("rank %d, seed %d: without failure copies %.3f, with %.3f\n",
+                  rank, static_cast<int>(seed), a, b);
+      gain += (b - a) / 4;
+    }
+    // Measured: demotion to rank 4 +2.6 to +7.4 points (+5.1 on average),
+    // swapped scores +1.2 to +3.3 (+1.9).
+    EXPECT_GE(gain, rank == 0 ? 0.01 : 0.03) << "rank " << rank;
   }
-  // Measured: +1.2 to +3.3 points, +1.9 on average.
-  EXPECT_GE(gain, 0.01);
 }
 
 TEST(FusionModelTest, FailureCopiesLeaveHeldOutObjectsAlone) {
@@ -519,13 +633,16 @@ TEST(FusionModelTest, FailureCopiesLeaveHeldOutObjectsAlone) {
   // their samples. With a single object among the samples there is no
   // other to swap in.
   const FusionSamples samples = Leaked(HoldOut(MakeSamples(5, 4, 2), 3));
-  const FusionSamples out = AddFailureCopies(samples, 8, 0.9, 5);
-  for (size_t c = samples.scores.size(); c < out.scores.size(); ++c)
-    EXPECT_LT(out.truth[c], 3);
-  EXPECT_GT(out.scores.size(), samples.scores.size());
+  for (const int rank : {0, 4}) {
+    const FusionSamples out = AddFailureCopies(samples, 8, 0.9, rank, 5);
+    for (size_t c = samples.scores.size(); c < out.scores.size(); ++c)
+      EXPECT_LT(out.truth[c], 3);
+    EXPECT_GT(out.scores.size(), samples.scores.size());
+  }
   FusionSamples one = Leaked(MakeSamples(2, 3, 1));
   for (ObjectId& t : one.truth) t = 0;
-  EXPECT_EQ(AddFailureCopies(one, 4, 0.5, 1).scores.size(), one.scores.size());
+  EXPECT_EQ(AddFailureCopies(one, 4, 0.5, 0, 1).scores.size(),
+            one.scores.size());
 }
 
 TEST(FusionModelTest, BadInputIsRefused) {

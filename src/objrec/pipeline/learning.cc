@@ -77,7 +77,8 @@ std::string TrainingText(const RecognitionTrainingOptions& options) {
       "turned_views " + TurnedViewsText(options.stacking.turned_views) + "\n";
   // The same for the simulated failures.
   text += "failure_copies " + std::to_string(f.failure_copies) +
-          "\nfailure_probability " + FormatNumber(f.failure_probability) + "\n";
+          "\nfailure_probability " + FormatNumber(f.failure_probability) +
+          "\nfailure_rank " + std::to_string(f.failure_rank) + "\n";
   // A given fusion is the stored one (StoredTrainingOptions reads it back);
   // TrainGallery compares the blobs.
   if (options.fusion_model) text += "fusion_model given\n";
@@ -283,6 +284,9 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
     } else if (key == "failure_probability") {
       if (const auto p = StoredNumber(value, 0, 1); p && *p > 0 && *p < 1)
         options.fusion.failure_probability = *p;
+    } else if (key == "failure_rank") {
+      if (const auto n = StoredInteger(value, 0, 1000); n && *n != 1)
+        options.fusion.failure_rank = *n;
     } else if (key == "turned_views") {
       // A list that does not parse (edited text) keeps the default.
       try {
