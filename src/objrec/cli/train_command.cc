@@ -146,8 +146,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
           ->add_option(
               "--failure-copies", args->failure_copies,
               "the fusion also learns from this many copies of each sample "
-              "of an object with a single view, with some recognizers' "
-              "scores swapped for another object's (0 = none; default: the "
+              "of an object with a single view, in which some recognizers "
+              "rank its object lower (0 = none; default: the "
               "stored models', else " +
                   std::to_string(FusionOptions().failure_copies) + ")")
           ->check(CLI::Range(0, 8));
