@@ -7,6 +7,7 @@
 
 #include "objrec/cli/commands.h"
 #include "objrec/cli/progress.h"
+#include "objrec/core/error.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/io/output.h"
 #include "objrec/io/text_file.h"
@@ -23,6 +24,8 @@ struct TrainArgs {
   std::string features;
   std::optional<int> unknown_negatives;
   std::optional<int> failure_copies;
+  std::optional<double> failure_probability;
+  std::optional<int> failure_rank;
   std::optional<double> unknown_objects;
   std::optional<std::string> turned_views;
   std::string fusion_model;
@@ -54,12 +57,16 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
   if (args.unknown_objects)
     options.stacking.unknown_objects = *args.unknown_objects;
   if (args.failure_copies) options.fusion.failure_copies = *args.failure_copies;
+  if (args.failure_probability)
+    options.fusion.failure_probability = *args.failure_probability;
+  if (args.failure_rank) options.fusion.failure_rank = *args.failure_rank;
   if (args.turned_views)
     options.stacking.turned_views = ParseTurnedViews(*args.turned_views);
   if (fusion_model) options.fusion_model = std::move(fusion_model);
   // Asking how to learn a fusion is asking to learn one.
   if (args.own_fusion || classifier || features || args.unknown_negatives ||
-      args.unknown_objects || args.failure_copies)
+      args.unknown_objects || args.failure_copies || args.failure_probability ||
+      args.failure_rank)
     options.fusion_model.reset();
   options.Check();
   ThreadPool pool(global.threads);
@@ -151,6 +158,23 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
               "stored models', else " +
                   std::to_string(FusionOptions().failure_copies) + ")")
           ->check(CLI::Range(0, 8));
+  auto* failure_probability =
+      command
+          ->add_option("--failure-probability", args->failure_probability,
+                       "in those copies, the chance that a recognizer fails "
+                       "(default: the stored models', else " +
+                           FormatNumber(FusionOptions().failure_probability) +
+                           ")")
+          ->check(CLI::Range(0.01, 0.99));
+  auto* failure_rank =
+      command
+          ->add_option("--failure-rank", args->failure_rank,
+                       "a failing recognizer ranks the object lower, at most "
+                       "this low (1 is the best; 0 = it gets another "
+                       "object's scores instead; default: the stored "
+                       "models', else " +
+                           std::to_string(FusionOptions().failure_rank) + ")")
+          ->check(CLI::Range(0, 1000));
   command->add_option(
       "--turned-views", args->turned_views,
       "learn each view also squashed horizontally to these fractions of its "
@@ -172,7 +196,9 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
           ->excludes(features)
           ->excludes(unknown_negatives)
           ->excludes(unknown_objects)
-          ->excludes(failure_copies);
+          ->excludes(failure_copies)
+          ->excludes(failure_probability)
+          ->excludes(failure_rank);
   command->add_option("--save-fusion", args->save_fusion,
                       "also write the gallery's fusion to this file, for "
                       "another gallery's --fusion-model");
