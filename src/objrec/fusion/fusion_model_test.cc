@@ -476,13 +476,11 @@ TEST(FusionModelTest, FailureCopiesDemoteTheTrueObject) {
   for (int i = 0; i < n; ++i)
     for (int r = 0; r < 3; ++r)
       EXPECT_TRUE(SameScores(out.scores[i][r], samples.scores[i][r]));
-  // Copy c of sample i: the copies of one round follow the samples in order.
-  std::vector<int> source;
-  for (int copy = 0; copy < 3; ++copy)
-    for (int i = 0; i < n; ++i) source.push_back(i);
+  // The copies of each of the 3 rounds follow the samples in order: the
+  // k-th candidate source is sample k % n.
   int demoted = 0, kept = 0;
   std::vector<int> to_rank(8, 0);
-  size_t next = 0;
+  int next = 0;
   for (size_t c = n; c < out.scores.size(); ++c) {
     // Find the sample this copy was made of: the next one whose recognizers
     // each either equal the copy's or rank the same values in the same
@@ -490,9 +488,9 @@ TEST(FusionModelTest, FailureCopiesDemoteTheTrueObject) {
     const ObjectId truth = out.truth[c];
     int copy_demotions = 0;
     bool matched = false;
-    for (; next < source.size() && !matched; ++next) {
-      const std::vector<Scores>& original = samples.scores[source[next]];
-      if (samples.truth[source[next]] != truth) continue;
+    for (; next < 3 * n && !matched; ++next) {
+      const std::vector<Scores>& original = samples.scores[next % n];
+      if (samples.truth[next % n] != truth) continue;
       bool all = true;
       copy_demotions = 0;
       for (int r = 0; r < 3 && all; ++r) {
