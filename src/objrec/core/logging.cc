@@ -1,6 +1,7 @@
 #include "objrec/core/logging.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
+#include <unistd.h>
 
 #include "objrec/core/error.h"
 
@@ -24,7 +25,10 @@ void SetLogLevel(const std::string& level) {
 
 void InitLogging() {
   auto logger = spdlog::stderr_color_mt("objrec");
-  logger->set_pattern("[%l] %v");
+  // On a terminal a line first clears the one it is written on, so that a
+  // log line replaces a progress bar (cli::TerminalProgress) being drawn
+  // there instead of running on after it; the bar is drawn again below.
+  logger->set_pattern(isatty(STDERR_FILENO) ? "\r\033[K[%l] %v" : "[%l] %v");
   spdlog::set_default_logger(logger);
 }
 

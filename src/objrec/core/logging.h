@@ -13,7 +13,9 @@ namespace objrec {
 // Throws objrec::Error listing the valid names for anything else.
 void SetLogLevel(const std::string& level);
 
-// Sends log output to stderr with objrec's compact pattern.
+// Sends log output to stderr with objrec's compact pattern ("[info] ...");
+// on a terminal each line first clears the line it is written on, which may
+// hold a progress bar.
 void InitLogging();
 
 }  // namespace objrec
