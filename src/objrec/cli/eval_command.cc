@@ -5,6 +5,7 @@
 #include "objrec/cli/commands.h"
 #include "objrec/cli/few_views_args.h"
 #include "objrec/cli/options.h"
+#include "objrec/cli/progress.h"
 #include "objrec/core/error.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/eval/segmentation_eval.h"
@@ -67,8 +68,8 @@ void RunEvalViews(EvalViewsArgs& args, const GlobalOptions& global) {
   ThreadPool pool(global.threads);
   const std::vector<View> views = LoadFewViews(args.protocol, pool);
 
-  const std::vector<ViewsEvalResult> results =
-      RunViewsEval(views, registry, args.recognizers, options, pool);
+  const std::vector<ViewsEvalResult> results = RunViewsEval(
+      views, registry, args.recognizers, options, pool, TerminalProgress());
   const std::vector<ViewsEvalSummary> summary = SummarizeViewsEval(results);
 
   std::printf("%s", ViewsEvalTable(summary).c_str());

@@ -7,6 +7,7 @@
 
 #include "objrec/cli/commands.h"
 #include "objrec/cli/few_views_args.h"
+#include "objrec/cli/progress.h"
 #include "objrec/core/error.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/eval/fusion_eval.h"
@@ -93,8 +94,9 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
 
   ThreadPool pool(global.threads);
   const std::vector<View> views = LoadFewViews(args.protocol, pool);
-  const FusionEvalResults results = RunFusionEval(
-      views, DefaultRecognizerRegistry(), args.recognizers, options, pool);
+  const FusionEvalResults results =
+      RunFusionEval(views, DefaultRecognizerRegistry(), args.recognizers,
+                    options, pool, TerminalProgress());
 
   std::printf("%s", ViewsEvalTable(SummarizeViewsEval(results.rows)).c_str());
   if (!results.open_set.empty()) PrintOpenSet(results.open_set);

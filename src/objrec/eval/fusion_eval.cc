@@ -12,6 +12,7 @@
 
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
+#include "objrec/core/progress.h"
 #include "objrec/core/random.h"
 #include "objrec/fusion/cross_validation.h"
 #include "objrec/fusion/score_features.h"
@@ -53,9 +54,12 @@ struct TestScores {
 
 TestScores ScoreTests(const std::vector<const Candidate*>& tests,
                       const std::vector<std::unique_ptr<Recognizer>>& models,
-                      const LabelSet& gallery, ThreadPool& pool) {
+                      const LabelSet& gallery, ThreadPool& pool,
+                      const std::string& stage,
+                      const ProgressCallback& progress) {
   TestScores out;
   const int n = static_cast<int>(tests.size());
+  ProgressCounter counter(progress, stage, n);
   out.scores.assign(n, std::vector<Scores>(models.size()));
   std::vector<std::vector<double>> ms(n, std::vector<double>(models.size()));
   pool.ParallelFor(n, [&](int t) {
@@ -68,6 +72,7 @@ TestScores ScoreTests(const std::vector<const Candidate*>& tests,
               : MapScores(model.Score(*tests[t]), model.Labels(), gallery);
       ms[t][r] = 1000.0 * Seconds(begin);
     }
+    counter.Step();
   });
   out.ms.assign(models.size(), 0.0);
   for (const auto& row : ms)
@@ -208,7 +213,8 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
                                 const RecognizerRegistry& registry,
                                 const std::vector<std::string>& specs_in,
                                 const FusionEvalOptions& options,
-                                ThreadPool& pool) {
+                                ThreadPool& pool,
+                                const ProgressCallback& progress) {
   options.Check();
   if (views.empty()) throw Error("fusion eval: no views");
   const std::vector<std::string> specs =
@@ -250,7 +256,7 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
 
     // Out-of-fold training of the recognizers that can learn from the
     // views (pipeline), timed per recognizer.
-    const TrainingContext context{&pool, seed};
+    const TrainingContext context{&pool, seed, progress};
     OutOfFoldTraining trained = TrainRecognizersOutOfFold(
         train, specs, registry, options.stacking, context);
     const std::vector<std::string>& used = trained.specs;
@@ -330,7 +336,10 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
       for (const std::vector<int>* list : {&known_tests, &unknown_tests})
         for (int i : *list)
           tests.push_back(condition == 0 ? &views[i].candidate : &rotated[i]);
-      const TestScores scored = ScoreTests(tests, models, gallery, pool);
+      const TestScores scored = ScoreTests(
+          tests, models, gallery, pool,
+          condition == 0 ? "scoring test views" : "scoring rotated test views",
+          progress);
       const int n = static_cast<int>(tests.size());
       const int known = static_cast<int>(known_tests.size());
       std::vector<int> truth(known);

@@ -9,6 +9,7 @@
 
 #include "objrec/core/candidate.h"
 #include "objrec/core/thread_pool.h"
+#include "objrec/core/training_context.h"
 #include "objrec/eval/views_eval.h"
 #include "objrec/fusion/fusion_model.h"
 #include "objrec/fusion/stacking.h"
@@ -149,14 +150,17 @@ std::string FusionAnswersCsv(const FusionEvalResults& results);
 
 // Runs the protocol on `views` with the recognizers of `specs` (empty:
 // DefaultRecognizerSpecsFor(views), the grey set for grey views) created from
-// `registry`, on `pool`. Logs progress. Throws objrec::Error for bad options,
-// too few views, or a pretrained or cross-object model that does not fit
-// the recognizers.
+// `registry`, on `pool`. Logs each stage's results; tells `progress` (if
+// set) how far the recognizers' training, the cross-validation folds and
+// the scoring of the test views have come. Throws objrec::Error for bad
+// options, too few views, or a pretrained or cross-object model that does
+// not fit the recognizers.
 FusionEvalResults RunFusionEval(const std::vector<View>& views,
                                 const RecognizerRegistry& registry,
                                 const std::vector<std::string>& specs,
                                 const FusionEvalOptions& options,
-                                ThreadPool& pool);
+                                ThreadPool& pool,
+                                const ProgressCallback& progress = {});
 
 // ROC curves of the open-set results (one per fusion, first run of each),
 // with the AUROC in the legend; drawn with OpenCV (CV_8UC3).

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "objrec/core/error.h"
+#include "objrec/fusion/cross_validation.h"
 
 namespace objrec {
 namespace {
@@ -38,6 +40,36 @@ std::vector<View> HueViews(int objects) {
       views.push_back(v);
     }
   return views;
+}
+
+TEST(FusionEvalTest, TellsProgressOfTrainingCrossValidationAndScoring) {
+  FusionEvalOptions options;
+  options.protocol.fixed_views = {"0", "180"};
+  options.cv_folds = 2;
+  options.cv_grid = PaperAGrid(ClassifierType::kTree);
+  ThreadPool pool(2);
+  std::mutex mutex;
+  std::vector<std::string> order;             // Stages as they start.
+  std::map<std::string, int> last, total_of;  // Per stage.
+  RunFusionEval(HueViews(5), DefaultRecognizerRegistry(), {"hs_histogram"},
+                options, pool,
+                [&](const std::string& stage, int done, int total) {
+                  std::lock_guard<std::mutex> lock(mutex);
+                  if (!last.count(stage)) order.push_back(stage);
+                  EXPECT_GE(done, last.count(stage) ? last[stage] : 0);
+                  last[stage] = done;
+                  total_of[stage] = total;
+                });
+  const std::vector<std::string> expected = {
+      "training hs_histogram", "training recognizers", "cross-validation tree",
+      "cross-validation tree:min_samples=20", "scoring test views"};
+  EXPECT_EQ(order, expected);
+  EXPECT_EQ(last["training recognizers"], 1);
+  EXPECT_EQ(last["cross-validation tree"], 2);
+  EXPECT_EQ(total_of["cross-validation tree"], 2);
+  // Five objects with 4 test views each, all scored.
+  EXPECT_EQ(last["scoring test views"], 20);
+  EXPECT_EQ(total_of["scoring test views"], 20);
 }
 
 TEST(FusionEvalTest, AnswersRecordWhatEveryRowNamedForEveryTestView) {

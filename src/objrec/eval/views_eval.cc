@@ -11,6 +11,7 @@
 
 #include "objrec/core/error.h"
 #include "objrec/core/logging.h"
+#include "objrec/core/progress.h"
 #include "objrec/core/random.h"
 #include "objrec/features/image_rotation.h"
 #include "objrec/io/dataset.h"
@@ -174,7 +175,8 @@ std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
                                           const RecognizerRegistry& registry,
                                           const std::vector<std::string>& specs,
                                           const ViewsProtocolOptions& options,
-                                          ThreadPool& pool) {
+                                          ThreadPool& pool,
+                                          const ProgressCallback& progress) {
   options.Check();
   if (views.empty()) throw Error("views protocol: no views");
   if (specs.empty()) throw Error("views protocol: no recognizer");
@@ -209,6 +211,9 @@ std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
         const int n = static_cast<int>(split.test.size());
         std::vector<int> truth(n), predicted(n, -1);
         std::vector<double> ms(n);
+        ProgressCounter counter(
+            progress, (condition == 0 ? "scoring " : "scoring rotated ") + spec,
+            n);
         pool.ParallelFor(n, [&](int t) {
           const int i = split.test[t];
           const Candidate& c = condition == 0 ? views[i].candidate : rotated[i];
@@ -218,6 +223,7 @@ std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
           truth[t] = truth_of[i];
           const ObjectId named = scores.Named();
           if (named >= 0) predicted[t] = to_ours[named];
+          counter.Step();
         });
         double sum = 0;
         for (double x : ms) sum += x;

@@ -7,6 +7,7 @@
 
 #include "objrec/core/candidate.h"
 #include "objrec/core/thread_pool.h"
+#include "objrec/core/training_context.h"
 #include "objrec/pipeline/views.h"
 #include "objrec/recognizers/registry.h"
 
@@ -143,13 +144,13 @@ struct ViewsEvalSummary {
 // Runs the protocol on `views` (every object needs more views than the
 // largest train_views, or the fixed views plus one) for every recognizer
 // spec (created from `registry`). Test images are scored in parallel on
-// `pool`. Logs progress. Throws objrec::Error for bad options, an unknown
-// fixed view, or too few views.
-std::vector<ViewsEvalResult> RunViewsEval(const std::vector<View>& views,
-                                          const RecognizerRegistry& registry,
-                                          const std::vector<std::string>& specs,
-                                          const ViewsProtocolOptions& options,
-                                          ThreadPool& pool);
+// `pool`. Logs each run's results; tells `progress` (if set) how many test
+// images of a run are scored. Throws objrec::Error for bad options, an
+// unknown fixed view, or too few views.
+std::vector<ViewsEvalResult> RunViewsEval(
+    const std::vector<View>& views, const RecognizerRegistry& registry,
+    const std::vector<std::string>& specs, const ViewsProtocolOptions& options,
+    ThreadPool& pool, const ProgressCallback& progress = {});
 
 // Groups results by (recognizer, condition, train_views), in first-seen
 // order, with mean and (population) standard deviation over runs.

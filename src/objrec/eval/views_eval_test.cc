@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 
 #include "objrec/core/error.h"
@@ -73,6 +74,31 @@ std::vector<View> ColourViews() {
       views.push_back(v);
     }
   return views;
+}
+
+TEST(ViewsEvalTest, TellsProgressOfEveryRunsScoring) {
+  RecognizerRegistry registry;
+  registry.Register("mean_colour", "", [](const RecognizerOptionMap&) {
+    return std::make_unique<MeanColourRecognizer>();
+  });
+  ThreadPool pool(2);
+  ViewsProtocolOptions options;
+  options.train_views = {1, 2};
+  options.runs = 2;
+  options.rotate = true;
+  std::mutex mutex;
+  std::map<std::string, std::vector<int>> finished;  // Stage -> totals.
+  RunViewsEval(ColourViews(), registry, {"mean_colour"}, options, pool,
+               [&](const std::string& stage, int done, int total) {
+                 std::lock_guard<std::mutex> lock(mutex);
+                 EXPECT_LE(done, total);
+                 if (done == total) finished[stage].push_back(total);
+               });
+  // Each run's test views (3 objects x (6 - n)), upright and rotated.
+  const std::vector<int> totals = {15, 15, 12, 12};
+  ASSERT_EQ(finished.size(), 2u);
+  EXPECT_EQ(finished["scoring mean_colour"], totals);
+  EXPECT_EQ(finished["scoring rotated mean_colour"], totals);
 }
 
 TEST(ViewsEvalTest, ProtocolDrawsTrainsAndTestsTheRest) {

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "objrec/core/error.h"
+#include "objrec/core/progress.h"
 #include "objrec/core/random.h"
 
 namespace objrec {
@@ -33,6 +34,8 @@ CrossValidationResult CrossValidate(const FusionSamples& samples,
     for (int i : by_object[j]) fold_of[i] = offset++ % folds;
   }
   std::vector<std::vector<double>> confidences(n);
+  ProgressCounter progress(
+      context.progress, "cross-validation " + options.classifier.Spec(), folds);
   context.ParallelFor(folds, [&](int f) {
     std::vector<int> train, test;
     for (int i = 0; i < n; ++i) (fold_of[i] == f ? test : train).push_back(i);
@@ -41,6 +44,7 @@ CrossValidationResult CrossValidate(const FusionSamples& samples,
     FusionModel model(fold_options);
     model.Train(samples.Subset(train), context.Derive(kFoldSeed, f));
     for (int i : test) confidences[i] = model.Confidences(samples.scores[i]);
+    progress.Step();
   });
   CrossValidationResult result;
   std::vector<int> tp(m, 0), fp(m, 0), fn(m, 0), present(m, 0);

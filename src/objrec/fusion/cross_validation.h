@@ -22,8 +22,9 @@ struct CrossValidationResult {
 // Splits `samples` into `folds` folds (each object's samples dealt round
 // robin in a seeded random order), trains a FusionModel with `options` on
 // all but one fold and evaluates it on that one, for every fold; folds run
-// in parallel on context.pool. Throws objrec::Error for fewer than 2 folds
-// or more folds than samples.
+// in parallel on context.pool. Tells context.progress as folds finish
+// (stage "cross-validation <classifier spec>"). Throws objrec::Error for
+// fewer than 2 folds or more folds than samples.
 CrossValidationResult CrossValidate(const FusionSamples& samples,
                                     const FusionOptions& options, int folds,
                                     const TrainingContext& context);
