@@ -14,6 +14,8 @@ if(TARGET fusion_classifier_test)
     ${LIBSVM_INCLUDE_DIR})
 endif()
 objrec_add_test(ml_models_test SRCS ml_models_test.cc LINK objrec_fusion opencv_ml)
+objrec_add_test(cross_validation_test SRCS cross_validation_test.cc
+  LINK objrec_fusion)
 objrec_add_test(fusion_model_test SRCS fusion_model_test.cc LINK objrec_fusion)
 objrec_add_test(stacking_test SRCS stacking_test.cc LINK objrec_fusion)
 objrec_add_test(fusion_synthetic_test SRCS fusion_synthetic_test.cc
