@@ -16,7 +16,6 @@ ProgressCallback TerminalProgress(std::FILE* stream) {
     std::FILE* stream = nullptr;
     bool terminal = false;
     std::string stage;
-    bool line_open = false;
     std::chrono::steady_clock::time_point start =
         std::chrono::steady_clock::now();
   };
@@ -39,10 +38,8 @@ ProgressCallback TerminalProgress(std::FILE* stream) {
       state->stage = finished ? std::string() : stage;
       return;
     }
-    if (stage != state->stage && state->line_open) {
-      std::fputc('\n', state->stream);
-      state->line_open = false;
-    }
+    // A new stage redraws the line of an unfinished one (a log line may
+    // have replaced it already, InitLogging); a finished stage's bar stays.
     state->stage = stage;
     constexpr int kWidth = 24;
     const int filled =
@@ -51,10 +48,8 @@ ProgressCallback TerminalProgress(std::FILE* stream) {
         std::string(filled, '#') + std::string(kWidth - filled, '.');
     std::fprintf(state->stream, "\r%-32s [%s] %d/%d  %.0f s\033[K",
                  stage.c_str(), bar.c_str(), done, total, seconds);
-    state->line_open = true;
     if (finished) {
       std::fputc('\n', state->stream);
-      state->line_open = false;
       state->stage.clear();
     }
     std::fflush(state->stream);
