@@ -92,7 +92,8 @@ struct CrossObjectFusions {
 CrossObjectFusions TrainCrossObjectFusions(
     const std::vector<View>& views, const LabelSet& labels,
     const std::vector<std::string>& specs, const RecognizerRegistry& registry,
-    const FusionEvalOptions& options, ThreadPool& pool) {
+    const FusionEvalOptions& options, ThreadPool& pool,
+    const ProgressCallback& progress) {
   if (labels.size() < 4)
     throw Error("fusion eval: a cross-object fusion needs at least 4 objects");
   const std::set<std::string> names(options.cross_object_views.begin(),
@@ -126,7 +127,7 @@ CrossObjectFusions TrainCrossObjectFusions(
     }
     const auto start = Clock::now();
     const TrainingContext context{
-        &pool, MixSeed(options.protocol.seed, kCrossObjectSeed, h)};
+        &pool, MixSeed(options.protocol.seed, kCrossObjectSeed, h), progress};
     const OutOfFoldTraining trained = TrainRecognizersOutOfFold(
         train, specs, registry, options.stacking, context);
     if (h == 1 && trained.specs != out.models[0].recognizers())
@@ -235,8 +236,8 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
   }
   std::optional<CrossObjectFusions> cross_object;
   if (!options.cross_object_views.empty())
-    cross_object =
-        TrainCrossObjectFusions(views, labels, specs, registry, options, pool);
+    cross_object = TrainCrossObjectFusions(views, labels, specs, registry,
+                                           options, pool, progress);
 
   FusionEvalResults results;
   if (cross_object) results.cross_object_halves = cross_object->halves;
