@@ -76,11 +76,17 @@ std::vector<View> ColourViews() {
   return views;
 }
 
-TEST(ViewsEvalTest, TellsProgressOfEveryRunsScoring) {
+// A registry with only "mean_colour" (MeanColourRecognizer).
+RecognizerRegistry MeanColourRegistry() {
   RecognizerRegistry registry;
   registry.Register("mean_colour", "", [](const RecognizerOptionMap&) {
     return std::make_unique<MeanColourRecognizer>();
   });
+  return registry;
+}
+
+TEST(ViewsEvalTest, TellsProgressOfEveryRunsScoring) {
+  const RecognizerRegistry registry = MeanColourRegistry();
   ThreadPool pool(2);
   ViewsProtocolOptions options;
   options.train_views = {1, 2};
@@ -102,10 +108,7 @@ TEST(ViewsEvalTest, TellsProgressOfEveryRunsScoring) {
 }
 
 TEST(ViewsEvalTest, ProtocolDrawsTrainsAndTestsTheRest) {
-  RecognizerRegistry registry;
-  registry.Register("mean_colour", "", [](const RecognizerOptionMap&) {
-    return std::make_unique<MeanColourRecognizer>();
-  });
+  const RecognizerRegistry registry = MeanColourRegistry();
   ThreadPool pool(2);
   ViewsProtocolOptions options;
   options.train_views = {1, 2};
@@ -193,10 +196,7 @@ TEST(ViewsEvalTest, MixedViewsTrainEverySecondObjectOnItsOwnViews) {
       1u);
 
   // Through RunViewsEval: three rows per condition.
-  RecognizerRegistry registry;
-  registry.Register("mean_colour", "", [](const RecognizerOptionMap&) {
-    return std::make_unique<MeanColourRecognizer>();
-  });
+  const RecognizerRegistry registry = MeanColourRegistry();
   ThreadPool pool(2);
   options.rotate = true;
   const auto results =
