@@ -15,7 +15,7 @@ ProgressCallback TerminalProgress(std::FILE* stream) {
     std::mutex mutex;
     std::FILE* stream = nullptr;
     bool terminal = false;
-    std::string stage;
+    std::string stage;  // Plain lines only: the stage last told.
     std::chrono::steady_clock::time_point start =
         std::chrono::steady_clock::now();
   };
@@ -38,9 +38,9 @@ ProgressCallback TerminalProgress(std::FILE* stream) {
       state->stage = finished ? std::string() : stage;
       return;
     }
-    // A new stage redraws the line of an unfinished one (a log line may
-    // have replaced it already, InitLogging); a finished stage's bar stays.
-    state->stage = stage;
+    // Every call redraws the current line, so a new stage draws over an
+    // unfinished one (a log line may have replaced it already,
+    // InitLogging); a finished stage's line is ended and stays.
     constexpr int kWidth = 24;
     const int filled =
         total > 0 ? std::min(kWidth, kWidth * std::max(done, 0) / total) : 0;
@@ -48,10 +48,7 @@ ProgressCallback TerminalProgress(std::FILE* stream) {
         std::string(filled, '#') + std::string(kWidth - filled, '.');
     std::fprintf(state->stream, "\r%-32s [%s] %d/%d  %.0f s\033[K",
                  stage.c_str(), bar.c_str(), done, total, seconds);
-    if (finished) {
-      std::fputc('\n', state->stream);
-      state->stage.clear();
-    }
+    if (finished) std::fputc('\n', state->stream);
     std::fflush(state->stream);
   };
 }
