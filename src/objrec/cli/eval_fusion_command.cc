@@ -33,6 +33,7 @@ struct EvalFusionArgs {
   int failure_copies = FusionOptions().failure_copies;
   double failure_probability = FusionOptions().failure_probability;
   int failure_rank = FusionOptions().failure_rank;
+  int shortlist = FusionOptions().shortlist;
   StackingOptions stacking;
   std::string turned_views = TurnedViewsText(StackingOptions().turned_views);
   bool no_turned_view_samples = false;
@@ -83,6 +84,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
       fusion.failure_copies = args.failure_copies;
       fusion.failure_probability = args.failure_probability;
       fusion.failure_rank = args.failure_rank;
+      fusion.shortlist = args.shortlist;
       options.fusions.push_back(fusion);
     }
   }
@@ -223,6 +225,13 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
                    "object's scores instead)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  command
+      ->add_option("--shortlist", args->shortlist,
+                   "object features: the pairs classified per view are the "
+                   "objects among the top this many of any recognizer; "
+                   "others get confidence 0 (fewer is faster to train)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   command
       ->add_option("--unknown-objects", args->stacking.unknown_objects,
                    "hold this fraction of the training objects out of one "

@@ -26,6 +26,7 @@ struct TrainArgs {
   std::optional<int> failure_copies;
   std::optional<double> failure_probability;
   std::optional<int> failure_rank;
+  std::optional<int> shortlist;
   std::optional<double> unknown_objects;
   std::optional<std::string> turned_views;
   std::string fusion_model;
@@ -60,13 +61,14 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
   if (args.failure_probability)
     options.fusion.failure_probability = *args.failure_probability;
   if (args.failure_rank) options.fusion.failure_rank = *args.failure_rank;
+  if (args.shortlist) options.fusion.shortlist = *args.shortlist;
   if (args.turned_views)
     options.stacking.turned_views = ParseTurnedViews(*args.turned_views);
   if (fusion_model) options.fusion_model = std::move(fusion_model);
   // Asking how to learn a fusion is asking to learn one.
   if (args.own_fusion || classifier || features || args.unknown_negatives ||
       args.unknown_objects || args.failure_copies || args.failure_probability ||
-      args.failure_rank)
+      args.failure_rank || args.shortlist)
     options.fusion_model.reset();
   options.Check();
   ThreadPool pool(global.threads);
@@ -175,6 +177,15 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
                        "models', else " +
                            std::to_string(FusionOptions().failure_rank) + ")")
           ->check(CLI::Range(0, 1000));
+  auto* shortlist =
+      command
+          ->add_option("--shortlist", args->shortlist,
+                       "object features: the objects classified per "
+                       "candidate are those among the top this many of any "
+                       "recognizer; others get confidence 0 (default: the "
+                       "stored models', else " +
+                           std::to_string(FusionOptions().shortlist) + ")")
+          ->check(CLI::Range(1, 1000));
   command->add_option(
       "--turned-views", args->turned_views,
       "learn each view also squashed horizontally to these fractions of its "
@@ -198,7 +209,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
           ->excludes(unknown_objects)
           ->excludes(failure_copies)
           ->excludes(failure_probability)
-          ->excludes(failure_rank);
+          ->excludes(failure_rank)
+          ->excludes(shortlist);
   command->add_option("--save-fusion", args->save_fusion,
                       "also write the gallery's fusion to this file, for "
                       "another gallery's --fusion-model");

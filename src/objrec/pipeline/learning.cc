@@ -79,6 +79,9 @@ std::string TrainingText(const RecognitionTrainingOptions& options) {
   text += "failure_copies " + std::to_string(f.failure_copies) +
           "\nfailure_probability " + FormatNumber(f.failure_probability) +
           "\nfailure_rank " + std::to_string(f.failure_rank) + "\n";
+  // Always, as the turned views: galleries trained before it was stored
+  // (all at depth 10) count as trained with other options.
+  text += "shortlist " + std::to_string(f.shortlist) + "\n";
   // A given fusion is the stored one (StoredTrainingOptions reads it back);
   // TrainGallery compares the blobs.
   if (options.fusion_model) text += "fusion_model given\n";
@@ -287,6 +290,9 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
     } else if (key == "failure_rank") {
       if (const auto n = StoredInteger(value, 0, 1000); n && *n != 1)
         options.fusion.failure_rank = *n;
+    } else if (key == "shortlist") {
+      if (const auto n = StoredInteger(value, 1, 1000))
+        options.fusion.shortlist = *n;
     } else if (key == "turned_views") {
       // A list that does not parse (edited text) keeps the default.
       try {
