@@ -40,9 +40,12 @@ struct FusionOptions {
   bool per_object = false;
   // kObject: the pairs (candidate, object) that are classified, in training
   // and in recognition, are the candidate's Shortlist() of this depth: the
-  // objects among the top `shortlist` of any recognizer (default 10). Other
-  // objects get confidence 0.
-  int shortlist = 10;
+  // objects among the top `shortlist` of any recognizer (default 5). Other
+  // objects get confidence 0. On COIL-100's tuning objects depths 3 to 10
+  // named about the same views (20 fewer in grey), and 5 trains the
+  // classifier in half the time of 10 (bench/results.md, "A shallower
+  // shortlist"). In [1, 1000].
+  int shortlist = 5;
   // kObject: per training sample, this many more negative pairs: the
   // sample's best objects once its own object is taken out of its scores
   // (as if that object were not in the gallery), best first by paper B's
