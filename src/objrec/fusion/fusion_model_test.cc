@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "objrec/core/error.h"
@@ -171,6 +172,38 @@ TEST(FusionModelTest, SharedObjectModelScoresAnotherGallery) {
   std::vector<Scores> two(other.scores[0].begin(), other.scores[0].begin() + 2);
   EXPECT_THROW(shared.Confidences(two), Error);
   EXPECT_THROW(FusionModel().Confidences(other.scores[0]), Error);
+}
+
+TEST(FusionModelTest, OnlyTheShortlistIsClassified) {
+  ThreadPool pool(2);
+  const FusionSamples test = MakeSamples(12, 5, 2);
+  int confident_shallow = 0, confident_deep = 0;
+  for (const int depth : {2, 12}) {
+    FusionOptions options;
+    options.shortlist = depth;
+    FusionModel model(options);
+    model.Train(MakeSamples(12, 10, 1), {&pool, 1});
+    FusionModel loaded;
+    loaded.Load(model.Save());
+    EXPECT_EQ(loaded.options().shortlist, depth);
+    for (const std::vector<Scores>& scores : test.scores) {
+      const std::vector<ObjectId> shortlist = Shortlist(scores, depth);
+      const std::vector<double> confidences = loaded.Confidences(scores);
+      ASSERT_EQ(confidences.size(), 12u);
+      for (ObjectId j = 0; j < 12; ++j) {
+        const bool listed =
+            std::find(shortlist.begin(), shortlist.end(), j) != shortlist.end();
+        if (!listed) {
+          EXPECT_EQ(confidences[j], 0.0) << "object " << j;
+        }
+        (depth == 2 ? confident_shallow : confident_deep) += confidences[j] > 0;
+      }
+    }
+  }
+  // Depth 2 of three recognizers lists at most 6 of the 12 objects; the
+  // distance recognizer scores every object, so depth 12 lists them all.
+  EXPECT_LE(confident_shallow, 6 * static_cast<int>(test.scores.size()));
+  EXPECT_GT(confident_deep, confident_shallow);
 }
 
 TEST(FusionModelTest, CalibratedThresholdMeetsTheFalseAcceptRate) {
