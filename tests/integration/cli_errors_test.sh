@@ -136,6 +136,8 @@ expect_error "eval fusion: failure rank 1 (nothing below the best to drop to)" "
   "$objrec" eval fusion --fixed-views 0 --failure-rank 1 --dataset "$h/ds_nul"
 expect_error "eval fusion: failure rank out of range" "failure-rank" \
   "$objrec" eval fusion --fixed-views 0 --failure-rank 1001 --dataset "$h/ds_nul"
+expect_error "eval fusion: a cross-validated classifier out of range" "svm gamma must be in" \
+  "$objrec" eval fusion --fixed-views 0 --cv 2 --cv-classifiers tree,svm:gamma=0 --dataset "$h/ds_nul"
 expect_error "eval fusion: a shortlist of no object" "shortlist" \
   "$objrec" eval fusion --fixed-views 0 --shortlist 0 --dataset "$h/ds_nul"
 expect_error "eval fusion: a cross-object fusion of rank features" "a cross-object fusion needs a first fusion shared by all objects" \

@@ -66,10 +66,8 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   options.stacking.turned_view_samples = !args.no_turned_view_samples;
   options.unknown_fraction = args.unknown;
   options.cv_folds = args.cv_folds;
-  std::vector<ClassifierType> cv_types;
-  for (const std::string& classifier : args.cv_classifiers)
-    cv_types.push_back(ParseClassifierType(classifier));
-  options.cv_grid = PaperAGrid(cv_types);
+  options.cv_grid =
+      CrossValidationGrid(JoinClassifierSpecs(args.cv_classifiers));
   options.fusions.clear();
   for (const std::string& spec : JoinClassifierSpecs(args.classifiers)) {
     const ClassifierOptions classifier = ParseClassifierOptions(spec);
@@ -278,8 +276,9 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
       ->check(CLI::Range(0.0, 0.9));
   command
       ->add_option("--cv-classifiers", args->cv_classifiers,
-                   "with --cv: the classifiers whose paper A grid is "
-                   "cross-validated (comma list of svm, tree, mlp)")
+                   "with --cv: what is cross-validated, a comma list of "
+                   "svm, tree, mlp (paper A's grid of each) and classifier "
+                   "specs (svm:gamma=10,cost=10: that point alone)")
       ->delimiter(',')
       ->capture_default_str()
       ->allow_extra_args(false);

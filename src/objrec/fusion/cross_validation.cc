@@ -117,4 +117,20 @@ std::vector<ClassifierOptions> PaperAGrid(
   return grid;
 }
 
+std::vector<ClassifierOptions> CrossValidationGrid(
+    const std::vector<std::string>& specs) {
+  if (specs.empty())
+    throw Error("cross-validation: no classifier to cross-validate");
+  std::vector<ClassifierOptions> grid;
+  for (const std::string& spec : specs) {
+    if (spec.find(':') == std::string::npos) {
+      for (const ClassifierOptions& c : PaperAGrid(ParseClassifierType(spec)))
+        grid.push_back(c);
+    } else {
+      grid.push_back(ParseClassifierOptions(spec));
+    }
+  }
+  return grid;
+}
+
 }  // namespace objrec

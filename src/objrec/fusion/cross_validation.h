@@ -1,5 +1,6 @@
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "objrec/core/training_context.h"
@@ -37,5 +38,12 @@ std::vector<ClassifierOptions> PaperAGrid(ClassifierType type);
 std::vector<ClassifierOptions> PaperAGrid(
     const std::vector<ClassifierType>& types = {
         ClassifierType::kSvm, ClassifierType::kTree, ClassifierType::kMlp});
+// The grid that `specs` asks for, in order: a bare type name ("svm") stands
+// for paper A's grid of that type, a spec with parameters
+// ("svm:gamma=10,cost=10", ParseClassifierOptions()) for that one point.
+// The specs are whole (JoinClassifierSpecs() puts a split comma list back
+// together). Throws objrec::Error for an empty list or a bad spec.
+std::vector<ClassifierOptions> CrossValidationGrid(
+    const std::vector<std::string>& specs);
 
 }  // namespace objrec

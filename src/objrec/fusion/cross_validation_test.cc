@@ -153,5 +153,26 @@ TEST(CrossValidationTest, PaperAGridIsTableI) {
   EXPECT_EQ(PaperAGrid().size(), 10u);
 }
 
+TEST(CrossValidationTest, GridOfTypesAndSpecs) {
+  // A bare type is paper A's grid, a spec with parameters that point.
+  const std::vector<ClassifierOptions> grid = CrossValidationGrid(
+      JoinClassifierSpecs({"tree", "svm:gamma=10", "cost=10", "mlp:hidden=7"}));
+  ASSERT_EQ(grid.size(), 4u);
+  EXPECT_EQ(grid[0].type, ClassifierType::kTree);
+  EXPECT_EQ(grid[0].tree_min_samples, 5);
+  EXPECT_EQ(grid[1].type, ClassifierType::kTree);
+  EXPECT_EQ(grid[1].tree_min_samples, 20);
+  EXPECT_EQ(grid[2].type, ClassifierType::kSvm);
+  EXPECT_EQ(grid[2].svm_gamma, 10);
+  EXPECT_EQ(grid[2].svm_cost, 10);
+  EXPECT_EQ(grid[3].type, ClassifierType::kMlp);
+  EXPECT_EQ(grid[3].mlp_hidden, 7);
+  EXPECT_EQ(CrossValidationGrid({"svm", "tree", "mlp"}).size(), 10u);
+  EXPECT_THROW(CrossValidationGrid({}), Error);
+  EXPECT_THROW(CrossValidationGrid({"forest"}), Error);
+  EXPECT_THROW(CrossValidationGrid({"svm:gamma=-1"}), Error);
+  EXPECT_THROW(CrossValidationGrid({"svm:depth=3"}), Error);
+}
+
 }  // namespace
 }  // namespace objrec
