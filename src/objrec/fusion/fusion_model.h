@@ -42,8 +42,8 @@ struct FusionOptions {
   // and in recognition, are the candidate's Shortlist() of this depth: the
   // objects among the top `shortlist` of any recognizer (default 5). Other
   // objects get confidence 0. On COIL-100's tuning objects depths 3 to 10
-  // named about the same views (20 fewer in grey), and 5 trains the
-  // classifier in half the time of 10 (bench/results.md, "A shallower
+  // named about the same views (depth 20 named fewer in grey), and 5 trains
+  // the classifier in half the time of 10 (bench/results.md, "A shallower
   // shortlist"). In [1, 1000].
   int shortlist = 5;
   // kObject: per training sample, this many more negative pairs: the
