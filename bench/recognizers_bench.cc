@@ -103,8 +103,9 @@ BENCHMARK(BM_TrainDefaultSet)
 // (every default recognizer out of fold, 4 folds plus the final model, then
 // the fusion classifier): objrec's default (object features, one shared
 // SVM) against a faithful paper-A configuration (rank features, one RBF SVM
-// per object on all negatives, paper A's gamma 5, C 10). Issue 9: target
-// >= 50x faster at equal or better F-measure.
+// per object on all negatives, paper A's gamma 5, C 10, Platt's sigmoid on
+// libsvm's 5 folds as its `-b 1` fits it). Issue 9: target >= 50x faster at
+// equal or better F-measure.
 void BM_TrainFusion(benchmark::State& state, objrec::FusionFeatures features) {
   const Coil* data = CoilOrSkip(state);
   if (!data) return;
@@ -116,6 +117,7 @@ void BM_TrainFusion(benchmark::State& state, objrec::FusionFeatures features) {
   if (features == objrec::FusionFeatures::kRank) {
     options.fusion.classifier.svm_gamma = 5;
     options.fusion.classifier.svm_cost = 10;
+    options.fusion.classifier.svm_platt_folds = 5;
   }
   objrec::ThreadPool pool(0);
   for (auto _ : state) {

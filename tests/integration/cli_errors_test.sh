@@ -132,6 +132,8 @@ expect_error "eval fusion: a classifier parameter without its type" "classifier 
   "$objrec" eval fusion --fixed-views 0 --classifier cost=3,svm --dataset "$h/ds_nul"
 expect_error "eval fusion: a classifier parameter out of range" "svm cost must be in" \
   "$objrec" eval fusion --fixed-views 0 --classifier svm:cost=0 --dataset "$h/ds_nul"
+expect_error "eval fusion: one Platt fold" "svm platt folds must be in" \
+  "$objrec" eval fusion --fixed-views 0 --classifier svm:platt_folds=1 --dataset "$h/ds_nul"
 expect_error "eval fusion: failure rank 1 (nothing below the best to drop to)" "failure_rank must be 0" \
   "$objrec" eval fusion --fixed-views 0 --failure-rank 1 --dataset "$h/ds_nul"
 expect_error "eval fusion: failure rank out of range" "failure-rank" \

@@ -46,8 +46,6 @@ double ConstantAnswer(const std::vector<int>& labels) {
 
 // ------------------------------------------------------------------ SVM
 
-constexpr int kPlattFolds = 5;
-
 struct SvmModelDeleter {
   void operator()(svm_model* model) const {
     svm_free_and_destroy_model(&model);
@@ -189,24 +187,26 @@ class SvmClassifier : public BinaryClassifier {
     }
 
     // Platt's probabilities as libsvm's `probability` option makes them
-    // (a sigmoid fitted to decision values from a 5-fold cross-validation),
-    // but with folds drawn from `context.seed` instead of std::rand: no
-    // process-wide lock, so SVMs train in parallel. Job k < kPlattFolds
-    // trains without fold k and scores it; the last job is the final model.
+    // (a sigmoid fitted to held-out decision values of a cross-validation),
+    // but with svm_platt_folds folds drawn from `context.seed` instead of
+    // libsvm's 5 drawn with std::rand: no process-wide lock, so SVMs train
+    // in parallel. Job k < folds trains without fold k and scores it; the
+    // last job is the final model.
+    const int folds = options_.svm_platt_folds;
     std::vector<int> order(n);
     std::iota(order.begin(), order.end(), 0);
     std::mt19937_64 rng(context.seed);
     std::shuffle(order.begin(), order.end(), rng);
     std::vector<double> held_out(n, 0.0);
-    std::vector<SvmModelPtr> models(kPlattFolds + 1);
-    context.ParallelFor(kPlattFolds + 1, [&](int k) {
+    std::vector<SvmModelPtr> models(folds + 1);
+    context.ParallelFor(folds + 1, [&](int k) {
       std::vector<svm_node*> fold_x;
       std::vector<double> fold_y;
-      if (k == kPlattFolds) {
+      if (k == folds) {
         models[k] = TrainSvm(x, y, options_);
         return;
       }
-      const int begin = k * n / kPlattFolds, end = (k + 1) * n / kPlattFolds;
+      const int begin = k * n / folds, end = (k + 1) * n / folds;
       int positives = 0;
       for (int r = 0; r < n; ++r) {
         if (r >= begin && r < end) continue;
@@ -227,7 +227,7 @@ class SvmClassifier : public BinaryClassifier {
     });
     const Sigmoid sigmoid = FitSigmoid(held_out, labels);
 
-    const svm_model& model = *models[kPlattFolds];
+    const svm_model& model = *models[folds];
     first_is_positive_ = model.label[0] == 1;
     rho_ = model.rho[0];
     // Probability() applies the sigmoid to the decision value of label[0].
@@ -483,6 +483,8 @@ constexpr SpecKey kSpecKeys[] = {
     {ClassifierType::kSvm, "cost", &ClassifierOptions::svm_cost, nullptr},
     {ClassifierType::kSvm, "positive_weight",
      &ClassifierOptions::svm_positive_weight, nullptr},
+    {ClassifierType::kSvm, "platt_folds", nullptr,
+     &ClassifierOptions::svm_platt_folds},
     {ClassifierType::kTree, "min_samples", nullptr,
      &ClassifierOptions::tree_min_samples},
     {ClassifierType::kTree, "max_depth", nullptr,
@@ -541,6 +543,7 @@ void ClassifierOptions::Check() const {
   RequireInRange("fusion: svm cost", svm_cost, 0.0, 1e6, Ends::kOpenLow);
   RequireInRange("fusion: svm positive weight", svm_positive_weight, 0.0, 1e4,
                  Ends::kOpenLow);
+  RequireInRange("fusion: svm platt folds", svm_platt_folds, 2, 10);
   RequireInRange("fusion: tree min samples", tree_min_samples, 1, 100000);
   RequireInRange("fusion: tree max depth", tree_max_depth, 1, 64);
   RequireInRange("fusion: mlp hidden neurons", mlp_hidden, 1, 4096);

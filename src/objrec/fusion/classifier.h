@@ -25,7 +25,8 @@ ClassifierType ParseClassifierType(const std::string& name);
 struct ClassifierOptions;
 // A classifier spec TYPE[:key=value,...] (docs/fusion.md): "svm",
 // "svm:cost=0.3", "tree:min_samples=20,max_depth=8", "mlp:hidden=40". Keys
-// are the type's own parameters (svm: gamma, cost, positive_weight; tree:
+// are the type's own parameters (svm: gamma, cost, positive_weight,
+// platt_folds; tree:
 // min_samples, max_depth; mlp: hidden, iterations); the others keep their
 // defaults. Throws objrec::Error for an unknown type or key, a malformed
 // spec and values out of range (ClassifierOptions::Check()).
@@ -42,8 +43,9 @@ std::vector<std::string> JoinClassifierSpecs(
 struct ClassifierOptions {
   ClassifierType type = ClassifierType::kSvm;
   // SVM: RBF kernel exp(-gamma |x - y|^2) on FeatureScaler's rows (squared
-  // distances of about 2), cost C, Platt probabilities from a 5-fold
-  // cross-validation as libsvm's own (with seeded folds, run in parallel).
+  // distances of about 2), cost C, Platt probabilities from a
+  // cross-validation as libsvm's own (svm_platt_folds folds, seeded, run in
+  // parallel).
   // Paper A chose gamma 5, C 10 on its own feature scaling; on ours, 5-fold
   // cross-validation of the out-of-fold training samples of COIL-100 (4 views
   // per object, not the test views) puts gamma 5, C 10 lowest (top-1 0.965) and
@@ -58,6 +60,14 @@ struct ClassifierOptions {
   // Positive samples weigh this much more than negatives in the SVM's cost
   // (1 = paper A; an object has few positives against many negatives).
   double svm_positive_weight = 1.0;
+  // Folds of the cross-validation whose held-out decision values Platt's
+  // sigmoid is fitted to (in [2, 10]). libsvm's `probability` option uses
+  // 5; Platt (1999) used 3, our default. The folds change only the sigmoid,
+  // not the final SVM, so a shared fusion names the same objects and ranks
+  // its hypotheses alike whatever their number; 3 trains the 4-view COIL-100
+  // fusion's SVM in 9.8 s instead of 16.6 s with 5 (bench/results.md,
+  // "Fewer Platt folds").
+  int svm_platt_folds = 3;
   // Tree: CART regression tree on the 0/1 label (variance reduction, which
   // for two classes is the Gini index; OpenCV has no gain ratio), at least
   // tree_min_samples samples per node (paper A: 5 or 20) and at most
@@ -74,7 +84,8 @@ struct ClassifierOptions {
   // Throws objrec::Error when a value is out of range or not finite.
   void Check() const;
   // The spec with all of the type's own parameters,
-  // "svm:gamma=1,cost=0.1,positive_weight=1" (ParseClassifierOptions()
+  // "svm:gamma=1,cost=0.1,positive_weight=1,platt_folds=3"
+  // (ParseClassifierOptions()
   // reads it back).
   std::string ToString() const;
   // The shortest spec that ParseClassifierOptions() reads back to these

@@ -84,7 +84,8 @@ TEST_P(ClassifierTest, LearnsANonLinearBoundaryWithProbabilities) {
 
 // The SVM fits Platt's sigmoid itself (seeded folds, no std::rand): its
 // probabilities match those of libsvm's own `probability` option, which
-// differs only in how it draws the 5 folds, on classes that overlap.
+// differs only in how it draws the 5 folds, on classes that overlap (ours
+// with as many folds).
 TEST(ClassifierTest, SvmProbabilitiesMatchLibsvmsOwnPlattScaling) {
   // One feature; P(positive | x) = x for x uniform in [0, 1].
   std::mt19937_64 rng(4);
@@ -97,6 +98,7 @@ TEST(ClassifierTest, SvmProbabilitiesMatchLibsvmsOwnPlattScaling) {
     labels.push_back(u(rng) < x ? 1 : 0);
   }
   ClassifierOptions options;
+  options.svm_platt_folds = 5;
   auto ours = MakeClassifier(options);
   ours->Train(rows, labels, TrainingContext(nullptr, 3));
 
@@ -138,6 +140,33 @@ TEST(ClassifierTest, SvmProbabilitiesMatchLibsvmsOwnPlattScaling) {
   // And they rise with x, as the truth does.
   EXPECT_LT(ours->Probability({0.2f}), ours->Probability({0.5f}));
   EXPECT_LT(ours->Probability({0.5f}), ours->Probability({0.9f}));
+}
+
+// The Platt folds shape only the sigmoid, not the SVM: any number of them
+// orders the rows alike, and the probabilities themselves differ.
+TEST(ClassifierTest, PlattFoldsChangeOnlyTheSigmoid) {
+  std::vector<std::vector<float>> rows, test_rows;
+  std::vector<int> labels, test_labels;
+  Disc(300, 5, rows, labels);
+  Disc(100, 6, test_rows, test_labels);
+  std::vector<std::vector<double>> probabilities;
+  for (const int folds : {2, 3, 5}) {
+    ClassifierOptions options;
+    options.svm_platt_folds = folds;
+    auto classifier = MakeClassifier(options);
+    classifier->Train(rows, labels, TrainingContext(nullptr, 8));
+    std::vector<double> p;
+    for (const auto& row : test_rows) p.push_back(classifier->Probability(row));
+    probabilities.push_back(p);
+  }
+  for (size_t f = 1; f < probabilities.size(); ++f) {
+    EXPECT_NE(probabilities[f], probabilities[0]);
+    for (size_t i = 0; i < test_rows.size(); ++i)
+      for (size_t j = 0; j < test_rows.size(); ++j)
+        if (probabilities[0][i] < probabilities[0][j])
+          ASSERT_LE(probabilities[f][i], probabilities[f][j])
+              << "rows " << i << ", " << j << ", fold set " << f;
+  }
 }
 
 TEST_P(ClassifierTest, OneLabelOnlyGivesAConstant) {
@@ -231,10 +260,15 @@ TEST(ClassifierOptionsTest, RangesAreChecked) {
   options = ClassifierOptions();
   options.mlp_hidden = 100000;
   EXPECT_THROW(options.Check(), Error);
+  for (const int folds : {1, 11}) {
+    options = ClassifierOptions();
+    options.svm_platt_folds = folds;
+    EXPECT_THROW(options.Check(), Error) << folds;
+  }
   EXPECT_EQ(ParseClassifierType("tree"), ClassifierType::kTree);
   EXPECT_THROW(ParseClassifierType("forest"), Error);
   EXPECT_EQ(ClassifierOptions().ToString(),
-            "svm:gamma=1,cost=0.1,positive_weight=1");
+            "svm:gamma=1,cost=0.1,positive_weight=1,platt_folds=3");
 }
 
 TEST(ClassifierOptionsTest, SpecsAreParsedAndPrintedBack) {
@@ -247,6 +281,9 @@ TEST(ClassifierOptionsTest, SpecsAreParsedAndPrintedBack) {
   EXPECT_EQ(svm.Spec(), "svm:gamma=3,cost=0.25");
   EXPECT_EQ(ParseClassifierOptions("svm").Spec(), "svm");
   EXPECT_EQ(defaults.Spec(), "svm");
+  const ClassifierOptions five = ParseClassifierOptions("svm:platt_folds=5");
+  EXPECT_EQ(five.svm_platt_folds, 5);
+  EXPECT_EQ(five.Spec(), "svm:platt_folds=5");
 
   const ClassifierOptions tree = ParseClassifierOptions("tree:max_depth=8");
   EXPECT_EQ(tree.type, ClassifierType::kTree);
@@ -273,7 +310,8 @@ TEST(ClassifierOptionsTest, SpecsAreParsedAndPrintedBack) {
 
   for (const char* bad :
        {"forest", "svm:max_depth=3", "svm:cost=-1", "svm:cost=abc", "svm:cost",
-        "svm:cost=1,cost=2", "tree:max_depth=0", ":cost=1", "mlp:hidden=1e9"})
+        "svm:cost=1,cost=2", "tree:max_depth=0", ":cost=1", "mlp:hidden=1e9",
+        "svm:platt_folds=1", "svm:platt_folds=2.5", "tree:platt_folds=3"})
     EXPECT_THROW(ParseClassifierOptions(bad), Error) << bad;
 }
 

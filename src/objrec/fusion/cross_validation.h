@@ -31,8 +31,10 @@ CrossValidationResult CrossValidate(const FusionSamples& samples,
                                     const TrainingContext& context);
 
 // The parameter sets of paper A's Table I for `type`: SVM gamma {5, 10} x
-// cost {10, 25}; tree minimum samples per node {5, 20}; MLP {40, 60}
-// neurons x {100, 200} iterations.
+// cost {10, 25}, with libsvm's 5 Platt folds (its `-b 1`, which paper A's
+// probabilities came from; the F-measure thresholds them at 0.5); tree
+// minimum samples per node {5, 20}; MLP {40, 60} neurons x {100, 200}
+// iterations.
 std::vector<ClassifierOptions> PaperAGrid(ClassifierType type);
 // The grids of several types, one after the other (default: all three).
 std::vector<ClassifierOptions> PaperAGrid(

@@ -134,6 +134,7 @@ TEST(CrossValidationTest, PaperAGridIsTableI) {
   std::vector<std::pair<double, double>> points;
   for (const ClassifierOptions& c : svm) {
     EXPECT_EQ(c.type, ClassifierType::kSvm);
+    EXPECT_EQ(c.svm_platt_folds, 5);  // libsvm's, as paper A used it.
     points.emplace_back(c.svm_gamma, c.svm_cost);
   }
   const std::vector<std::pair<double, double>> expected = {

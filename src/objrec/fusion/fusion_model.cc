@@ -18,8 +18,9 @@ namespace {
 // models read as 0, which is how they were trained). 4: failure_copies and
 // failure_probability are stored (older models read as 0 copies). 5:
 // failure_rank is stored (version 4 models read as 0, the swap they were
-// trained with).
-constexpr uint32_t kVersion = 5;
+// trained with). 6: the SVM's Platt folds are stored (older models read as
+// 5, which they were trained with).
+constexpr uint32_t kVersion = 6;
 constexpr uint32_t kOldestVersion = 2;
 // Seed purposes (TrainingContext::Derive).
 constexpr uint64_t kClassifierSeed = 0xc1a5;
@@ -50,6 +51,7 @@ void WriteOptions(BlobWriter& w, const FusionOptions& o) {
   w.Write<int32_t>(o.failure_copies);
   w.Write(o.failure_probability);
   w.Write<int32_t>(o.failure_rank);
+  w.Write<int32_t>(c.svm_platt_folds);
 }
 
 FusionOptions ReadOptions(BlobReader& r) {
@@ -86,6 +88,7 @@ FusionOptions ReadOptions(BlobReader& r) {
     o.failure_probability = r.Read<double>();
   }
   o.failure_rank = r.version() >= 5 ? r.Read<int32_t>() : 0;
+  c.svm_platt_folds = r.version() >= 6 ? r.Read<int32_t>() : 5;
   o.Check();
   return o;
 }

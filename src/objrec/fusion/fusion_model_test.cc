@@ -354,26 +354,34 @@ TEST(FusionModelTest, OlderModelsStillLoad) {
   // Magic (4 bytes), kind "fusion" (8 + 6), version (4), then 82 bytes of
   // options before unknown_negatives (4 bytes, version 3 on), then
   // failure_copies and failure_probability (4 + 8, version 4 on), then
-  // failure_rank (4, version 5 on).
+  // failure_rank (4, version 5 on), then the SVM's Platt folds (4, version
+  // 6 on).
   const std::vector<uint8_t> blob = model.Save();
   const size_t version_at = 4 + 8 + 6, field_at = version_at + 4 + 82;
-  ASSERT_EQ(blob[version_at], 5);
+  ASSERT_EQ(blob[version_at], 6);
+  std::vector<uint8_t> five = blob;
+  five[version_at] = 5;
+  five.erase(five.begin() + field_at + 20, five.begin() + field_at + 24);
   std::vector<uint8_t> four = blob;
   four[version_at] = 4;
-  four.erase(four.begin() + field_at + 16, four.begin() + field_at + 20);
+  four.erase(four.begin() + field_at + 16, four.begin() + field_at + 24);
   std::vector<uint8_t> three = blob;
   three[version_at] = 3;
-  three.erase(three.begin() + field_at + 4, three.begin() + field_at + 20);
+  three.erase(three.begin() + field_at + 4, three.begin() + field_at + 24);
   std::vector<uint8_t> two = blob;
   two[version_at] = 2;
-  two.erase(two.begin() + field_at, two.begin() + field_at + 20);
-  for (const std::vector<uint8_t>* old_blob : {&four, &three, &two}) {
+  two.erase(two.begin() + field_at, two.begin() + field_at + 24);
+  for (const std::vector<uint8_t>* old_blob : {&five, &four, &three, &two}) {
     FusionModel old;
     old.Load(*old_blob);
+    // Models before version 6 fitted their sigmoid on libsvm's 5 folds.
+    EXPECT_EQ(old.options().classifier.svm_platt_folds, 5);
     EXPECT_EQ(old.options().unknown_negatives, 0);
     EXPECT_EQ(old.options().failure_copies, 0);
     // Version 4 models were trained with swapped scores.
-    EXPECT_EQ(old.options().failure_rank, 0);
+    if (old_blob != &five) {
+      EXPECT_EQ(old.options().failure_rank, 0);
+    }
     for (const std::vector<Scores>& scores : train.scores)
       EXPECT_EQ(old.Confidences(scores), model.Confidences(scores));
   }
@@ -383,6 +391,7 @@ TEST(FusionModelTest, OlderModelsStillLoad) {
   options.failure_copies = 3;
   options.failure_probability = 0.35;
   options.failure_rank = 7;
+  options.classifier.svm_platt_folds = 4;
   FusionModel with_copies(options);
   with_copies.Train(train, {&pool, 1});
   FusionModel loaded;
@@ -390,6 +399,7 @@ TEST(FusionModelTest, OlderModelsStillLoad) {
   EXPECT_EQ(loaded.options().failure_copies, 3);
   EXPECT_EQ(loaded.options().failure_probability, 0.35);
   EXPECT_EQ(loaded.options().failure_rank, 7);
+  EXPECT_EQ(loaded.options().classifier.svm_platt_folds, 4);
 }
 
 bool SameScores(const Scores& a, const Scores& b) {
