@@ -26,10 +26,9 @@ struct ClassifierOptions;
 // A classifier spec TYPE[:key=value,...] (docs/fusion.md): "svm",
 // "svm:cost=0.3", "tree:min_samples=20,max_depth=8", "mlp:hidden=40". Keys
 // are the type's own parameters (svm: gamma, cost, positive_weight,
-// platt_folds; tree:
-// min_samples, max_depth; mlp: hidden, iterations); the others keep their
-// defaults. Throws objrec::Error for an unknown type or key, a malformed
-// spec and values out of range (ClassifierOptions::Check()).
+// platt_folds; tree: min_samples, max_depth; mlp: hidden, iterations); the
+// others keep their defaults. Throws objrec::Error for an unknown type or
+// key, a malformed spec and values out of range (ClassifierOptions::Check()).
 ClassifierOptions ParseClassifierOptions(const std::string& spec);
 // Puts back together the specs of a comma list that was split at every
 // comma ("svm:gamma=2,cost=3,tree" arrives as "svm:gamma=2", "cost=3",
@@ -85,8 +84,7 @@ struct ClassifierOptions {
   void Check() const;
   // The spec with all of the type's own parameters,
   // "svm:gamma=1,cost=0.1,positive_weight=1,platt_folds=3"
-  // (ParseClassifierOptions()
-  // reads it back).
+  // (ParseClassifierOptions() reads it back).
   std::string ToString() const;
   // The shortest spec that ParseClassifierOptions() reads back to these
   // options: the type, then only those of its own parameters that differ
