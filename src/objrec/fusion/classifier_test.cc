@@ -163,9 +163,10 @@ TEST(ClassifierTest, PlattFoldsChangeOnlyTheSigmoid) {
     EXPECT_NE(probabilities[f], probabilities[0]);
     for (size_t i = 0; i < test_rows.size(); ++i)
       for (size_t j = 0; j < test_rows.size(); ++j)
-        if (probabilities[0][i] < probabilities[0][j])
+        if (probabilities[0][i] < probabilities[0][j]) {
           ASSERT_LE(probabilities[f][i], probabilities[f][j])
               << "rows " << i << ", " << j << ", fold set " << f;
+        }
   }
 }
 
