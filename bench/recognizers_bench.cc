@@ -117,7 +117,7 @@ void BM_TrainFusion(benchmark::State& state, objrec::FusionFeatures features) {
   if (features == objrec::FusionFeatures::kRank) {
     options.fusion.classifier.svm_gamma = 5;
     options.fusion.classifier.svm_cost = 10;
-    options.fusion.classifier.svm_platt_folds = 5;
+    options.fusion.classifier.svm_platt_folds = objrec::kLibsvmPlattFolds;
   }
   objrec::ThreadPool pool(0);
   for (auto _ : state) {

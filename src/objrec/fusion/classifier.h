@@ -37,6 +37,11 @@ ClassifierOptions ParseClassifierOptions(const std::string& spec);
 std::vector<std::string> JoinClassifierSpecs(
     const std::vector<std::string>& items);
 
+// The Platt folds of libsvm's own `probability` option (`-b 1`): what
+// paper A's probabilities and fusion models before blob version 6 were
+// fitted with.
+constexpr int kLibsvmPlattFolds = 5;
+
 // Options of one binary classifier. Defaults are paper A's chosen settings
 // (Table I), except where our measurements (bench/results.md) say otherwise.
 struct ClassifierOptions {

@@ -86,7 +86,7 @@ std::vector<ClassifierOptions> PaperAGrid(ClassifierType type) {
           ClassifierOptions o = base;
           o.svm_gamma = gamma;
           o.svm_cost = cost;
-          o.svm_platt_folds = 5;
+          o.svm_platt_folds = kLibsvmPlattFolds;
           grid.push_back(o);
         }
       break;

@@ -88,7 +88,7 @@ FusionOptions ReadOptions(BlobReader& r) {
     o.failure_probability = r.Read<double>();
   }
   o.failure_rank = r.version() >= 5 ? r.Read<int32_t>() : 0;
-  c.svm_platt_folds = r.version() >= 6 ? r.Read<int32_t>() : 5;
+  c.svm_platt_folds = r.version() >= 6 ? r.Read<int32_t>() : kLibsvmPlattFolds;
   o.Check();
   return o;
 }
