@@ -224,6 +224,11 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
   std::vector<std::string> names;
   for (const View& v : views) names.push_back(v.label);
   const LabelSet labels(names);
+  if (options.unknown_fraction > 0 && labels.size() < 3)
+    throw Error(
+        "fusion eval: an open set needs at least 3 objects (2 stay "
+        "known), the views have " +
+        std::to_string(labels.size()));
   const std::vector<ViewsSplit> splits =
       MakeViewsSplits(views, labels, options.protocol);
   const std::vector<Candidate> rotated =

@@ -32,7 +32,8 @@ struct FusionEvalOptions {
   // This fraction of the objects (at least one when > 0, but never so many
   // that fewer than 2 known objects remain), drawn per split, is left out
   // of the gallery: never trained on, all their views tested as "unknown"
-  // (open-set report). Default 0; at most 0.9.
+  // (open-set report). Default 0; at most 0.9. When > 0, RunFusionEval
+  // throws objrec::Error for views of fewer than 3 objects.
   double unknown_fraction = 0.0;
   // A fusion model (FusionModel::Save blob) used unchanged in every split
   // instead of training one (gallery independence), reported as one more

@@ -223,6 +223,30 @@ TEST(FusionEvalTest, ACrossObjectFusionIsRefusedWhereItCannotBeTrained) {
   }
 }
 
+TEST(FusionEvalTest, AnOpenSetNeedsThreeObjects) {
+  ThreadPool pool(1);
+  FusionEvalOptions options;
+  options.protocol.fixed_views = {"0", "180"};
+  options.unknown_fraction = 0.9;
+  // Two objects: none can be left out with 2 known, so no open set at all.
+  try {
+    RunFusionEval(HueViews(2), DefaultRecognizerRegistry(), {"hs_histogram"},
+                  options, pool);
+    ADD_FAILURE() << "no error for an open set of 2 objects";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("at least 3 objects"),
+              std::string::npos)
+        << e.what();
+  }
+  // Three: one unknown object, all of its 6 views tested as unknown.
+  const FusionEvalResults results =
+      RunFusionEval(HueViews(3), DefaultRecognizerRegistry(), {"hs_histogram"},
+                    options, pool);
+  ASSERT_EQ(results.open_set.size(), 1u);
+  EXPECT_EQ(results.open_set[0].known, 2 * 4);
+  EXPECT_EQ(results.open_set[0].unknown, 6);
+}
+
 TEST(FusionEvalTest, AurocCountsOrderedPairsAndHalvesTies) {
   EXPECT_DOUBLE_EQ(Auroc({0.9, 0.8}, {0.1, 0.2}), 1.0);
   EXPECT_DOUBLE_EQ(Auroc({0.1}, {0.9}), 0.0);
