@@ -7,6 +7,7 @@
 #include <random>
 
 #include "objrec/core/error.h"
+#include "objrec/core/logging.h"
 #include "objrec/core/random.h"
 
 namespace objrec {
@@ -70,6 +71,11 @@ StackingSet MakeStackingSet(const std::vector<View>& train,
   const int num_unknown = std::min(
       std::max(0, num_objects - 2),
       static_cast<int>(std::lround(options.unknown_objects * num_objects)));
+  if (options.unknown_objects > 0 && num_unknown == 0)
+    OBJREC_LOG_WARN(
+        "stacking: unknown objects {} of {} objects holds none out (rounded, "
+        "and at least 2 stay known): no unknown samples",
+        options.unknown_objects, num_objects);
   std::vector<int> unknown_fold(num_objects, -1);
   {
     std::vector<int> order(num_objects);
