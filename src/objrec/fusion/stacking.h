@@ -54,7 +54,7 @@ struct StackingOptions {
   // negatives only (the object has no valid score in them) and are the
   // samples FusionModel calibrates its threshold on. The final models learn
   // every object. In [0, 0.5]. When the fraction is above 0 but rounds to
-  // no object (or only 2 objects are known), MakeStackingSet logs a warning
+  // no object, or there are only 2 objects, MakeStackingSet logs a warning
   // and holds none out.
   double unknown_objects = 0.0;
   // Turned training views (ours): per training view, one more training view
