@@ -29,6 +29,8 @@ double Seconds(Clock::time_point since) {
 constexpr uint64_t kUnknownSeed = 0x0bad;
 constexpr uint64_t kFusionSeed = 0xf05e;
 constexpr uint64_t kCrossObjectSeed = 0xc05e;
+// An open set leaves at least this many objects in the gallery.
+constexpr int kMinKnownObjects = 2;
 
 // The objects left out of the gallery in split `index`.
 std::set<ObjectId> UnknownObjects(const LabelSet& labels, double fraction,
@@ -41,7 +43,9 @@ std::set<ObjectId> UnknownObjects(const LabelSet& labels, double fraction,
   for (int i = 0; i < labels.size(); ++i) ids[i] = i;
   std::mt19937_64 rng(MixSeed(seed, kUnknownSeed, index));
   std::shuffle(ids.begin(), ids.end(), rng);
-  unknown.insert(ids.begin(), ids.begin() + std::min(count, labels.size() - 2));
+  unknown.insert(
+      ids.begin(),
+      ids.begin() + std::min(count, labels.size() - kMinKnownObjects));
   return unknown;
 }
 
@@ -224,11 +228,12 @@ FusionEvalResults RunFusionEval(const std::vector<View>& views,
   std::vector<std::string> names;
   for (const View& v : views) names.push_back(v.label);
   const LabelSet labels(names);
-  if (options.unknown_fraction > 0 && labels.size() < 3)
-    throw Error(
-        "fusion eval: an open set needs at least 3 objects (2 stay "
-        "known), the views have " +
-        std::to_string(labels.size()));
+  if (options.unknown_fraction > 0 && labels.size() <= kMinKnownObjects)
+    throw Error("fusion eval: an open set needs at least " +
+                std::to_string(kMinKnownObjects + 1) + " objects (" +
+                std::to_string(kMinKnownObjects) +
+                " stay known), the views have " +
+                std::to_string(labels.size()));
   const std::vector<ViewsSplit> splits =
       MakeViewsSplits(views, labels, options.protocol);
   const std::vector<Candidate> rotated =
