@@ -4,16 +4,29 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <string>
 
 #include "objrec/core/error.h"
 #include "objrec/fusion/cross_validation.h"
 
 namespace objrec {
 namespace {
+
+// Expects `run` to throw objrec::Error with `text` in its message.
+void ExpectErrorContaining(const std::function<void()>& run,
+                           const std::string& text) {
+  try {
+    run();
+    ADD_FAILURE() << "no error; expected one containing \"" << text << "\"";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+  }
+}
 
 // `objects` objects of clearly different hues, six views each (0, 60, ...,
 // 300), every view with its own pixel noise.
@@ -212,15 +225,12 @@ TEST(FusionEvalTest, ACrossObjectFusionIsRefusedWhereItCannotBeTrained) {
                              {"hs_histogram"}, options, pool),
                Error);
   options.cross_object_views = {"0", "90"};
-  try {
-    RunFusionEval(HueViews(4), DefaultRecognizerRegistry(), {"hs_histogram"},
-                  options, pool);
-    ADD_FAILURE() << "no error for a missing cross-object view";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("has 1 of the 2 cross-object views"),
-              std::string::npos)
-        << e.what();
-  }
+  ExpectErrorContaining(
+      [&] {
+        RunFusionEval(HueViews(4), DefaultRecognizerRegistry(),
+                      {"hs_histogram"}, options, pool);
+      },
+      "has 1 of the 2 cross-object views");
 }
 
 TEST(FusionEvalTest, AnOpenSetNeedsThreeObjects) {
@@ -229,15 +239,12 @@ TEST(FusionEvalTest, AnOpenSetNeedsThreeObjects) {
   options.protocol.fixed_views = {"0", "180"};
   options.unknown_fraction = 0.9;
   // Two objects: none can be left out with 2 known, so no open set at all.
-  try {
-    RunFusionEval(HueViews(2), DefaultRecognizerRegistry(), {"hs_histogram"},
-                  options, pool);
-    ADD_FAILURE() << "no error for an open set of 2 objects";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("at least 3 objects"),
-              std::string::npos)
-        << e.what();
-  }
+  ExpectErrorContaining(
+      [&] {
+        RunFusionEval(HueViews(2), DefaultRecognizerRegistry(),
+                      {"hs_histogram"}, options, pool);
+      },
+      "at least 3 objects");
   // Three: one unknown object, all of its 6 views tested as unknown.
   const FusionEvalResults results =
       RunFusionEval(HueViews(3), DefaultRecognizerRegistry(), {"hs_histogram"},
