@@ -140,8 +140,10 @@ expect_error "eval fusion: failure rank out of range" "failure-rank" \
   "$objrec" eval fusion --fixed-views 0 --failure-rank 1001 --dataset "$h/ds_nul"
 expect_error "eval fusion: a cross-validated classifier out of range" "svm gamma must be in" \
   "$objrec" eval fusion --fixed-views 0 --cv 2 --cv-classifiers tree,svm:gamma=0 --dataset "$h/ds_nul"
-expect_error "eval fusion: a shortlist of no object" "shortlist" \
-  "$objrec" eval fusion --fixed-views 0 --shortlist 0 --dataset "$h/ds_nul"
+expect_error "eval fusion: a shortlist of no object" "shortlist and shortlist_each are both 0" \
+  "$objrec" eval fusion --fixed-views 0 --shortlist 0 --shortlist-each 0 --dataset "$h/ds_nul"
+expect_error "eval fusion: a shortlist depth out of range" "shortlist-each" \
+  "$objrec" eval fusion --fixed-views 0 --shortlist-each 1001 --dataset "$h/ds_nul"
 expect_error "eval fusion: a cross-object fusion of rank features" "a cross-object fusion needs a first fusion shared by all objects" \
   "$objrec" eval fusion --fixed-views 0 --features rank --cross-object-views 0,180 --dataset "$h/ds_nul"
 

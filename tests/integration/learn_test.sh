@@ -61,7 +61,11 @@ expect_error "failure rank 1" "failure_rank must be 0" "$objrec" train --gallery
 expect_ok "another shortlist depth is another training" "full because the stored models were trained with other options" \
   "$objrec" --log-level warn train --gallery "$g" --shortlist 3
 expect_ok "and is kept as the stored option" "up to date" "$objrec" --log-level warn train --gallery "$g"
-expect_error "a shortlist of no object" "shortlist" "$objrec" train --gallery "$g" --shortlist 0
+expect_ok "another depth under every recognizer is another training" "full because the stored models were trained with other options" \
+  "$objrec" --log-level warn train --gallery "$g" --shortlist-each 2
+expect_ok "and is kept as the stored option" "up to date" "$objrec" --log-level warn train --gallery "$g"
+expect_error "a shortlist of no object" "shortlist and shortlist_each are both 0" \
+  "$objrec" train --gallery "$g" --shortlist 0 --shortlist-each 0
 expect_ok "objects held out as unknowns are another training too" "full because the stored models were trained with other options" \
   "$objrec" --log-level warn train --gallery "$g" --unknown-objects 0.5
 expect_error "held-out objects need a shared fusion" "only a fusion shared by all objects" \

@@ -34,6 +34,7 @@ struct EvalFusionArgs {
   double failure_probability = FusionOptions().failure_probability;
   int failure_rank = FusionOptions().failure_rank;
   int shortlist = FusionOptions().shortlist;
+  int shortlist_each = FusionOptions().shortlist_each;
   StackingOptions stacking;
   std::string turned_views = TurnedViewsText(StackingOptions().turned_views);
   bool no_turned_view_samples = false;
@@ -83,6 +84,7 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
       fusion.failure_probability = args.failure_probability;
       fusion.failure_rank = args.failure_rank;
       fusion.shortlist = args.shortlist;
+      fusion.shortlist_each = args.shortlist_each;
       options.fusions.push_back(fusion);
     }
   }
@@ -226,10 +228,17 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
   command
       ->add_option("--shortlist", args->shortlist,
                    "object features: the pairs classified per view are the "
-                   "objects among the top this many of any recognizer; "
-                   "others get confidence 0 (fewer is faster to train)")
+                   "top this many objects of paper B's average (and those of "
+                   "--shortlist-each); others get confidence 0 (fewer is "
+                   "faster to train)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
+      ->check(CLI::Range(0, 1000));
+  command
+      ->add_option("--shortlist-each", args->shortlist_each,
+                   "object features: also classify the top this many objects "
+                   "of every single recognizer")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   command
       ->add_option("--unknown-objects", args->stacking.unknown_objects,
                    "hold this fraction of the training objects out of one "

@@ -27,6 +27,7 @@ struct TrainArgs {
   std::optional<double> failure_probability;
   std::optional<int> failure_rank;
   std::optional<int> shortlist;
+  std::optional<int> shortlist_each;
   std::optional<double> unknown_objects;
   std::optional<std::string> turned_views;
   std::string fusion_model;
@@ -62,13 +63,14 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
     options.fusion.failure_probability = *args.failure_probability;
   if (args.failure_rank) options.fusion.failure_rank = *args.failure_rank;
   if (args.shortlist) options.fusion.shortlist = *args.shortlist;
+  if (args.shortlist_each) options.fusion.shortlist_each = *args.shortlist_each;
   if (args.turned_views)
     options.stacking.turned_views = ParseTurnedViews(*args.turned_views);
   if (fusion_model) options.fusion_model = std::move(fusion_model);
   // Asking how to learn a fusion is asking to learn one.
   if (args.own_fusion || classifier || features || args.unknown_negatives ||
       args.unknown_objects || args.failure_copies || args.failure_probability ||
-      args.failure_rank || args.shortlist)
+      args.failure_rank || args.shortlist || args.shortlist_each)
     options.fusion_model.reset();
   options.Check();
   ThreadPool pool(global.threads);
@@ -181,11 +183,19 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
       command
           ->add_option("--shortlist", args->shortlist,
                        "object features: the objects classified per "
-                       "candidate are those among the top this many of any "
-                       "recognizer; others get confidence 0 (default: the "
-                       "stored models', else " +
+                       "candidate are the top this many of paper B's "
+                       "average (and those of --shortlist-each); others get "
+                       "confidence 0 (default: the stored models', else " +
                            std::to_string(FusionOptions().shortlist) + ")")
-          ->check(CLI::Range(1, 1000));
+          ->check(CLI::Range(0, 1000));
+  auto* shortlist_each =
+      command
+          ->add_option("--shortlist-each", args->shortlist_each,
+                       "object features: also classify the top this many "
+                       "objects of every single recognizer (default: the "
+                       "stored models', else " +
+                           std::to_string(FusionOptions().shortlist_each) + ")")
+          ->check(CLI::Range(0, 1000));
   command->add_option(
       "--turned-views", args->turned_views,
       "learn each view also squashed horizontally to these fractions of its "
@@ -210,7 +220,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
           ->excludes(failure_copies)
           ->excludes(failure_probability)
           ->excludes(failure_rank)
-          ->excludes(shortlist);
+          ->excludes(shortlist)
+          ->excludes(shortlist_each);
   command->add_option("--save-fusion", args->save_fusion,
                       "also write the gallery's fusion to this file, for "
                       "another gallery's --fusion-model");

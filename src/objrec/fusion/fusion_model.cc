@@ -19,8 +19,10 @@ namespace {
 // failure_probability are stored (older models read as 0 copies). 5:
 // failure_rank is stored (version 4 models read as 0, the swap they were
 // trained with). 6: the SVM's Platt folds are stored (older models read as
-// 5, which they were trained with).
-constexpr uint32_t kVersion = 6;
+// 5, which they were trained with). 7: the shortlist is the average's top
+// `shortlist` and every recognizer's top `shortlist_each` (older models
+// read as shortlist_each = their stored depth, shortlist = 0).
+constexpr uint32_t kVersion = 7;
 constexpr uint32_t kOldestVersion = 2;
 // Seed purposes (TrainingContext::Derive).
 constexpr uint64_t kClassifierSeed = 0xc1a5;
@@ -52,6 +54,7 @@ void WriteOptions(BlobWriter& w, const FusionOptions& o) {
   w.Write(o.failure_probability);
   w.Write<int32_t>(o.failure_rank);
   w.Write<int32_t>(c.svm_platt_folds);
+  w.Write<int32_t>(o.shortlist_each);
 }
 
 FusionOptions ReadOptions(BlobReader& r) {
@@ -89,6 +92,13 @@ FusionOptions ReadOptions(BlobReader& r) {
   }
   o.failure_rank = r.version() >= 5 ? r.Read<int32_t>() : 0;
   c.svm_platt_folds = r.version() >= 6 ? r.Read<int32_t>() : kLibsvmPlattFolds;
+  if (r.version() >= 7) {
+    o.shortlist_each = r.Read<int32_t>();
+  } else {
+    // The depth under every recognizer, as they were trained.
+    o.shortlist_each = o.shortlist;
+    o.shortlist = 0;
+  }
   o.Check();
   return o;
 }
@@ -162,7 +172,12 @@ FusionFeatures ParseFusionFeatures(const std::string& name) {
 void FusionOptions::Check() const {
   score_features.Check();
   classifier.Check();
-  RequireInRange("fusion: shortlist", shortlist, 1, 1000);
+  RequireInRange("fusion: shortlist", shortlist, 0, 1000);
+  RequireInRange("fusion: shortlist_each", shortlist_each, 0, 1000);
+  if (shortlist == 0 && shortlist_each == 0)
+    throw Error(
+        "fusion: shortlist and shortlist_each are both 0 (nothing "
+        "would be classified)");
   if (max_negatives < 0) throw Error("fusion: max_negatives must be >= 0");
   RequireInRange("fusion: unknown_negatives", unknown_negatives, 0, 1000);
   RequireInRange("fusion: threshold", threshold, 0.0, 1.0);
@@ -260,7 +275,8 @@ FusionModel::TrainingRows FusionModel::RowsOf(
     }
     // Only shortlisted pairs: recognition classifies no others, so a
     // true object outside the shortlist teaches nothing usable.
-    for (ObjectId j : Shortlist(scores, options_.shortlist)) {
+    for (ObjectId j :
+         Shortlist(scores, options_.shortlist, options_.shortlist_each)) {
       out.rows.push_back(ObjectFeatures(scores, j, options_.score_features));
       out.object.push_back(j);
       out.truth.push_back(samples.truth[i]);
@@ -507,7 +523,8 @@ std::vector<double> FusionModel::Confidences(
       confidences[j] = classifiers_[j]->Probability(row);
     return confidences;
   }
-  for (ObjectId j : Shortlist(scores, options_.shortlist)) {
+  for (ObjectId j :
+       Shortlist(scores, options_.shortlist, options_.shortlist_each)) {
     std::vector<float> row = ObjectFeatures(scores, j, options_.score_features);
     scaler_.Apply(row);
     confidences[j] =

@@ -39,13 +39,18 @@ struct FusionOptions {
   // (default false). kRank always trains one per object (paper A).
   bool per_object = false;
   // kObject: the pairs (candidate, object) that are classified, in training
-  // and in recognition, are the candidate's Shortlist() of this depth: the
-  // objects among the top `shortlist` of any recognizer (default 5). Other
-  // objects get confidence 0. On COIL-100's tuning objects depths 3 to 10
-  // named about the same views (depth 20 named fewer in grey), and 5 trains
-  // the classifier in half the time of 10 (bench/results.md, "A shallower
-  // shortlist"). In [1, 1000].
+  // and in recognition, are the candidate's Shortlist(): the top
+  // `shortlist` objects of paper B's average (default 5), and the top
+  // `shortlist_each` objects of every single recognizer (default 0). Other
+  // objects get confidence 0. On COIL-100's tuning objects the average's
+  // top 5 named as many views as the top 5 of every recognizer (the
+  // default before version 7 models, which read as shortlist 0 and
+  // shortlist_each their stored depth) and trained the classifier about
+  // 6x faster: it classifies 5 rows per sample instead of about 17 with 1
+  // view (bench/results.md, "The average's shortlist"). Each in [0, 1000],
+  // not both 0.
   int shortlist = 5;
+  int shortlist_each = 1;
   // kObject: per training sample, this many more negative pairs: the
   // sample's best objects once its own object is taken out of its scores
   // (as if that object were not in the gallery), best first by paper B's

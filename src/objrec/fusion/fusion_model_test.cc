@@ -78,7 +78,6 @@ FusionOptions OptionsOf(const Setting& setting) {
   options.classifier.type = setting.classifier;
   options.features = setting.features;
   options.per_object = setting.per_object;
-  options.shortlist = 4;
   // A smaller network keeps the test fast.
   options.classifier.mlp_hidden = 20;
   options.classifier.mlp_iterations = 100;
@@ -180,14 +179,16 @@ TEST(FusionModelTest, OnlyTheShortlistIsClassified) {
   int confident_shallow = 0, confident_deep = 0;
   for (const int depth : {2, 12}) {
     FusionOptions options;
-    options.shortlist = depth;
+    options.shortlist = 0;
+    options.shortlist_each = depth;
     FusionModel model(options);
     model.Train(MakeSamples(12, 10, 1), {&pool, 1});
     FusionModel loaded;
     loaded.Load(model.Save());
-    EXPECT_EQ(loaded.options().shortlist, depth);
+    EXPECT_EQ(loaded.options().shortlist, 0);
+    EXPECT_EQ(loaded.options().shortlist_each, depth);
     for (const std::vector<Scores>& scores : test.scores) {
-      const std::vector<ObjectId> shortlist = Shortlist(scores, depth);
+      const std::vector<ObjectId> shortlist = Shortlist(scores, 0, depth);
       const std::vector<double> confidences = loaded.Confidences(scores);
       ASSERT_EQ(confidences.size(), 12u);
       for (ObjectId j = 0; j < 12; ++j) {
@@ -204,6 +205,37 @@ TEST(FusionModelTest, OnlyTheShortlistIsClassified) {
   // distance recognizer scores every object, so depth 12 lists them all.
   EXPECT_LE(confident_shallow, 6 * static_cast<int>(test.scores.size()));
   EXPECT_GT(confident_deep, confident_shallow);
+}
+
+TEST(FusionModelTest, TheAveragesShortlistIsClassified) {
+  ThreadPool pool(2);
+  const FusionSamples test = MakeSamples(12, 5, 2);
+  for (const auto& [average, each] : {std::pair{3, 0}, {2, 1}, {0, 3}}) {
+    FusionOptions options;
+    options.shortlist = average;
+    options.shortlist_each = each;
+    FusionModel model(options);
+    model.Train(MakeSamples(12, 10, 1), {&pool, 1});
+    FusionModel loaded;
+    loaded.Load(model.Save());
+    EXPECT_EQ(loaded.options().shortlist, average);
+    EXPECT_EQ(loaded.options().shortlist_each, each);
+    int confident = 0;
+    for (const std::vector<Scores>& scores : test.scores) {
+      const std::vector<ObjectId> listed = Shortlist(scores, average, each);
+      const std::vector<double> confidences = loaded.Confidences(scores);
+      for (ObjectId j = 0; j < 12; ++j) {
+        if (std::find(listed.begin(), listed.end(), j) == listed.end()) {
+          EXPECT_EQ(confidences[j], 0.0) << average << "/" << each;
+        }
+        confident += confidences[j] > 0;
+      }
+      if (each == 0) {
+        EXPECT_EQ(listed.size(), 3u);
+      }
+    }
+    EXPECT_GT(confident, 0) << average << "/" << each;
+  }
 }
 
 TEST(FusionModelTest, CalibratedThresholdMeetsTheFalseAcceptRate) {
@@ -348,6 +380,9 @@ TEST(FusionModelTest, OlderModelsStillLoad) {
   FusionOptions options;
   options.unknown_negatives = 0;
   options.failure_copies = 0;
+  // As older models shortlisted: the top 5 of every recognizer.
+  options.shortlist = 0;
+  options.shortlist_each = 5;
   FusionModel model(options);
   const FusionSamples train = MakeSamples(4, 10, 1);
   model.Train(train, {&pool, 1});
@@ -355,31 +390,43 @@ TEST(FusionModelTest, OlderModelsStillLoad) {
   // options before unknown_negatives (4 bytes, version 3 on), then
   // failure_copies and failure_probability (4 + 8, version 4 on), then
   // failure_rank (4, version 5 on), then the SVM's Platt folds (4, version
-  // 6 on).
+  // 6 on), then shortlist_each (4, version 7 on).
   const std::vector<uint8_t> blob = model.Save();
   const size_t version_at = 4 + 8 + 6, field_at = version_at + 4 + 82;
-  ASSERT_EQ(blob[version_at], 6);
-  std::vector<uint8_t> five = blob;
+  ASSERT_EQ(blob[version_at], 7);
+  // The stored depth (shortlist) is the one under every recognizer.
+  const size_t shortlist_at = field_at - 28;
+  std::vector<uint8_t> six = blob;
+  six[version_at] = 6;
+  six[shortlist_at] = 5;
+  six.erase(six.begin() + field_at + 24, six.begin() + field_at + 28);
+  std::vector<uint8_t> five = six;
   five[version_at] = 5;
   five.erase(five.begin() + field_at + 20, five.begin() + field_at + 24);
-  std::vector<uint8_t> four = blob;
+  std::vector<uint8_t> four = six;
   four[version_at] = 4;
   four.erase(four.begin() + field_at + 16, four.begin() + field_at + 24);
-  std::vector<uint8_t> three = blob;
+  std::vector<uint8_t> three = six;
   three[version_at] = 3;
   three.erase(three.begin() + field_at + 4, three.begin() + field_at + 24);
-  std::vector<uint8_t> two = blob;
+  std::vector<uint8_t> two = six;
   two[version_at] = 2;
   two.erase(two.begin() + field_at, two.begin() + field_at + 24);
-  for (const std::vector<uint8_t>* old_blob : {&five, &four, &three, &two}) {
+  for (const std::vector<uint8_t>* old_blob :
+       {&six, &five, &four, &three, &two}) {
     FusionModel old;
     old.Load(*old_blob);
+    // Models before version 7 shortlisted under every recognizer.
+    EXPECT_EQ(old.options().shortlist, 0);
+    EXPECT_EQ(old.options().shortlist_each, 5);
     // Models before version 6 fitted their sigmoid on libsvm's 5 folds.
-    EXPECT_EQ(old.options().classifier.svm_platt_folds, 5);
+    if (old_blob != &six) {
+      EXPECT_EQ(old.options().classifier.svm_platt_folds, 5);
+    }
     EXPECT_EQ(old.options().unknown_negatives, 0);
     EXPECT_EQ(old.options().failure_copies, 0);
-    // Version 4 models were trained with swapped scores.
-    if (old_blob != &five) {
+    // Version 4 and older models were trained with swapped scores.
+    if (old_blob != &six && old_blob != &five) {
       EXPECT_EQ(old.options().failure_rank, 0);
     }
     for (const std::vector<Scores>& scores : train.scores)
@@ -663,9 +710,14 @@ TEST(FusionModelTest, FailureCopiesTeachThatOneRecognizerCanBeWrong) {
                   rank, static_cast<int>(seed), a, b);
       gain += (b - a) / 4;
     }
-    // Measured: demotion to rank 4 +2.6 to +7.4 points (+5.1 on average),
-    // swapped scores +1.2 to +3.3 (+1.9).
-    EXPECT_GE(gain, rank == 0 ? 0.01 : 0.03) << "rank " << rank;
+    // Measured with the default shortlist (the average's top 5 and every
+    // recognizer's first): top-1 0.932-0.945 without copies, demotion to
+    // rank 4 +1.0 to +2.2 points (+1.7 on average), swapped scores 0 to
+    // +0.2 (+0.1). With the top 5 of every recognizer (the shortlist of
+    // version 6 models) the fusion without copies had 0.858-0.875, and
+    // copies gave +2.9 to +7.4 and +1.5 to +2.3: they mend less where less
+    // is broken.
+    EXPECT_GE(gain, rank == 0 ? 0.0 : 0.01) << "rank " << rank;
   }
 }
 
@@ -692,6 +744,12 @@ TEST(FusionModelTest, BadInputIsRefused) {
   EXPECT_THROW(FusionModel{options}, Error);
   options = FusionOptions();
   options.shortlist = 0;
+  options.shortlist_each = 0;
+  EXPECT_THROW(FusionModel{options}, Error);
+  options.shortlist_each = 1001;
+  EXPECT_THROW(FusionModel{options}, Error);
+  options.shortlist = -1;
+  options.shortlist_each = 5;
   EXPECT_THROW(FusionModel{options}, Error);
   options = FusionOptions();
   options.unknown_negatives = -1;

@@ -158,14 +158,18 @@ std::vector<float> ObjectFeatures(const std::vector<Scores>& per_recognizer,
 }
 
 std::vector<ObjectId> Shortlist(const std::vector<Scores>& per_recognizer,
-                                int depth) {
+                                int average_depth, int each_depth) {
   std::vector<bool> chosen;
-  for (const Scores& scores : per_recognizer) {
+  const auto choose = [&chosen](const Scores& scores, int depth) {
     chosen.resize(std::max<size_t>(chosen.size(), scores.size()), false);
     const std::vector<ObjectId> ranking = scores.Ranking();
     for (int i = 0; i < depth && i < static_cast<int>(ranking.size()); ++i)
       chosen[ranking[i]] = true;
-  }
+  };
+  if (average_depth > 0 && !per_recognizer.empty())
+    choose(AverageOfStandardizedScores(per_recognizer), average_depth);
+  if (each_depth > 0)
+    for (const Scores& scores : per_recognizer) choose(scores, each_depth);
   std::vector<ObjectId> list;
   for (size_t i = 0; i < chosen.size(); ++i)
     if (chosen[i]) list.push_back(static_cast<ObjectId>(i));

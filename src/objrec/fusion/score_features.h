@@ -76,11 +76,12 @@ std::vector<float> ObjectFeatures(const std::vector<Scores>& per_recognizer,
 int ObjectFeatureLength(int num_recognizers,
                         const ScoreFeatureOptions& options);
 
-// The objects worth a classifier's look for one candidate: every object
-// among the top `depth` valid objects of any recognizer, in increasing id
-// order.
+// The objects worth a classifier's look for one candidate, in increasing
+// id order: the top `average_depth` valid objects of paper B's average
+// (AverageOfStandardizedScores), and every object among the top
+// `each_depth` valid objects of any one recognizer. Either depth may be 0.
 std::vector<ObjectId> Shortlist(const std::vector<Scores>& per_recognizer,
-                                int depth);
+                                int average_depth, int each_depth);
 
 // The unlearned baseline of paper B's Fused, for any number of
 // recognizers: the mean over the recognizers of each one's oriented scores

@@ -124,9 +124,21 @@ TEST(ScoreFeaturesTest, ShortlistIsTheUnionOfTopRanks) {
   Scores a = Similarity({9, 1, 8, 0, 0});
   Scores b = Scores::Make(5, Polarity::kDistance);
   b.values = {5, 5, 5, 0.1, 5};
-  EXPECT_EQ(Shortlist({a, b}, 2), (std::vector<ObjectId>{0, 2, 3}));
-  EXPECT_EQ(Shortlist({Scores::CannotScore(5, Polarity::kSimilarity)}, 2),
-            std::vector<ObjectId>{});
+  // Every recognizer's top 2: a's 0 and 2, b's 3 and (of the tied rest)
+  // the lowest id, 0.
+  EXPECT_EQ(Shortlist({a, b}, 0, 2), (std::vector<ObjectId>{0, 2, 3}));
+  // The average of the z-scores (a: 1.34, -0.64, 1.09, -0.89, -0.89;
+  // b oriented: -0.5, -0.5, -0.5, 2, -0.5) ranks 3, 0, 2, 1, 4.
+  EXPECT_EQ(Shortlist({a, b}, 1, 0), std::vector<ObjectId>{3});
+  EXPECT_EQ(Shortlist({a, b}, 2, 0), (std::vector<ObjectId>{0, 3}));
+  EXPECT_EQ(Shortlist({a, b}, 3, 0), (std::vector<ObjectId>{0, 2, 3}));
+  // The union of both: the average's 3 and each recognizer's first.
+  EXPECT_EQ(Shortlist({a, b}, 1, 1), (std::vector<ObjectId>{0, 3}));
+  EXPECT_EQ(Shortlist({a, b}, 5, 0), (std::vector<ObjectId>{0, 1, 2, 3, 4}));
+  for (const auto& [average, each] : {std::pair{2, 0}, {0, 2}, {2, 2}})
+    EXPECT_EQ(Shortlist({Scores::CannotScore(5, Polarity::kSimilarity)},
+                        average, each),
+              std::vector<ObjectId>{});
 }
 
 TEST(ScoreFeaturesTest, AverageOfStandardizedScoresIsPaperBsFused) {

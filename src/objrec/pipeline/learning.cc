@@ -82,6 +82,9 @@ std::string TrainingText(const RecognitionTrainingOptions& options) {
   // Always, as the turned views: galleries trained before it was stored
   // (all at depth 10) count as trained with other options.
   text += "shortlist " + std::to_string(f.shortlist) + "\n";
+  // Galleries trained before it was stored shortlisted the top `shortlist`
+  // of every recognizer (StoredTrainingOptions reads them so).
+  text += "shortlist_each " + std::to_string(f.shortlist_each) + "\n";
   // A given fusion is the stored one (StoredTrainingOptions reads it back);
   // TrainGallery compares the blobs.
   if (options.fusion_model) text += "fusion_model given\n";
@@ -267,6 +270,7 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
   if (!stored || !stored->parts.count(kTrainingPart)) return options;
   std::istringstream in(ToText(stored->parts.at(kTrainingPart)));
   std::vector<std::string> recognizers;
+  std::optional<int> shortlist, shortlist_each;
   std::string key, value;
   while (in >> key >> value) {
     if (key == "classifier") {
@@ -291,8 +295,9 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
       if (const auto n = StoredInteger(value, 0, 1000); n && *n != 1)
         options.fusion.failure_rank = *n;
     } else if (key == "shortlist") {
-      if (const auto n = StoredInteger(value, 1, 1000))
-        options.fusion.shortlist = *n;
+      shortlist = StoredInteger(value, 0, 1000);
+    } else if (key == "shortlist_each") {
+      shortlist_each = StoredInteger(value, 0, 1000);
     } else if (key == "turned_views") {
       // A list that does not parse (edited text) keeps the default.
       try {
@@ -306,6 +311,18 @@ RecognitionTrainingOptions StoredTrainingOptions(const Gallery& gallery) {
     }
   }
   if (!recognizers.empty()) options.recognizers = recognizers;
+  if (shortlist && !shortlist_each) {
+    // Stored before shortlist_each existed: the depth under every
+    // recognizer, none under the average.
+    shortlist_each = *shortlist;
+    shortlist = 0;
+  }
+  // A stored pair that lists nothing (edited text) keeps the defaults.
+  if (shortlist.value_or(options.fusion.shortlist) > 0 ||
+      shortlist_each.value_or(options.fusion.shortlist_each) > 0) {
+    if (shortlist) options.fusion.shortlist = *shortlist;
+    if (shortlist_each) options.fusion.shortlist_each = *shortlist_each;
+  }
   return options;
 }
 

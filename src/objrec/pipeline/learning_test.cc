@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "objrec/core/error.h"
+#include "objrec/gallery/gallery.h"
 #include "objrec/pipeline/recognition_model.h"
 
 namespace objrec {
@@ -77,6 +78,39 @@ TEST(TurnedViewsTextTest, RoundTrips) {
   for (const char* bad : {"", "0.7,", ",0.7", "x", "0.7x", "1.5", "0.1", "nan",
                           "0.5,0.5,0.5,0.5,0.5", "None"})
     EXPECT_THROW(ParseTurnedViews(bad), Error) << bad;
+}
+
+TEST(StoredTrainingOptionsTest, ReadsTheShortlistAsItWasTrained) {
+  const std::string path =
+      (fs::path(::testing::TempDir()) / "stored_shortlist.db").string();
+  fs::remove(path);
+  Gallery gallery = Gallery::Create(path);
+  const auto store = [&gallery](const std::string& text) {
+    StoredModels models;
+    models.parts["training"] = std::vector<uint8_t>(text.begin(), text.end());
+    gallery.SaveModels(models);
+    return StoredTrainingOptions(gallery).fusion;
+  };
+  // Nothing stored: the defaults.
+  EXPECT_EQ(StoredTrainingOptions(gallery).fusion.shortlist,
+            FusionOptions().shortlist);
+  // Stored before shortlist_each existed: the depth was every recognizer's.
+  FusionOptions f = store("shortlist 7\n");
+  EXPECT_EQ(f.shortlist, 0);
+  EXPECT_EQ(f.shortlist_each, 7);
+  f = store("shortlist 3\nshortlist_each 0\n");
+  EXPECT_EQ(f.shortlist, 3);
+  EXPECT_EQ(f.shortlist_each, 0);
+  f = store("shortlist 0\nshortlist_each 2\n");
+  EXPECT_EQ(f.shortlist, 0);
+  EXPECT_EQ(f.shortlist_each, 2);
+  // Edited text that would list nothing, or out of range: the defaults.
+  for (const char* text : {"shortlist 0\nshortlist_each 0\n",
+                           "shortlist 5000\nshortlist_each 0\n"}) {
+    f = store(text);
+    EXPECT_GT(f.shortlist + f.shortlist_each, 0) << text;
+    EXPECT_NO_THROW(f.Check()) << text;
+  }
 }
 
 View ViewOfColour(const cv::Vec3b& colour) {
