@@ -8,6 +8,7 @@
 #include <string>
 
 #include "objrec/core/error.h"
+#include "objrec/core/logging.h"
 #include "objrec/core/random.h"
 
 namespace objrec {
@@ -417,9 +418,13 @@ void FusionModel::Train(const FusionSamples& samples,
   FusionModel trained(options_);
   trained.labels_ = samples.labels;
   trained.recognizers_ = samples.recognizers;
-  trained.Fit(
-      trained.MakeRows(samples, all, MixSeed(context.seed, kFailureSeed)),
-      samples.labels.size(), context);
+  const TrainingRows rows =
+      trained.MakeRows(samples, all, MixSeed(context.seed, kFailureSeed));
+  OBJREC_LOG_DEBUG(
+      "{}: {} training rows from {} samples ({:.1f} per sample)",
+      options_.Name(), rows.rows.size(), samples.scores.size(),
+      static_cast<double>(rows.rows.size()) / samples.scores.size());
+  trained.Fit(rows, samples.labels.size(), context);
   if (options_.target_false_accept > 0)
     trained.options_.threshold = CalibrateThreshold(samples, context);
   *this = std::move(trained);
