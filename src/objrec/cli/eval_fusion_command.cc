@@ -269,6 +269,20 @@ void AddEvalFusionCommand(CLI::App* eval, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.9));
   command
+      ->add_option("--augment-brightness",
+                   args->stacking.augment.max_brightness,
+                   "augmented copies: scale the brightness by a factor within "
+                   "1 +- this fraction")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.9));
+  command
+      ->add_option("--augment-occlusion",
+                   args->stacking.augment.occlusion_probability,
+                   "augmented copies: the probability that a band of the "
+                   "mask is cut off one side")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  command
       ->add_option("--turned-views", args->turned_views,
                    "learn each training view also squashed horizontally to "
                    "each of these fractions of its width, as if turned about "
