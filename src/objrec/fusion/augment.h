@@ -17,8 +17,16 @@ struct AugmentOptions {
   // Scale factor, log-uniform in [1 / max_scale, max_scale] (default 1.25).
   double max_scale = 1.25;
   // Brightness factor, uniform in [1 - max_brightness, 1 + max_brightness]
-  // (default 0.25: the colour's hue and saturation stay).
-  double max_brightness = 0.25;
+  // (default 0.1; the colour's hue and saturation stay). In [0, 0.9]. A
+  // grey view's histograms see nothing but its brightness: with 0.25 the
+  // grey-level histogram named 0.36 of the copies of single grey views of
+  // COIL-100 and 0.52 of their new views, so the fusion learned to distrust
+  // it. On COIL-100's objects 2-31, with 1 view, 0.25 / 0.1 / 0.05 / 0 gave
+  // fusion top-1 0.824 / 0.830 / 0.836 / 0.836 (grey, view 0), 0.761 /
+  // 0.772 / 0.771 / 0.773 (grey, two random draws) and 0.933 / 0.934 /
+  // 0.933 / 0.931 (colour, view 0); 0.1 was level or ahead with 2 and 4
+  // views (bench/results.md, "Milder brightness in the augmented copies").
+  double max_brightness = 0.1;
   // With this probability (default 0.5) a band of up to max_occlusion of
   // the mask's width or height (default 0.3) is cut off one random side, as
   // an occluder or the image border would.
