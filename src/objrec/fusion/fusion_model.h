@@ -40,15 +40,17 @@ struct FusionOptions {
   bool per_object = false;
   // kObject: the pairs (candidate, object) that are classified, in training
   // and in recognition, are the candidate's Shortlist(): the top
-  // `shortlist` objects of paper B's average (default 5), and the top
-  // `shortlist_each` objects of every single recognizer (default 0). Other
-  // objects get confidence 0. On COIL-100's tuning objects the average's
-  // top 5 named as many views as the top 5 of every recognizer (the
-  // default before version 7 models, which read as shortlist 0 and
-  // shortlist_each their stored depth) and trained the classifier about
-  // 6x faster: it classifies 5 rows per sample instead of about 17 with 1
-  // view (bench/results.md, "The average's shortlist"). Each in [0, 1000],
-  // not both 0.
+  // `shortlist` objects of paper B's average (default 5) and the top
+  // `shortlist_each` objects of every single recognizer (default 1: each
+  // one's first answer). Other objects get confidence 0. Version 6 and
+  // older models classified the top 5 of every recognizer (they read as
+  // shortlist 0 and shortlist_each their stored depth): about 17 objects
+  // per sample of COIL-100 with six recognizers, against about 5 now,
+  // so the classifier trains about 4x faster, and on COIL-100's tuning
+  // objects it named as many views or more. Without every recognizer's
+  // first answer a recognizer that alone is right can lose its answer (3
+  // points on fusion_model_test's samples). bench/results.md, "The
+  // average's shortlist". Each in [0, 1000], not both 0.
   int shortlist = 5;
   int shortlist_each = 1;
   // kObject: per training sample, this many more negative pairs: the
