@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <optional>
+#include <string>
 
 #include "objrec/cli/commands.h"
 #include "objrec/cli/progress.h"
@@ -107,6 +108,18 @@ void Run(const TrainArgs& args, const GlobalOptions& global) {
               report.train_s, report.store_s);
 }
 
+// An integer option of how the fusion is learned, which defaults to the
+// stored models' value, else to `fallback`; its help says so.
+CLI::Option* AddStoredInt(CLI::App* command, const std::string& name,
+                          std::optional<int>& value, const std::string& help,
+                          int fallback, int low, int high) {
+  return command
+      ->add_option(name, value,
+                   help + " (default: the stored models', else " +
+                       std::to_string(fallback) + ")")
+      ->check(CLI::Range(low, high));
+}
+
 }  // namespace
 
 void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
@@ -134,15 +147,12 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
                           "fusion features: object (works for any gallery, "
                           "allows incremental learning) or rank (paper A) "
                           "(default: the stored models', else object)");
-  auto* unknown_negatives =
-      command
-          ->add_option(
-              "--unknown-negatives", args->unknown_negatives,
-              "object features: negatives per training sample taken as "
-              "an object the gallery lacks, so that the fusion learns to "
-              "reject unknown objects (costs top-1 with few views; "
-              "default: the stored models', else 0)")
-          ->check(CLI::Range(0, 1000));
+  auto* unknown_negatives = AddStoredInt(
+      command, "--unknown-negatives", args->unknown_negatives,
+      "object features: negatives per training sample taken as an object the "
+      "gallery lacks, so that the fusion learns to reject unknown objects "
+      "(costs top-1 with few views)",
+      FusionOptions().unknown_negatives, 0, 1000);
   auto* unknown_objects =
       command
           ->add_option(
@@ -152,16 +162,12 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
               "and calibrate on (object features; default: the stored "
               "models', else 0)")
           ->check(CLI::Range(0.0, 0.5));
-  auto* failure_copies =
-      command
-          ->add_option(
-              "--failure-copies", args->failure_copies,
-              "the fusion also learns from this many copies of each sample "
-              "of an object with a single view, in which some recognizers "
-              "rank its object lower (0 = none; default: the "
-              "stored models', else " +
-                  std::to_string(FusionOptions().failure_copies) + ")")
-          ->check(CLI::Range(0, 8));
+  auto* failure_copies = AddStoredInt(
+      command, "--failure-copies", args->failure_copies,
+      "the fusion also learns from this many copies of each sample of an "
+      "object with a single view, in which some recognizers rank its object "
+      "lower (0 = none)",
+      FusionOptions().failure_copies, 0, 8);
   auto* failure_probability =
       command
           ->add_option("--failure-probability", args->failure_probability,
@@ -170,32 +176,22 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
                            FormatNumber(FusionOptions().failure_probability) +
                            ")")
           ->check(CLI::Range(0.01, 0.99));
-  auto* failure_rank =
-      command
-          ->add_option("--failure-rank", args->failure_rank,
-                       "a failing recognizer ranks the object lower, at most "
-                       "this low (1 is the best; 0 = it gets another "
-                       "object's scores instead; default: the stored "
-                       "models', else " +
-                           std::to_string(FusionOptions().failure_rank) + ")")
-          ->check(CLI::Range(0, 1000));
-  auto* shortlist =
-      command
-          ->add_option("--shortlist", args->shortlist,
-                       "object features: the objects classified per "
-                       "candidate are the top this many of paper B's "
-                       "average (and those of --shortlist-each); others get "
-                       "confidence 0 (default: the stored models', else " +
-                           std::to_string(FusionOptions().shortlist) + ")")
-          ->check(CLI::Range(0, 1000));
+  auto* failure_rank = AddStoredInt(
+      command, "--failure-rank", args->failure_rank,
+      "a failing recognizer ranks the object lower, at most this low (1 is "
+      "the best; 0 = it gets another object's scores instead)",
+      FusionOptions().failure_rank, 0, 1000);
+  auto* shortlist = AddStoredInt(
+      command, "--shortlist", args->shortlist,
+      "object features: the objects classified per candidate are the top "
+      "this many of paper B's average (and those of --shortlist-each); "
+      "others get confidence 0",
+      FusionOptions().shortlist, 0, 1000);
   auto* shortlist_each =
-      command
-          ->add_option("--shortlist-each", args->shortlist_each,
-                       "object features: also classify the top this many "
-                       "objects of every single recognizer (default: the "
-                       "stored models', else " +
-                           std::to_string(FusionOptions().shortlist_each) + ")")
-          ->check(CLI::Range(0, 1000));
+      AddStoredInt(command, "--shortlist-each", args->shortlist_each,
+                   "object features: also classify the top this many "
+                   "objects of every single recognizer",
+                   FusionOptions().shortlist_each, 0, 1000);
   command->add_option(
       "--turned-views", args->turned_views,
       "learn each view also squashed horizontally to these fractions of its "
