@@ -176,41 +176,12 @@ TEST(FusionModelTest, SharedObjectModelScoresAnotherGallery) {
 TEST(FusionModelTest, OnlyTheShortlistIsClassified) {
   ThreadPool pool(2);
   const FusionSamples test = MakeSamples(12, 5, 2);
-  int confident_shallow = 0, confident_deep = 0;
-  for (const int depth : {2, 12}) {
-    FusionOptions options;
-    options.shortlist = 0;
-    options.shortlist_each = depth;
-    FusionModel model(options);
-    model.Train(MakeSamples(12, 10, 1), {&pool, 1});
-    FusionModel loaded;
-    loaded.Load(model.Save());
-    EXPECT_EQ(loaded.options().shortlist, 0);
-    EXPECT_EQ(loaded.options().shortlist_each, depth);
-    for (const std::vector<Scores>& scores : test.scores) {
-      const std::vector<ObjectId> shortlist = Shortlist(scores, 0, depth);
-      const std::vector<double> confidences = loaded.Confidences(scores);
-      ASSERT_EQ(confidences.size(), 12u);
-      for (ObjectId j = 0; j < 12; ++j) {
-        const bool listed =
-            std::find(shortlist.begin(), shortlist.end(), j) != shortlist.end();
-        if (!listed) {
-          EXPECT_EQ(confidences[j], 0.0) << "object " << j;
-        }
-        (depth == 2 ? confident_shallow : confident_deep) += confidences[j] > 0;
-      }
-    }
-  }
-  // Depth 2 of three recognizers lists at most 6 of the 12 objects; the
-  // distance recognizer scores every object, so depth 12 lists them all.
-  EXPECT_LE(confident_shallow, 6 * static_cast<int>(test.scores.size()));
-  EXPECT_GT(confident_deep, confident_shallow);
-}
-
-TEST(FusionModelTest, TheAveragesShortlistIsClassified) {
-  ThreadPool pool(2);
-  const FusionSamples test = MakeSamples(12, 5, 2);
-  for (const auto& [average, each] : {std::pair{3, 0}, {2, 1}, {0, 3}}) {
+  // (depth under the average, depth under every recognizer).
+  const std::vector<std::pair<int, int>> depths = {
+      {0, 2}, {0, 12}, {3, 0}, {2, 1}, {0, 3}};
+  std::vector<int> confident(depths.size(), 0);
+  for (size_t d = 0; d < depths.size(); ++d) {
+    const auto [average, each] = depths[d];
     FusionOptions options;
     options.shortlist = average;
     options.shortlist_each = each;
@@ -220,22 +191,27 @@ TEST(FusionModelTest, TheAveragesShortlistIsClassified) {
     loaded.Load(model.Save());
     EXPECT_EQ(loaded.options().shortlist, average);
     EXPECT_EQ(loaded.options().shortlist_each, each);
-    int confident = 0;
     for (const std::vector<Scores>& scores : test.scores) {
       const std::vector<ObjectId> listed = Shortlist(scores, average, each);
+      if (each == 0) {
+        EXPECT_EQ(listed.size(), static_cast<size_t>(average));
+      }
       const std::vector<double> confidences = loaded.Confidences(scores);
+      ASSERT_EQ(confidences.size(), 12u);
       for (ObjectId j = 0; j < 12; ++j) {
         if (std::find(listed.begin(), listed.end(), j) == listed.end()) {
-          EXPECT_EQ(confidences[j], 0.0) << average << "/" << each;
+          EXPECT_EQ(confidences[j], 0.0)
+              << "object " << j << ", depths " << average << "/" << each;
         }
-        confident += confidences[j] > 0;
-      }
-      if (each == 0) {
-        EXPECT_EQ(listed.size(), 3u);
+        confident[d] += confidences[j] > 0;
       }
     }
-    EXPECT_GT(confident, 0) << average << "/" << each;
+    EXPECT_GT(confident[d], 0) << average << "/" << each;
   }
+  // Depth 2 of three recognizers lists at most 6 of the 12 objects; the
+  // distance recognizer scores every object, so depth 12 lists them all.
+  EXPECT_LE(confident[0], 6 * static_cast<int>(test.scores.size()));
+  EXPECT_GT(confident[1], confident[0]);
 }
 
 TEST(FusionModelTest, CalibratedThresholdMeetsTheFalseAcceptRate) {
