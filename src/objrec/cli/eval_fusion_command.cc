@@ -11,6 +11,7 @@
 #include "objrec/core/error.h"
 #include "objrec/core/thread_pool.h"
 #include "objrec/eval/fusion_eval.h"
+#include "objrec/eval/paired_comparison.h"
 #include "objrec/eval/views_eval.h"
 #include "objrec/fusion/cross_validation.h"
 #include "objrec/io/output.h"
@@ -101,6 +102,10 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
                     options, pool, TerminalProgress());
 
   std::printf("%s", ViewsEvalTable(SummarizeViewsEval(results.rows)).c_str());
+  const std::vector<PairedComparison> comparisons =
+      CompareFusionsPaired(results);
+  if (!comparisons.empty())
+    std::printf("%s", PairedComparisonsTable(comparisons).c_str());
   if (!results.open_set.empty()) PrintOpenSet(results.open_set);
   if (!results.cross_validation.empty()) {
     std::printf("\ncross-validation (%d folds, paper A Table I):\n",
@@ -121,6 +126,9 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   const std::string title = FewViewsTitle(args.protocol);
   WriteViewsEvalOutputs(args.out_dir, "fusion", results.rows, title);
   WriteOutputFile(args.out_dir + "/answers.csv", FusionAnswersCsv(results));
+  if (!comparisons.empty())
+    WriteOutputFile(args.out_dir + "/comparisons.csv",
+                    PairedComparisonsCsv(comparisons));
   if (!results.open_set.empty()) {
     std::string csv =
         "fusion,train_views,run,known,unknown,threshold,known_top1,known_"
@@ -149,8 +157,8 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
   }
   std::printf(
       "wrote %s/fusion.csv, fusion_runs.csv, answers.csv, fusion_top1.png, "
-      "fusion_f1.png%s%s\n",
-      args.out_dir.c_str(),
+      "fusion_f1.png%s%s%s\n",
+      args.out_dir.c_str(), comparisons.empty() ? "" : ", comparisons.csv",
       results.open_set.empty() ? "" : ", open_set.csv, roc.png",
       results.cross_validation.empty() ? "" : ", cross_validation.csv");
 }

@@ -1,0 +1,125 @@
+#include "objrec/eval/paired_comparison.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <tuple>
+
+#include "objrec/core/error.h"
+
+namespace objrec {
+
+double McNemarExactP(int b, int c) {
+  if (b < 0 || c < 0)
+    throw Error("McNemar test: the counts must not be negative");
+  if (b == c) return 1.0;
+  const int n = b + c;
+  const int k = std::min(b, c);
+  // Binomial(n, 1/2) mass of 0..k, each term in logs so that large n does
+  // not overflow.
+  const double log_half_n = n * std::log(0.5);
+  double tail = 0;
+  for (int i = 0; i <= k; ++i)
+    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) -
+                     std::lgamma(n - i + 1.0) + log_half_n);
+  return std::min(1.0, 2.0 * tail);
+}
+
+std::vector<PairedComparison> CompareFusionsPaired(
+    const FusionEvalResults& results) {
+  const std::vector<std::string>& names = results.answer_names;
+  const auto average_it = std::find(names.begin(), names.end(), "average");
+  if (average_it == names.end()) return {};
+  const size_t average = average_it - names.begin();
+
+  // Per (views, condition): the known answers, and the runs they come from.
+  struct Group {
+    std::vector<const ViewAnswers*> answers;
+    std::set<int> runs;
+  };
+  std::map<std::pair<int, std::string>, Group> groups;
+  for (const ViewAnswers& a : results.answers) {
+    if (!a.known || a.named.size() != names.size()) continue;
+    Group& g = groups[{a.train_views, a.condition}];
+    g.answers.push_back(&a);
+    g.runs.insert(a.run);
+  }
+
+  std::vector<PairedComparison> out;
+  for (size_t f = average + 1; f < names.size(); ++f)
+    for (const auto& [key, group] : groups) {
+      auto right = [](const ViewAnswers& a, size_t k) {
+        return a.named[k] == a.truth;
+      };
+      // The single recognizer with the most views right.
+      size_t best = average;
+      int best_right = -1;
+      for (size_t r = 0; r < average; ++r) {
+        int count = 0;
+        for (const ViewAnswers* a : group.answers) count += right(*a, r);
+        if (count > best_right) {
+          best = r;
+          best_right = count;
+        }
+      }
+      std::vector<size_t> opponents = {average};
+      if (best != average) opponents.push_back(best);
+      for (size_t o : opponents) {
+        PairedComparison c;
+        c.first = names[f];
+        c.second = names[o];
+        c.train_views = key.first;
+        c.condition = key.second;
+        c.runs = static_cast<int>(group.runs.size());
+        c.views = static_cast<int>(group.answers.size());
+        for (const ViewAnswers* a : group.answers) {
+          c.only_first += right(*a, f) && !right(*a, o);
+          c.only_second += !right(*a, f) && right(*a, o);
+        }
+        c.p_value = McNemarExactP(c.only_first, c.only_second);
+        out.push_back(std::move(c));
+      }
+    }
+  return out;
+}
+
+std::string PairedComparisonsTable(
+    const std::vector<PairedComparison>& comparisons) {
+  std::string text =
+      "\npaired comparison on the known test views (p: two-sided exact "
+      "McNemar test;\nviews pooled over the runs):\n";
+  auto padded = [](std::string s) {
+    if (s.size() < 24) s.resize(24, ' ');
+    return s;
+  };
+  char line[128];
+  std::snprintf(line, sizeof line, " %5s %-9s %4s %6s %8s %10s %7s  ", "views",
+                "condition", "runs", "tests", "only_it", "only_other", "p");
+  text += padded("fusion") + line + "against\n";
+  for (const PairedComparison& c : comparisons) {
+    std::snprintf(line, sizeof line, " %5d %-9s %4d %6d %8d %10d %7.4f  ",
+                  c.train_views, c.condition.c_str(), c.runs, c.views,
+                  c.only_first, c.only_second, c.p_value);
+    text += padded(c.first) + line + c.second + "\n";
+  }
+  return text;
+}
+
+std::string PairedComparisonsCsv(
+    const std::vector<PairedComparison>& comparisons) {
+  std::string csv =
+      "fusion,against,train_views,condition,runs,views,only_fusion,only_other,"
+      "p_value\n";
+  char line[128];
+  for (const PairedComparison& c : comparisons) {
+    std::snprintf(line, sizeof line, ",%d,%s,%d,%d,%d,%d,%.6g\n", c.train_views,
+                  c.condition.c_str(), c.runs, c.views, c.only_first,
+                  c.only_second, c.p_value);
+    csv += "\"" + c.first + "\",\"" + c.second + "\"" + line;
+  }
+  return csv;
+}
+
+}  // namespace objrec
