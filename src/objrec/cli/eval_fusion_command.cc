@@ -130,31 +130,13 @@ void Run(EvalFusionArgs& args, const GlobalOptions& global) {
     WriteOutputFile(args.out_dir + "/comparisons.csv",
                     PairedComparisonsCsv(comparisons));
   if (!results.open_set.empty()) {
-    std::string csv =
-        "fusion,train_views,run,known,unknown,threshold,known_top1,known_"
-        "coverage,unknown_rejected,unknown_named,auroc\n";
-    for (const OpenSetResult& r : results.open_set)
-      for (const OpenSetResult::AtThreshold& t : r.thresholds) {
-        char line[256];
-        std::snprintf(
-            line, sizeof line, ",%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
-            r.train_views, r.run, r.known, r.unknown, t.threshold, t.known_top1,
-            t.known_coverage, t.unknown_rejected, t.unknown_named, r.auroc);
-        csv += "\"" + r.name + "\"" + line;
-      }
-    WriteOutputFile(args.out_dir + "/open_set.csv", csv);
+    WriteOutputFile(args.out_dir + "/open_set.csv",
+                    OpenSetCsv(results.open_set));
     WriteImage(args.out_dir + "/roc.png", PlotRoc(results.open_set, title));
   }
-  if (!results.cross_validation.empty()) {
-    std::string csv = "fusion,classifier,mean_f1,top1,train_s\n";
-    for (const CrossValidationRow& row : results.cross_validation) {
-      char line[128];
-      std::snprintf(line, sizeof line, ",%.4f,%.4f,%.2f\n", row.mean_f1,
-                    row.top1, row.train_s);
-      csv += "\"" + row.fusion + "\",\"" + row.classifier + "\"" + line;
-    }
-    WriteOutputFile(args.out_dir + "/cross_validation.csv", csv);
-  }
+  if (!results.cross_validation.empty())
+    WriteOutputFile(args.out_dir + "/cross_validation.csv",
+                    CrossValidationCsv(results.cross_validation));
   std::printf(
       "wrote %s/fusion.csv, fusion_runs.csv, answers.csv, fusion_top1.png, "
       "fusion_f1.png%s%s%s\n",

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -625,6 +626,33 @@ std::string FusionAnswersCsv(const FusionEvalResults& results) {
       }
     }
     csv += "\n";
+  }
+  return csv;
+}
+
+std::string OpenSetCsv(const std::vector<OpenSetResult>& results) {
+  std::string csv =
+      "fusion,train_views,run,known,unknown,threshold,known_top1,known_"
+      "coverage,unknown_rejected,unknown_named,auroc\n";
+  for (const OpenSetResult& r : results)
+    for (const OpenSetResult::AtThreshold& t : r.thresholds) {
+      char line[256];
+      std::snprintf(
+          line, sizeof line, ",%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+          r.train_views, r.run, r.known, r.unknown, t.threshold, t.known_top1,
+          t.known_coverage, t.unknown_rejected, t.unknown_named, r.auroc);
+      csv += "\"" + r.name + "\"" + line;
+    }
+  return csv;
+}
+
+std::string CrossValidationCsv(const std::vector<CrossValidationRow>& rows) {
+  std::string csv = "fusion,classifier,mean_f1,top1,train_s\n";
+  for (const CrossValidationRow& row : rows) {
+    char line[128];
+    std::snprintf(line, sizeof line, ",%.4f,%.4f,%.2f\n", row.mean_f1, row.top1,
+                  row.train_s);
+    csv += "\"" + row.fusion + "\",\"" + row.classifier + "\"" + line;
   }
   return csv;
 }

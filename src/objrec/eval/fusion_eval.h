@@ -149,6 +149,15 @@ struct FusionEvalResults {
 // quoted.
 std::string FusionAnswersCsv(const FusionEvalResults& results);
 
+// open_set.csv: per open-set result, one line per threshold: fusion,
+// train_views, run, known, unknown, threshold, known_top1, known_coverage,
+// unknown_rejected, unknown_named, auroc (the name quoted).
+std::string OpenSetCsv(const std::vector<OpenSetResult>& results);
+
+// cross_validation.csv: fusion, classifier (both quoted), mean_f1, top1,
+// train_s.
+std::string CrossValidationCsv(const std::vector<CrossValidationRow>& rows);
+
 // Runs the protocol on `views` with the recognizers of `specs` (empty:
 // DefaultRecognizerSpecsFor(views), the grey set for grey views) created from
 // `registry`, on `pool`. Logs each stage's results; tells `progress` (if

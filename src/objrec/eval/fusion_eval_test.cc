@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -64,15 +65,15 @@ TEST(FusionEvalTest, TellsProgressOfTrainingCrossValidationAndScoring) {
   std::mutex mutex;
   std::vector<std::string> order;             // Stages as they start.
   std::map<std::string, int> last, total_of;  // Per stage.
-  RunFusionEval(HueViews(5), DefaultRecognizerRegistry(), {"hs_histogram"},
-                options, pool,
-                [&](const std::string& stage, int done, int total) {
-                  std::lock_guard<std::mutex> lock(mutex);
-                  if (!last.count(stage)) order.push_back(stage);
-                  EXPECT_GE(done, last.count(stage) ? last[stage] : 0);
-                  last[stage] = done;
-                  total_of[stage] = total;
-                });
+  const FusionEvalResults results = RunFusionEval(
+      HueViews(5), DefaultRecognizerRegistry(), {"hs_histogram"}, options, pool,
+      [&](const std::string& stage, int done, int total) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!last.count(stage)) order.push_back(stage);
+        EXPECT_GE(done, last.count(stage) ? last[stage] : 0);
+        last[stage] = done;
+        total_of[stage] = total;
+      });
   const std::vector<std::string> expected = {
       "training hs_histogram", "training recognizers", "cross-validation tree",
       "cross-validation tree:min_samples=20", "scoring test views"};
@@ -83,6 +84,20 @@ TEST(FusionEvalTest, TellsProgressOfTrainingCrossValidationAndScoring) {
   // Five objects with 4 test views each, all scored.
   EXPECT_EQ(last["scoring test views"], 20);
   EXPECT_EQ(total_of["scoring test views"], 20);
+
+  // Table I's rows, one per grid point, as cross_validation.csv.
+  ASSERT_EQ(results.cross_validation.size(), 2u);
+  const std::string csv = CrossValidationCsv(results.cross_validation);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "fusion,classifier,mean_f1,top1,train_s");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3);
+  const CrossValidationRow& row = results.cross_validation[1];
+  char numbers[64];
+  std::snprintf(numbers, sizeof numbers, ",%.4f,%.4f,", row.mean_f1, row.top1);
+  EXPECT_NE(
+      csv.find("\"" + row.fusion + "\",\"" + row.classifier + "\"" + numbers),
+      std::string::npos)
+      << csv;
 }
 
 TEST(FusionEvalTest, AnswersRecordWhatEveryRowNamedForEveryTestView) {
@@ -147,6 +162,18 @@ TEST(FusionEvalTest, AnswersRecordWhatEveryRowNamedForEveryTestView) {
   }
   // Well separated hues: the histogram names every known view.
   EXPECT_EQ(right["hs_histogram"], 20);
+
+  // open_set.csv: the default threshold and the model's own, 20 known and
+  // 6 unknown test views.
+  ASSERT_EQ(results.open_set.size(), 1u);
+  const std::string open_set = OpenSetCsv(results.open_set);
+  EXPECT_EQ(open_set.substr(0, open_set.find('\n')),
+            "fusion,train_views,run,known,unknown,threshold,known_top1,known_"
+            "coverage,unknown_rejected,unknown_named,auroc");
+  EXPECT_EQ(std::count(open_set.begin(), open_set.end(), '\n'), 3);
+  EXPECT_NE(open_set.find("\"" + fusion + "\",2,0,20,6,0.0200,"),
+            std::string::npos)
+      << open_set;
 
   const std::string csv = FusionAnswersCsv(results);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
