@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <map>
 #include <set>
-#include <tuple>
 
 #include "objrec/core/error.h"
 
@@ -47,25 +46,31 @@ std::vector<PairedComparison> CompareFusionsPaired(
     g.runs.insert(a.run);
   }
 
+  auto right = [](const ViewAnswers& a, size_t k) {
+    return a.named[k] == a.truth;
+  };
+  // Per group: the single recognizer with the most views right (the
+  // average's index when there is no recognizer).
+  std::map<std::pair<int, std::string>, size_t> best_of;
+  for (const auto& [key, group] : groups) {
+    size_t best = average;
+    int best_right = -1;
+    for (size_t r = 0; r < average; ++r) {
+      int count = 0;
+      for (const ViewAnswers* a : group.answers) count += right(*a, r);
+      if (count > best_right) {
+        best = r;
+        best_right = count;
+      }
+    }
+    best_of[key] = best;
+  }
+
   std::vector<PairedComparison> out;
   for (size_t f = average + 1; f < names.size(); ++f)
     for (const auto& [key, group] : groups) {
-      auto right = [](const ViewAnswers& a, size_t k) {
-        return a.named[k] == a.truth;
-      };
-      // The single recognizer with the most views right.
-      size_t best = average;
-      int best_right = -1;
-      for (size_t r = 0; r < average; ++r) {
-        int count = 0;
-        for (const ViewAnswers* a : group.answers) count += right(*a, r);
-        if (count > best_right) {
-          best = r;
-          best_right = count;
-        }
-      }
       std::vector<size_t> opponents = {average};
-      if (best != average) opponents.push_back(best);
+      if (best_of[key] != average) opponents.push_back(best_of[key]);
       for (size_t o : opponents) {
         PairedComparison c;
         c.first = names[f];
