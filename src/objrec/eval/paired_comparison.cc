@@ -33,10 +33,16 @@ std::vector<PairedComparison> CompareFusionsPaired(
   if (average_it == names.end()) return {};
   const size_t average = average_it - names.begin();
 
-  // Per (views, condition): the known answers, and the runs they come from.
+  auto right = [](const ViewAnswers& a, size_t k) {
+    return a.named[k] == a.truth;
+  };
+  // Per (views, condition): the known answers, the runs they come from and
+  // the single recognizer with the most of them right (the average's index
+  // when there is no recognizer).
   struct Group {
     std::vector<const ViewAnswers*> answers;
     std::set<int> runs;
+    size_t best = 0;
   };
   std::map<std::pair<int, std::string>, Group> groups;
   for (const ViewAnswers& a : results.answers) {
@@ -45,32 +51,24 @@ std::vector<PairedComparison> CompareFusionsPaired(
     g.answers.push_back(&a);
     g.runs.insert(a.run);
   }
-
-  auto right = [](const ViewAnswers& a, size_t k) {
-    return a.named[k] == a.truth;
-  };
-  // Per group: the single recognizer with the most views right (the
-  // average's index when there is no recognizer).
-  std::map<std::pair<int, std::string>, size_t> best_of;
-  for (const auto& [key, group] : groups) {
-    size_t best = average;
+  for (auto& [key, group] : groups) {
+    group.best = average;
     int best_right = -1;
     for (size_t r = 0; r < average; ++r) {
       int count = 0;
       for (const ViewAnswers* a : group.answers) count += right(*a, r);
       if (count > best_right) {
-        best = r;
+        group.best = r;
         best_right = count;
       }
     }
-    best_of[key] = best;
   }
 
   std::vector<PairedComparison> out;
   for (size_t f = average + 1; f < names.size(); ++f)
     for (const auto& [key, group] : groups) {
       std::vector<size_t> opponents = {average};
-      if (best_of[key] != average) opponents.push_back(best_of[key]);
+      if (group.best != average) opponents.push_back(group.best);
       for (size_t o : opponents) {
         PairedComparison c;
         c.first = names[f];
@@ -95,19 +93,20 @@ std::string PairedComparisonsTable(
   std::string text =
       "\npaired comparison on the known test views (p: two-sided exact "
       "McNemar test;\nviews pooled over the runs):\n";
-  auto padded = [](std::string s) {
-    if (s.size() < 24) s.resize(24, ' ');
-    return s;
-  };
+  // The fusion column as wide as its longest name, as in ViewsEvalTable.
+  size_t width = 6;
+  for (const PairedComparison& c : comparisons)
+    width = std::max(width, c.first.size());
   char line[128];
   std::snprintf(line, sizeof line, " %5s %-9s %4s %6s %8s %10s %7s  ", "views",
                 "condition", "runs", "tests", "only_it", "only_other", "p");
-  text += padded("fusion") + line + "against\n";
+  text += std::string("fusion").append(width - 6, ' ') + line + "against\n";
   for (const PairedComparison& c : comparisons) {
     std::snprintf(line, sizeof line, " %5d %-9s %4d %6d %8d %10d %7.4f  ",
                   c.train_views, c.condition.c_str(), c.runs, c.views,
                   c.only_first, c.only_second, c.p_value);
-    text += padded(c.first) + line + c.second + "\n";
+    text += c.first + std::string(width - c.first.size(), ' ') + line +
+            c.second + "\n";
   }
   return text;
 }
